@@ -1,0 +1,10 @@
+speedy_add_library(NAME speedy_engine
+  DEPS speedy_robot speedy_world speedy_render speedy_controller speedy_hw
+       nlohmann_json::nlohmann_json fmt::fmt opencv_imgcodecs
+  PRIVATE_DEPS Threads::Threads)
+
+# The command line: every engine/cli/*.cpp registers its own subcommands (see command_registry.hpp).
+file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+add_executable(speedy ${cli_sources})
+target_link_libraries(speedy PRIVATE speedy_engine CLI11::CLI11 spdlog::spdlog
+                      benchmark::benchmark)

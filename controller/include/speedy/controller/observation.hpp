@@ -1,0 +1,44 @@
+#pragma once
+// What the vision tells the controller, in the original vision program's conventions (SPEC section 2):
+// green = pixel centroid x 0..320, y 0..240; yellow = bottom-band midpoint x in -50..50 with a
+// meaningless constant y; 999 999 = not seen.
+
+#include <limits>
+#include <string>
+
+namespace speedy::controller {
+
+enum class Landmark { kGreen = 0, kYellow = 1 };
+
+inline constexpr int kNotSeen = 999;
+
+struct Observation {
+  int x = kNotSeen;
+  int y = kNotSeen;
+  double confidence = 0.0;  // 0..1, the detector's own belief
+  int pixel_count = 0;      // pixels of the landmark the detector accepted
+  // When the image behind this observation was taken, on the RobotStatus::time_s clock; -infinity
+  // when there has never been one. Lets the controller refuse stale data.
+  double taken_at_s = -std::numeric_limits<double>::infinity();
+
+  // The original navigation's test: a landmark is seen when x or y differs from 999.
+  bool seen() const { return x != kNotSeen || y != kNotSeen; }
+  static Observation notSeen(double taken_at_s) {
+    Observation observation;
+    observation.taken_at_s = taken_at_s;
+    return observation;
+  }
+};
+
+// Where the controller gets its observations: in-process detection on a camera, or the TCP client
+// of the vision server. The controller asks for one landmark per cycle, as the original did.
+class VisionSource {
+ public:
+  virtual ~VisionSource() = default;
+  // The newest observation of `landmark`. Expected to return within a few milliseconds; a source
+  // that has nothing returns Observation::notSeen with the time it last tried.
+  virtual Observation latest(Landmark landmark) = 0;
+  virtual std::string name() const = 0;
+};
+
+}  // namespace speedy::controller

@@ -8,3 +8,5 @@ file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(speedy ${cli_sources})
 target_link_libraries(speedy PRIVATE speedy_engine CLI11::CLI11 spdlog::spdlog
                       benchmark::benchmark)
+# `build/speedy`, where the README's commands expect it.
+set_target_properties(speedy PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

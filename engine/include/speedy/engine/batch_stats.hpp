@@ -1,0 +1,28 @@
+#pragma once
+// Statistics over trial records: success rate with a Wilson score interval, percentiles, and the
+// batch summary written to summary.json.
+
+#include <cstddef>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace speedy::engine {
+
+struct Interval {
+  double low = 0.0;
+  double high = 0.0;
+};
+
+// The Wilson score interval for `successes` out of `trials` at normal quantile `z` (1.96 = 95 %).
+// Zero trials give [0, 1].
+Interval wilsonInterval(std::size_t successes, std::size_t trials, double z = 1.96);
+
+// Linear-interpolated percentile (0..100) of `values`; NaN for an empty set.
+double percentile(std::vector<double> values, double percent);
+
+// The summary of a batch: trials, outcomes (counts per outcome), success_rate (DOCKED share),
+// wilson_low/high, time_to_dock_s {p50, p90, max, mean}, false_docks, errors.
+nlohmann::json summarizeTrials(const std::vector<nlohmann::json>& records);
+
+}  // namespace speedy::engine

@@ -1,0 +1,69 @@
+#include "speedy/engine/batch_stats.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <string>
+
+namespace speedy::engine {
+
+Interval wilsonInterval(std::size_t successes, std::size_t trials, double z) {
+  if (trials == 0) return {0.0, 1.0};
+  const double n = static_cast<double>(trials);
+  const double p = static_cast<double>(successes) / n;
+  const double z2 = z * z;
+  const double centre = (p + z2 / (2.0 * n)) / (1.0 + z2 / n);
+  const double half_width = z * std::sqrt(p * (1.0 - p) / n + z2 / (4.0 * n * n)) / (1.0 + z2 / n);
+  return {std::max(0.0, centre - half_width), std::min(1.0, centre + half_width)};
+}
+
+double percentile(std::vector<double> values, double percent) {
+  if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(values.begin(), values.end());
+  const double position = std::clamp(percent, 0.0, 100.0) / 100.0 * (values.size() - 1);
+  const std::size_t below = static_cast<std::size_t>(std::floor(position));
+  const std::size_t above = std::min(below + 1, values.size() - 1);
+  const double fraction = position - static_cast<double>(below);
+  return values[below] + (values[above] - values[below]) * fraction;
+}
+
+nlohmann::json summarizeTrials(const std::vector<nlohmann::json>& records) {
+  std::map<std::string, std::size_t> outcomes;
+  std::vector<double> dock_times_s;
+  for (const nlohmann::json& record : records) {
+    const std::string outcome = record.value("outcome", "ERROR");
+    ++outcomes[outcome];
+    if (outcome == "DOCKED" && record.contains("time_to_dock_s") &&
+        record["time_to_dock_s"].is_number()) {
+      dock_times_s.push_back(record["time_to_dock_s"].get<double>());
+    }
+  }
+  const std::size_t docked = outcomes.count("DOCKED") ? outcomes["DOCKED"] : 0;
+  const Interval interval = wilsonInterval(docked, records.size());
+  auto number_or_null = [](double value) -> nlohmann::json {
+    return std::isnan(value) ? nlohmann::json(nullptr) : nlohmann::json(value);
+  };
+  double mean_s = std::numeric_limits<double>::quiet_NaN();
+  if (!dock_times_s.empty()) {
+    mean_s = 0.0;
+    for (double time_s : dock_times_s) mean_s += time_s;
+    mean_s /= static_cast<double>(dock_times_s.size());
+  }
+  nlohmann::json summary;
+  summary["trials"] = records.size();
+  summary["outcomes"] = outcomes;
+  summary["success_rate"] =
+      records.empty() ? 0.0 : static_cast<double>(docked) / static_cast<double>(records.size());
+  summary["wilson_low"] = interval.low;
+  summary["wilson_high"] = interval.high;
+  summary["time_to_dock_s"] = {{"p50", number_or_null(percentile(dock_times_s, 50))},
+                               {"p90", number_or_null(percentile(dock_times_s, 90))},
+                               {"max", number_or_null(percentile(dock_times_s, 100))},
+                               {"mean", number_or_null(mean_s)}};
+  summary["false_docks"] = outcomes.count("FALSE_DOCK") ? outcomes["FALSE_DOCK"] : 0;
+  summary["errors"] = outcomes.count("ERROR") ? outcomes["ERROR"] : 0;
+  return summary;
+}
+
+}  // namespace speedy::engine

@@ -1,0 +1,57 @@
+#include "speedy/engine/batch_stats.hpp"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+namespace speedy::engine {
+namespace {
+
+TEST(WilsonInterval, MatchesTheTextbookValues) {
+  // 95 of 100: the Wilson 95 % interval is [0.888, 0.978].
+  const Interval interval = wilsonInterval(95, 100);
+  EXPECT_NEAR(interval.low, 0.8882, 1e-3);
+  EXPECT_NEAR(interval.high, 0.9785, 1e-3);
+}
+
+TEST(WilsonInterval, StaysInsideZeroOneAtTheExtremes) {
+  const Interval all = wilsonInterval(1000, 1000);
+  EXPECT_LT(all.low, 1.0);
+  EXPECT_GT(all.low, 0.99);
+  EXPECT_DOUBLE_EQ(all.high, 1.0);
+  const Interval none = wilsonInterval(0, 10);
+  EXPECT_DOUBLE_EQ(none.low, 0.0);
+  EXPECT_GT(none.high, 0.2);
+  const Interval empty = wilsonInterval(0, 0);
+  EXPECT_DOUBLE_EQ(empty.low, 0.0);
+  EXPECT_DOUBLE_EQ(empty.high, 1.0);
+}
+
+TEST(Percentile, InterpolatesBetweenRanks) {
+  EXPECT_DOUBLE_EQ(percentile({3, 1, 2, 4}, 50), 2.5);
+  EXPECT_DOUBLE_EQ(percentile({3, 1, 2, 4}, 100), 4);
+  EXPECT_DOUBLE_EQ(percentile({3, 1, 2, 4}, 0), 1);
+  EXPECT_TRUE(std::isnan(percentile({}, 50)));
+}
+
+TEST(SummarizeTrials, CountsOutcomesAndDockTimes) {
+  std::vector<nlohmann::json> records = {
+      {{"index", 0}, {"outcome", "DOCKED"}, {"time_to_dock_s", 10.0}},
+      {{"index", 1}, {"outcome", "DOCKED"}, {"time_to_dock_s", 30.0}},
+      {{"index", 2}, {"outcome", "TIMEOUT"}},
+      {{"index", 3}, {"outcome", "FALSE_DOCK"}},
+  };
+  const nlohmann::json summary = summarizeTrials(records);
+  EXPECT_EQ(summary["trials"], 4);
+  EXPECT_EQ(summary["outcomes"]["DOCKED"], 2);
+  EXPECT_EQ(summary["outcomes"]["TIMEOUT"], 1);
+  EXPECT_EQ(summary["false_docks"], 1);
+  EXPECT_DOUBLE_EQ(summary["success_rate"].get<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(summary["time_to_dock_s"]["p50"].get<double>(), 20.0);
+  EXPECT_DOUBLE_EQ(summary["time_to_dock_s"]["max"].get<double>(), 30.0);
+  EXPECT_LT(summary["wilson_low"].get<double>(), 0.5);
+  EXPECT_GT(summary["wilson_high"].get<double>(), 0.5);
+}
+
+}  // namespace
+}  // namespace speedy::engine

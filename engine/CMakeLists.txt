@@ -6,7 +6,7 @@ speedy_add_library(NAME speedy_engine
 # The command line: every engine/cli/*.cpp registers its own subcommands (see command_registry.hpp).
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(speedy ${cli_sources})
-target_link_libraries(speedy PRIVATE speedy_engine CLI11::CLI11 spdlog::spdlog
-                      benchmark::benchmark)
+target_link_libraries(speedy PRIVATE speedy_engine CLI11::CLI11 spdlog::spdlog)
 # `build/speedy`, where the README's commands expect it.
 set_target_properties(speedy PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+target_compile_definitions(speedy PRIVATE SPEEDY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -51,6 +51,8 @@ TEST(FirmwareMotionModel, HeadingSettlesWithoutExceedingTheRotationalLimit) {
   double fastest_deg_s = 0.0;
   for (int step = 0; step < 800; ++step) {
     now_s += kDt;
+    // A client keeps talking every 100 ms, so the watchdog stays quiet.
+    if (step % 10 == 0) model.apply(MotionCommand::pulse(), now_s, heading_deg);
     const WheelSetpoints setpoints = model.update(now_s, kDt, heading_deg);
     fastest_deg_s = std::max(fastest_deg_s, std::abs(setpoints.rot_vel_deg_s));
     heading_deg += setpoints.rot_vel_deg_s * kDt;

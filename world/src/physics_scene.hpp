@@ -1,0 +1,86 @@
+#pragma once
+// The one place speedy touches Box2D (2.4): a thin wrapper that holds the b2World, the static lab
+// and the robot body, in speedy's units (mm, radians, kg). Moving to Box2D 3 means rewriting
+// physics_scene.cpp only.
+//
+// Box2D works in "units" of kMmPerUnit millimetres. Its tolerances are fixed in units (linear slop
+// 0.005, polygon skin 0.01), so at 100 mm per unit two bodies rest about 1.5 mm apart, where with
+// metres they would rest 15 mm apart, too coarse for a dock with a 10 mm end-stop gap.
+
+#include <cstdint>
+#include <memory>
+#include <span>
+
+#include "speedy/world/lab_map.hpp"
+
+namespace speedy::world::detail {
+
+inline constexpr double kMmPerUnit = 100.0;
+
+// What a fixture stands for; queried by robotTouches().
+enum class ShapeTag : std::uint8_t {
+  kRobot,
+  kWall,
+  kObstacle,
+  kDistractor,
+  kGuide,
+  kEndStopLeft,
+  kEndStopRight,
+  kStationBase,
+  kContacts,    // sensor
+  kGreenTape,   // sensor
+  kYellowTape,  // sensor
+};
+
+// The robot body's state: position of its reference point (the centre of mass), heading, and
+// velocities, map frame.
+struct BodyState {
+  double x_mm = 0.0;
+  double y_mm = 0.0;
+  double angle_rad = 0.0;  // not wrapped
+  double vx_mm_s = 0.0;
+  double vy_mm_s = 0.0;
+  double omega_rad_s = 0.0;
+};
+
+class PhysicsScene {
+ public:
+  PhysicsScene(int velocity_iterations, int position_iterations);
+  ~PhysicsScene();
+  PhysicsScene(const PhysicsScene&) = delete;
+  PhysicsScene& operator=(const PhysicsScene&) = delete;
+
+  // Static geometry. Solids block the robot; `sonar_visible` solids also return sonar echoes.
+  // Sensors neither block nor echo; they only report overlap with the robot.
+  void addWall(const Segment& wall);
+  void addSolidBox(const OrientedBox& box, ShapeTag tag, bool sonar_visible);
+  void addSensorBox(const OrientedBox& box, ShapeTag tag);
+
+  // Creates the robot: a convex polygon (robot frame, mm, counter-clockwise, at most 8 vertices)
+  // of uniform density adding up to `mass_kg`. Call once, after the static geometry.
+  void createRobot(std::span<const Point2> polygon_mm, double mass_kg, double friction,
+                   const BodyState& initial);
+
+  BodyState robotState() const;
+  double robotMassKg() const;
+  double robotInertiaKgMm2() const;  // about the centre of mass
+  void setRobotVelocity(double vx_mm_s, double vy_mm_s, double omega_rad_s);
+  // Teleports the robot; velocities as given.
+  void setRobotState(const BodyState& state);
+
+  // One Box2D step of `dt_s`.
+  void step(double dt_s);
+
+  // Distance from `from` to the nearest sonar-visible solid along the ray to `to`, or a negative
+  // value when the ray hits none.
+  double castSonarRay(Point2 from, Point2 to) const;
+
+  // True when the robot is in contact with (solids) or overlaps (sensors) a fixture tagged `tag`.
+  bool robotTouches(ShapeTag tag) const;
+
+ private:
+  struct Box2dState;
+  std::unique_ptr<Box2dState> box2d_;
+};
+
+}  // namespace speedy::world::detail

@@ -1,0 +1,317 @@
+#include "speedy/world/sim_world.hpp"
+
+#include <bit>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include "odometry_integrator.hpp"
+#include "physics_scene.hpp"
+#include "sonar_model.hpp"
+#include "speedy/robot/random_stream.hpp"
+#include "speedy/world/robot_footprint.hpp"
+#include "stall_detector.hpp"
+#include "wheel_traction.hpp"
+
+namespace speedy::world {
+
+namespace {
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+// A wheel turning slower than this counts as still for the status packet's "moving" type.
+constexpr double kStillWheelMmS = 1.0;
+
+void require(bool condition, const std::string& what) {
+  if (!condition) throw std::invalid_argument("SimConfig: " + what);
+}
+
+// Physics steps per status cycle; the step must divide the cycle.
+int validateConfig(const SimConfig& config) {
+  require(std::isfinite(config.physics_dt_s) && config.physics_dt_s > 0.0 &&
+              config.physics_dt_s <= 0.01 + 1e-12,
+          "physics_dt_s must be in (0, 0.01] (physics at 100 Hz or more), got " +
+              std::to_string(config.physics_dt_s));
+  const double cycle_s = config.robot.status_cycle_s;
+  require(std::isfinite(cycle_s) && cycle_s > 0.0, "robot.status_cycle_s must be positive");
+  const double steps = cycle_s / config.physics_dt_s;
+  const long rounded = std::lround(steps);
+  require(rounded >= 1 && std::abs(steps - static_cast<double>(rounded)) < 1e-6,
+          "physics_dt_s must divide the status cycle (" + std::to_string(cycle_s) +
+              " s) evenly, got " + std::to_string(config.physics_dt_s));
+  require(config.velocity_iterations >= 1, "velocity_iterations must be at least 1");
+  require(config.position_iterations >= 1, "position_iterations must be at least 1");
+  require(config.sonar_rays_per_cone >= 1, "sonar_rays_per_cone must be at least 1");
+  require(config.sonar_cone_deg >= 0.0 && config.sonar_cone_deg < 180.0,
+          "sonar_cone_deg must be in [0, 180)");
+  require(config.sonar_noise_sd_mm >= 0.0, "sonar_noise_sd_mm must not be negative");
+  require(config.sonar_dropout_probability >= 0.0 && config.sonar_dropout_probability <= 1.0,
+          "sonar_dropout_probability must be in [0, 1]");
+  require(config.sonar_min_range_mm >= 0.0 &&
+              config.sonar_max_range_mm > config.sonar_min_range_mm,
+          "sonar ranges need 0 <= sonar_min_range_mm < sonar_max_range_mm");
+  require(config.odometry_scale_error_sd >= 0.0 && config.odometry_noise_per_sqrt_mm >= 0.0,
+          "odometry noise figures must not be negative");
+  require(config.robot_mass_kg > 0.0, "robot_mass_kg must be positive");
+  require(config.motor_force_limit_n > 0.0, "motor_force_limit_n must be positive");
+  require(config.lateral_grip_n >= 0.0, "lateral_grip_n must not be negative");
+  require(config.robot_friction >= 0.0, "robot_friction must not be negative");
+  require(config.stall_min_setpoint_mm_s >= 0.0, "stall_min_setpoint_mm_s must not be negative");
+  require(config.stall_speed_fraction >= 0.0 &&
+              config.stall_clear_fraction >= config.stall_speed_fraction &&
+              config.stall_clear_fraction <= 1.0,
+          "stall fractions need 0 <= stall_speed_fraction <= stall_clear_fraction <= 1");
+  require(config.stall_time_s >= 0.0, "stall_time_s must not be negative");
+  require(config.robot.wheel_track_mm > 0.0, "robot.wheel_track_mm must be positive");
+  require(config.robot.length_mm > 2.0 * kFootprintChamferMm &&
+              config.robot.width_mm > 2.0 * kFootprintChamferMm,
+          "robot.length_mm and robot.width_mm must exceed twice the footprint chamfer");
+  return static_cast<int>(rounded);
+}
+
+// splitmix64-style accumulation of bit patterns.
+class StateHasher {
+ public:
+  void add(std::uint64_t value) {
+    state_ ^= value + 0x9e3779b97f4a7c15ULL + (state_ << 6) + (state_ >> 2);
+    state_ = (state_ ^ (state_ >> 31)) * 0xbf58476d1ce4e5b9ULL;
+  }
+  void add(double value) { add(std::bit_cast<std::uint64_t>(value)); }
+  void add(bool value) { add(static_cast<std::uint64_t>(value)); }
+  std::uint64_t value() const { return state_; }
+
+ private:
+  std::uint64_t state_ = 0x6a09e667f3bcc909ULL;
+};
+
+}  // namespace
+
+struct SimWorld::Impl {
+  Impl(const LabMap& lab_map, robot::Pose2D start_pose, std::uint64_t seed,
+       const SimConfig& sim_config)
+      : map(lab_map),
+        config(sim_config),
+        steps_per_cycle(validateConfig(sim_config)),
+        scene(sim_config.velocity_iterations, sim_config.position_iterations),
+        firmware(sim_config.robot),
+        odometry(sim_config.robot.wheel_track_mm,
+                 {sim_config.sensor_noise, sim_config.odometry_scale_error_sd,
+                  sim_config.odometry_noise_per_sqrt_mm},
+                 robot::makeRandomStream(seed, "odometry")),
+        sonar(sim_config.robot.sonars,
+              {sim_config.sonar_cone_deg, sim_config.sonar_rays_per_cone,
+               sim_config.sonar_min_range_mm, sim_config.sonar_max_range_mm,
+               sim_config.sensor_noise, sim_config.sonar_noise_sd_mm,
+               sim_config.sonar_dropout_probability},
+              robot::makeRandomStream(seed, "sonar")) {
+    const detail::StallThresholds thresholds{
+        config.stall_min_setpoint_mm_s, config.stall_speed_fraction, config.stall_clear_fraction,
+        static_cast<int>(std::ceil(config.stall_time_s / config.physics_dt_s - 1e-9))};
+    stall = {detail::StallDetector(thresholds), detail::StallDetector(thresholds)};
+    buildStatics();
+    const Footprint footprint = robotFootprint(config.robot);
+    scene.createRobot(footprint, config.robot_mass_kg, config.robot_friction,
+                      {start_pose.x_mm, start_pose.y_mm, start_pose.heading_deg * kDegToRad});
+    traction = {scene.robotMassKg(), scene.robotInertiaKgMm2(), config.robot.wheel_track_mm / 2.0,
+                config.motor_force_limit_n, config.lateral_grip_n};
+    restartAt(start_pose);
+  }
+
+  void buildStatics() {
+    for (const Segment& wall : map.walls) {
+      // Zero-length segments (a map's stray points) have no normal and block nothing.
+      if (std::hypot(wall.b.x_mm - wall.a.x_mm, wall.b.y_mm - wall.a.y_mm) < 1.0) continue;
+      scene.addWall(wall);
+    }
+    for (const BoxObstacle& obstacle : map.obstacles) {
+      scene.addSolidBox(obstacle.footprint, detail::ShapeTag::kObstacle, obstacle.sonar_reflects);
+    }
+    for (const Distractor& distractor : map.distractors) {
+      if (distractor.solid) {
+        scene.addSolidBox(distractor.footprint, detail::ShapeTag::kDistractor, true);
+      }
+    }
+    if (map.green) scene.addSensorBox(map.green->area, detail::ShapeTag::kGreenTape);
+    if (map.yellow) scene.addSensorBox(map.yellow->asBox(), detail::ShapeTag::kYellowTape);
+    if (map.dock) {
+      const DockStation& dock = *map.dock;
+      for (const OrientedBox& guide : dock.guides) {
+        scene.addSolidBox(guide, detail::ShapeTag::kGuide, true);
+      }
+      scene.addSolidBox(dock.end_stops[0], detail::ShapeTag::kEndStopLeft, true);
+      scene.addSolidBox(dock.end_stops[1], detail::ShapeTag::kEndStopRight, true);
+      scene.addSolidBox(dock.base, detail::ShapeTag::kStationBase, true);
+      scene.addSensorBox(dock.contacts, detail::ShapeTag::kContacts);
+    }
+  }
+
+  // The robot at rest at `pose`, firmware, odometry and stall state as after power-up.
+  void restartAt(robot::Pose2D pose) {
+    scene.setRobotState({pose.x_mm, pose.y_mm, robot::wrapDeg(pose.heading_deg) * kDegToRad});
+    odometry.reset(config.odometry_from_start_pose ? pose : robot::Pose2D{});
+    firmware.reset(timeS(), odometry.headingDeg());
+    for (detail::StallDetector& detector : stall) detector.reset();
+    measured = {};
+    setpoints = {};
+    last_status.odometry = odometry.pose();
+    fillStatus(last_status);
+  }
+
+  double timeS() const { return static_cast<double>(step_count) * config.physics_dt_s; }
+
+  void physicsStep() {
+    const double dt_s = config.physics_dt_s;
+    const detail::BodyState before = scene.robotState();
+    setpoints = firmware.update(timeS(), dt_s, odometry.headingDeg());
+    const detail::BodyState driven =
+        detail::driveWheels(before, setpoints.left_mm_s, setpoints.right_mm_s, traction, dt_s);
+    scene.setRobotVelocity(driven.vx_mm_s, driven.vy_mm_s, driven.omega_rad_s);
+    scene.step(dt_s);
+    ++step_count;
+
+    detail::BodyState after = scene.robotState();
+    // The wheels rolled along the heading they had during the step.
+    measured = detail::wheelSpeeds(after, before.angle_rad, traction.half_track_mm);
+    odometry.integrate(measured.left_mm_s * dt_s, measured.right_mm_s * dt_s);
+    stall[0].update(setpoints.left_mm_s, measured.left_mm_s);
+    stall[1].update(setpoints.right_mm_s, measured.right_mm_s);
+    // Box2D keeps the angle unwrapped in single precision; keep it small so it stays precise.
+    if (std::abs(after.angle_rad) > 2.0 * std::numbers::pi) {
+      after.angle_rad = robot::wrapDeg(after.angle_rad * kRadToDeg) * kDegToRad;
+      scene.setRobotState(after);
+    }
+  }
+
+  void fillStatus(robot::RobotStatus& status) {
+    status.time_s = timeS();
+    status.odometry = odometry.pose();
+    status.left_wheel_mm_s = measured.left_mm_s;
+    status.right_wheel_mm_s = measured.right_mm_s;
+    status.vel_mm_s = (measured.left_mm_s + measured.right_mm_s) / 2.0;
+    status.rot_vel_deg_s =
+        (measured.right_mm_s - measured.left_mm_s) / config.robot.wheel_track_mm * kRadToDeg;
+    status.left_stalled = stall[0].stalled();
+    status.right_stalled = stall[1].stalled();
+    status.motors_enabled = firmware.motorsEnabled();
+    status.moving = std::abs(measured.left_mm_s) > kStillWheelMmS ||
+                    std::abs(measured.right_mm_s) > kStillWheelMmS ||
+                    setpoints.left_mm_s != 0.0 || setpoints.right_mm_s != 0.0;
+    status.battery_v = config.battery_v;
+    status.heading_setpoint_deg = firmware.headingSetpointDeg();
+    const detail::BodyState body = scene.robotState();
+    status.sonar_range_mm = sonar.sample(scene, body.x_mm, body.y_mm, body.angle_rad);
+  }
+
+  LabMap map;
+  SimConfig config;
+  int steps_per_cycle;
+  detail::PhysicsScene scene;
+  robot::FirmwareMotionModel firmware;
+  detail::OdometryIntegrator odometry;
+  detail::SonarModel sonar;
+  std::array<detail::StallDetector, 2> stall;
+  detail::TractionModel traction;
+  std::int64_t step_count = 0;
+  robot::WheelSetpoints setpoints;
+  detail::WheelSpeeds measured;
+  robot::RobotStatus last_status;
+};
+
+SimWorld::SimWorld(const LabMap& map, robot::Pose2D start_pose, std::uint64_t seed,
+                   SimConfig config)
+    : impl_(std::make_unique<Impl>(map, start_pose, seed, config)) {}
+
+SimWorld::~SimWorld() = default;
+SimWorld::SimWorld(SimWorld&&) noexcept = default;
+SimWorld& SimWorld::operator=(SimWorld&&) noexcept = default;
+
+void SimWorld::apply(const robot::MotionCommand& command) {
+  impl_->firmware.apply(command, impl_->timeS(), impl_->odometry.headingDeg());
+}
+
+robot::RobotStatus SimWorld::advanceToNextStatus() {
+  for (int step = 0; step < impl_->steps_per_cycle; ++step) impl_->physicsStep();
+  ++impl_->last_status.cycle;
+  impl_->fillStatus(impl_->last_status);
+  return impl_->last_status;
+}
+
+const robot::RobotStatus& SimWorld::lastStatus() const { return impl_->last_status; }
+
+robot::Pose2D SimWorld::truePose() const {
+  const detail::BodyState body = impl_->scene.robotState();
+  return {body.x_mm, body.y_mm, robot::wrapDeg(body.angle_rad * kRadToDeg)};
+}
+
+double SimWorld::timeS() const { return impl_->timeS(); }
+
+void SimWorld::setPose(robot::Pose2D pose) { impl_->restartAt(pose); }
+
+bool SimWorld::contactsTouched() const {
+  return impl_->scene.robotTouches(detail::ShapeTag::kContacts);
+}
+
+std::array<bool, 2> SimWorld::endStopsTouched() const {
+  return {impl_->scene.robotTouches(detail::ShapeTag::kEndStopLeft),
+          impl_->scene.robotTouches(detail::ShapeTag::kEndStopRight)};
+}
+
+bool SimWorld::overGreenTape() const {
+  return impl_->scene.robotTouches(detail::ShapeTag::kGreenTape);
+}
+
+bool SimWorld::overYellowTape() const {
+  return impl_->scene.robotTouches(detail::ShapeTag::kYellowTape);
+}
+
+std::uint64_t SimWorld::stateHash() const {
+  StateHasher hasher;
+  const detail::BodyState body = impl_->scene.robotState();
+  hasher.add(static_cast<std::uint64_t>(impl_->step_count));
+  for (const double value : {body.x_mm, body.y_mm, body.angle_rad, body.vx_mm_s, body.vy_mm_s,
+                             body.omega_rad_s}) {
+    hasher.add(value);
+  }
+  const robot::Pose2D odometry = impl_->odometry.pose();
+  for (const double value : {odometry.x_mm, odometry.y_mm, odometry.heading_deg}) hasher.add(value);
+  const robot::FirmwareMotionModel& firmware = impl_->firmware;
+  hasher.add(firmware.velocitySetpointMmS());
+  hasher.add(firmware.headingSetpointDeg());
+  hasher.add(firmware.headingMode());
+  hasher.add(firmware.watchdogTripped());
+  hasher.add(firmware.motorsEnabled());
+  hasher.add(firmware.maxVelMmS());
+  hasher.add(firmware.maxRotVelDegS());
+  hasher.add(impl_->setpoints.vel_mm_s);
+  hasher.add(impl_->setpoints.rot_vel_deg_s);
+  for (const detail::StallDetector& detector : impl_->stall) {
+    hasher.add(detector.stalled());
+    hasher.add(static_cast<std::uint64_t>(detector.blockedSteps()));
+  }
+  const robot::RobotStatus& status = impl_->last_status;
+  hasher.add(status.cycle);
+  for (const double range_mm : status.sonar_range_mm) hasher.add(range_mm);
+  return hasher.value();
+}
+
+const LabMap& SimWorld::map() const { return impl_->map; }
+const SimConfig& SimWorld::config() const { return impl_->config; }
+const robot::FirmwareMotionModel& SimWorld::firmware() const { return impl_->firmware; }
+
+SimRobotBase::SimRobotBase(SimWorld& world) : world_(world) {}
+
+robot::StatusUpdate SimRobotBase::nextStatus() {
+  robot::StatusUpdate update;
+  update.ok = true;
+  update.status = world_.advanceToNextStatus();
+  return update;
+}
+
+void SimRobotBase::send(const robot::MotionCommand& command) {
+  world_.apply(robot::isAcceptable(command) ? command : robot::MotionCommand::stop());
+}
+
+std::string SimRobotBase::name() const { return "sim"; }
+
+}  // namespace speedy::world

@@ -1,0 +1,50 @@
+#include "wheel_traction.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace speedy::world::detail {
+
+WheelSpeeds wheelSpeeds(const BodyState& body, double heading_rad, double half_track_mm) {
+  const double forward_mm_s =
+      body.vx_mm_s * std::cos(heading_rad) + body.vy_mm_s * std::sin(heading_rad);
+  return {forward_mm_s - body.omega_rad_s * half_track_mm,
+          forward_mm_s + body.omega_rad_s * half_track_mm};
+}
+
+BodyState driveWheels(const BodyState& body, double left_setpoint_mm_s,
+                      double right_setpoint_mm_s, const TractionModel& model, double dt_s) {
+  const double c = std::cos(body.angle_rad);
+  const double s = std::sin(body.angle_rad);
+  double forward_mm_s = body.vx_mm_s * c + body.vy_mm_s * s;
+  double lateral_mm_s = -body.vx_mm_s * s + body.vy_mm_s * c;
+  double omega_rad_s = body.omega_rad_s;
+  const double h = model.half_track_mm;
+  const double m = model.mass_kg;
+  const double inertia = model.inertia_kg_mm2;
+
+  // The pair of wheel impulses (kg mm/s) that brings both wheel speeds exactly to their setpoints,
+  // solved together since each wheel's push also turns the body; then each bounded by its motor.
+  const double left_error = left_setpoint_mm_s - (forward_mm_s - omega_rad_s * h);
+  const double right_error = right_setpoint_mm_s - (forward_mm_s + omega_rad_s * h);
+  const double sum = m * (left_error + right_error) / 2.0;
+  const double difference = inertia / (h * h) * (right_error - left_error) / 2.0;
+  const double motor_limit = model.motor_force_limit_n * 1000.0 * dt_s;  // N -> kg mm/s^2
+  const double left_impulse = std::clamp((sum - difference) / 2.0, -motor_limit, motor_limit);
+  const double right_impulse = std::clamp((sum + difference) / 2.0, -motor_limit, motor_limit);
+  forward_mm_s += (left_impulse + right_impulse) / m;
+  omega_rad_s += (right_impulse - left_impulse) * h / inertia;
+
+  // Both wheels sit on the axle through the centre of mass, so their sideways impulses only
+  // translate the body.
+  const double grip_limit = 2.0 * model.lateral_grip_n * 1000.0 * dt_s;
+  lateral_mm_s += std::clamp(-m * lateral_mm_s, -grip_limit, grip_limit) / m;
+
+  BodyState result = body;
+  result.vx_mm_s = forward_mm_s * c - lateral_mm_s * s;
+  result.vy_mm_s = forward_mm_s * s + lateral_mm_s * c;
+  result.omega_rad_s = omega_rad_s;
+  return result;
+}
+
+}  // namespace speedy::world::detail

@@ -8,6 +8,7 @@ packages=(
   libbox2d-dev libopencv-dev libosmesa6-dev libeigen3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
+  slurmctld slurmd slurm-client munge
 )
 
 missing=()

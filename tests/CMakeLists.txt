@@ -5,3 +5,9 @@ speedy_add_test_folder(render DEPS speedy_render opencv_imgcodecs nlohmann_json:
 speedy_add_test_folder(controller DEPS speedy_controller opencv_imgcodecs)
 speedy_add_test_folder(hw DEPS speedy_hw)
 speedy_add_test_folder(engine DEPS speedy_engine)
+
+# A batch as a real Slurm job array on a single-node Slurm the test starts itself.
+add_test(NAME engine.slurm_array_equals_single_run
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/engine/slurm_array_test.sh $<TARGET_FILE:speedy>
+                 ${PROJECT_SOURCE_DIR})
+set_tests_properties(engine.slurm_array_equals_single_run PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)

@@ -96,6 +96,7 @@ struct DockStation {
   double end_stop_size_mm = 30.0;
   double base_depth_mm = 150.0;      // the station body behind the contacts, up to the wall
   double contact_spring_mm = 15.0;   // how far the contacts give when pressed
+  double contact_pad_width_mm = 200.0;  // width of the spring contacts across the station
   // Derived solids, in the map frame:
   std::array<OrientedBox, 2> guides;     // left and right rails (left as seen by the docked robot)
   std::array<OrientedBox, 2> end_stops;  // left and right blocks

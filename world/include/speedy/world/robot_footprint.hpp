@@ -11,7 +11,7 @@
 
 namespace speedy::world {
 
-inline constexpr double kFootprintChamferMm = 20.0;
+inline constexpr double kFootprintChamferMm = 10.0;
 inline constexpr std::size_t kFootprintVertexCount = 8;
 
 using Footprint = std::array<Point2, kFootprintVertexCount>;

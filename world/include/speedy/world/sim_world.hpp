@@ -3,7 +3,7 @@
 // out once per 100 ms status cycle, as the real robot sends its status packets.
 //
 // The model, and where it departs from the device (all figures are SimConfig defaults):
-// - Body: top-down, zero gravity; the footprint of robot_footprint.hpp (500 x 400 mm box with 20 mm
+// - Body: top-down, zero gravity; the footprint of robot_footprint.hpp (500 x 400 mm box with 10 mm
 //   chamfers), 9 kg (assumed), its centre of mass on the wheel axle midpoint, which is also the
 //   robot's reference point. Box2D works in units of 100 mm so that its 5 mm "linear slop" becomes
 //   0.5 mm: bodies come to rest about 1.5 mm apart instead of 15 mm.

@@ -1,0 +1,103 @@
+#pragma once
+// The robot side of the Pioneer protocol over byte streams, in front of a SimulatedPioneer: the
+// protocol emulator behind `speedy emulate`, as MobileSim is for ARIA programs.
+//
+// Per connection: SYNC0/1/2 echoed (SYNC2 with name, class, subclass), OPEN starts status packets,
+// CLOSE stops them. Open connections get a SIP every status cycle (100 ms of simulated time), paced to
+// real time times the speed factor. Motion commands (VEL, HEAD, DHEAD, RVEL, SETV, SETRV, STOP,
+// ENABLE, PULSE) go to the simulated robot at once; SIM_SET_POSE, SIM_RESET, SIM_STAT (see
+// sim_stat.hpp) and SIM_EXIT are answered in any state. A client that vanishes without CLOSE is not
+// stopped by the server: the firmware's 2 s watchdog does it, as on the robot.
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "speedy/hw/byte_stream.hpp"
+#include "speedy/hw/packet_codec.hpp"
+#include "speedy/hw/pioneer_protocol.hpp"
+#include "speedy/hw/simulated_pioneer.hpp"
+#include "speedy/hw/tcp_stream.hpp"
+#include "speedy/robot/pioneer1.hpp"
+
+namespace speedy::hw {
+
+struct PioneerServerConfig {
+  RobotIdentity identity{"Speedy", "Pioneer", "pion1m"};
+  robot::Pioneer1Params params = robot::pioneer1();
+  // Simulated seconds per real second; 0 runs unpaced (as fast as the machine goes).
+  double speed_factor = 1.0;
+  // Per packet; a line nobody reads (a pty without a client) drops what does not fit in time.
+  double write_timeout_s = 0.02;
+  // Connection events, one line each ("tcp:127.0.0.1:40112: SYNC done, robot Speedy"). May be empty.
+  std::function<void(const std::string&)> log;
+};
+
+struct ServerStats {
+  std::uint64_t cycles = 0;              // status cycles simulated
+  std::uint64_t statuses_sent = 0;
+  std::uint64_t commands_received = 0;   // valid packets from clients
+  std::uint64_t motion_commands = 0;     // of which applied to the robot
+  std::uint64_t unsupported_commands = 0;
+  std::uint64_t malformed_commands = 0;
+  std::uint64_t sessions_opened = 0;     // OPENs
+  std::uint64_t sim_stats_sent = 0;
+  std::uint64_t rejected_packets = 0;    // bad count or checksum, all connections
+  double last_cycle_real_s = 0.0;        // real time the last status cycle took
+};
+
+class PioneerServer {
+ public:
+  PioneerServer(SimulatedPioneer& robot, PioneerServerConfig config = {});
+  ~PioneerServer();
+  PioneerServer(const PioneerServer&) = delete;
+  PioneerServer& operator=(const PioneerServer&) = delete;
+
+  // A line that stays for the server's life (the pseudo-terminal master, or a test stream).
+  void addLine(std::unique_ptr<ByteStream> line);
+  // A listener; every accepted connection is served until it closes.
+  void addListener(std::unique_ptr<TcpListener> listener);
+
+  // Serves until `stop` becomes true or a client sends SIM_EXIT. Returns the SIM_EXIT code, else 0.
+  int run(const std::atomic<bool>& stop);
+
+  // One status cycle: serves input until the cycle's paced end, advances the simulation one cycle and
+  // sends the status to every open connection. run() is this in a loop.
+  void runCycle();
+
+  bool exitRequested() const { return exit_requested_.load(); }
+  int exitCode() const { return exit_code_.load(); }
+  // Thread-safe.
+  ServerStats stats() const;
+  // Open connections right now. Thread-safe.
+  int openSessions() const;
+
+ private:
+  struct Session;
+  void serveUntil(Deadline deadline);
+  bool serveOnce();
+  void handle(Session& session, const Packet& packet);
+  void handleSimCommand(Session& session, const Packet& packet);
+  void sendTo(Session& session, const std::vector<std::uint8_t>& bytes);
+  void sendSimStat(Session& session);
+  void log(const std::string& line) const;
+
+  SimulatedPioneer& robot_;
+  PioneerServerConfig config_;
+  std::vector<std::unique_ptr<TcpListener>> listeners_;
+  std::vector<std::unique_ptr<Session>> sessions_;
+  std::atomic<bool> exit_requested_{false};
+  std::atomic<int> exit_code_{0};
+  Deadline next_cycle_{};
+  bool pacing_started_ = false;
+  std::uint64_t cycles_since_reset_ = 0;
+  mutable std::mutex stats_mutex_;
+  ServerStats stats_;
+  int open_sessions_ = 0;
+};
+
+}  // namespace speedy::hw

@@ -1,0 +1,45 @@
+#pragma once
+// TCP both ways: the client connection to a simulator (MobileSim's port 8101, or `speedy emulate`),
+// and the listener the emulator serves on.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "speedy/hw/fd_stream.hpp"
+
+namespace speedy::hw {
+
+class TcpStream : public FdStream {
+ public:
+  // Connects to `host`:`port` within `timeout_s`, with Nagle's algorithm off (the protocol sends small
+  // packets that must go out at once). Throws std::runtime_error naming host and port on failure.
+  static std::unique_ptr<TcpStream> connect(const std::string& host, int port, double timeout_s);
+
+  // Wraps an accepted connection.
+  TcpStream(int fd, std::string description) : FdStream(fd, std::move(description), true) {}
+};
+
+class TcpListener {
+ public:
+  // Listens on `bind_address`:`port`; port 0 picks a free port (see port()). Throws
+  // std::runtime_error naming the address on failure (port in use, bad address).
+  TcpListener(const std::string& bind_address, int port);
+  ~TcpListener();
+  TcpListener(const TcpListener&) = delete;
+  TcpListener& operator=(const TcpListener&) = delete;
+
+  // Waits until `deadline` for a client; nullptr if none came.
+  std::unique_ptr<TcpStream> accept(Deadline deadline);
+
+  int port() const { return port_; }
+  int fd() const { return fd_; }
+  std::string describe() const;
+
+ private:
+  int fd_ = -1;
+  std::string bind_address_;
+  int port_ = 0;
+};
+
+}  // namespace speedy::hw

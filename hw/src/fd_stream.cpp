@@ -1,0 +1,105 @@
+#include "speedy/hw/fd_stream.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+
+namespace speedy::hw {
+
+namespace {
+
+// Milliseconds left until `deadline`, rounded up so poll() never wakes before it; 0 if passed.
+int millisecondsUntil(Deadline deadline) {
+  const auto left = deadline - Clock::now();
+  if (left <= Clock::duration::zero()) return 0;
+  const auto ms = std::chrono::ceil<std::chrono::milliseconds>(left).count();
+  return static_cast<int>(std::min<long long>(ms, 1'000'000));
+}
+
+}  // namespace
+
+std::string systemError(const std::string& what, int error_number) {
+  return what + ": " + std::strerror(error_number);
+}
+
+FdStream::FdStream(int fd, std::string description, bool is_socket)
+    : fd_(fd), description_(std::move(description)), is_socket_(is_socket) {
+  if (fd_ >= 0) {
+    const int flags = ::fcntl(fd_, F_GETFL);
+    if (flags >= 0) ::fcntl(fd_, F_SETFL, flags | O_NONBLOCK);
+  }
+}
+
+FdStream::~FdStream() { FdStream::close(); }
+
+void FdStream::close() {
+  if (fd_ >= 0) {
+    ::close(fd_);
+    fd_ = -1;
+  }
+}
+
+IoResult FdStream::read(std::span<std::uint8_t> buffer, Deadline deadline) {
+  if (fd_ < 0) return {IoStatus::kClosed, 0, description_ + " is closed"};
+  if (buffer.empty()) return {IoStatus::kOk, 0, {}};
+  while (true) {
+    const ssize_t got = ::read(fd_, buffer.data(), buffer.size());
+    if (got > 0) return {IoStatus::kOk, static_cast<std::size_t>(got), {}};
+    if (got == 0) return {IoStatus::kClosed, 0, description_ + ": end of stream (peer gone)"};
+    if (errno == EINTR) continue;
+    if (errno != EAGAIN && errno != EWOULDBLOCK) {
+      return {IoStatus::kError, 0, systemError("reading " + description_, errno)};
+    }
+    pollfd waiter{fd_, POLLIN, 0};
+    const int ready = ::poll(&waiter, 1, millisecondsUntil(deadline));
+    if (ready < 0) {
+      if (errno == EINTR) return {IoStatus::kTimeout, 0, {}};
+      return {IoStatus::kError, 0, systemError("waiting on " + description_, errno)};
+    }
+    if (ready == 0) return {IoStatus::kTimeout, 0, {}};
+    // POLLIN or POLLHUP/POLLERR: the next read() tells which.
+    if ((waiter.revents & POLLNVAL) != 0) {
+      return {IoStatus::kError, 0, description_ + ": descriptor no longer valid"};
+    }
+  }
+}
+
+IoResult FdStream::write(std::span<const std::uint8_t> bytes, Deadline deadline) {
+  if (fd_ < 0) return {IoStatus::kClosed, 0, description_ + " is closed"};
+  std::size_t written = 0;
+  while (written < bytes.size()) {
+    const std::uint8_t* data = bytes.data() + written;
+    const std::size_t left = bytes.size() - written;
+    const ssize_t put = is_socket_ ? ::send(fd_, data, left, MSG_NOSIGNAL) : ::write(fd_, data, left);
+    if (put > 0) {
+      written += static_cast<std::size_t>(put);
+      continue;
+    }
+    if (put < 0 && errno == EINTR) continue;
+    if (put < 0 && errno != EAGAIN && errno != EWOULDBLOCK) {
+      const int error_number = errno;
+      const IoStatus status =
+          (error_number == EPIPE || error_number == ECONNRESET || error_number == EIO)
+              ? IoStatus::kClosed
+              : IoStatus::kError;
+      return {status, written, systemError("writing " + description_, error_number)};
+    }
+    pollfd waiter{fd_, POLLOUT, 0};
+    const int ready = ::poll(&waiter, 1, millisecondsUntil(deadline));
+    if (ready < 0 && errno != EINTR) {
+      return {IoStatus::kError, written, systemError("waiting on " + description_, errno)};
+    }
+    if (ready <= 0) return {IoStatus::kTimeout, written, {}};
+    if ((waiter.revents & (POLLHUP | POLLERR)) != 0 && (waiter.revents & POLLOUT) == 0) {
+      return {IoStatus::kClosed, written, description_ + ": hang-up while writing"};
+    }
+  }
+  return {IoStatus::kOk, written, {}};
+}
+
+}  // namespace speedy::hw

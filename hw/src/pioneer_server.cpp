@@ -1,0 +1,283 @@
+#include "speedy/hw/pioneer_server.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <thread>
+
+#include "speedy/hw/sim_stat.hpp"
+#include "speedy/hw/sip.hpp"
+
+namespace speedy::hw {
+
+struct PioneerServer::Session {
+  enum class State { kWaitSync0, kWaitSync1, kWaitSync2, kSynced, kOpen };
+  std::unique_ptr<ByteStream> stream;
+  bool permanent = false;
+  State state = State::kWaitSync0;
+  PacketDecoder decoder;
+  int sim_stat_mode = 0;  // 2: a SIMSTAT before every SIP
+  bool broken = false;
+  std::uint64_t counted_rejections = 0;
+};
+
+PioneerServer::PioneerServer(SimulatedPioneer& robot, PioneerServerConfig config)
+    : robot_(robot), config_(std::move(config)) {}
+
+PioneerServer::~PioneerServer() = default;
+
+void PioneerServer::log(const std::string& line) const {
+  if (config_.log) config_.log(line);
+}
+
+void PioneerServer::addLine(std::unique_ptr<ByteStream> line) {
+  auto session = std::make_unique<Session>();
+  session->stream = std::move(line);
+  session->permanent = true;
+  sessions_.push_back(std::move(session));
+}
+
+void PioneerServer::addListener(std::unique_ptr<TcpListener> listener) {
+  listeners_.push_back(std::move(listener));
+}
+
+ServerStats PioneerServer::stats() const {
+  std::lock_guard lock(stats_mutex_);
+  return stats_;
+}
+
+int PioneerServer::openSessions() const {
+  std::lock_guard lock(stats_mutex_);
+  return open_sessions_;
+}
+
+int PioneerServer::run(const std::atomic<bool>& stop) {
+  while (!stop.load() && !exit_requested_.load()) runCycle();
+  return exit_code_.load();
+}
+
+void PioneerServer::runCycle() {
+  const auto cycle_start = Clock::now();
+  if (config_.speed_factor > 0.0) {
+    const auto period = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(config_.params.status_cycle_s / config_.speed_factor));
+    if (!pacing_started_ || cycle_start > next_cycle_ + period) {
+      // First cycle, or we fell more than a cycle behind (a stalled machine): do not burst to catch up.
+      next_cycle_ = cycle_start + period;
+      pacing_started_ = true;
+    }
+    serveUntil(next_cycle_);
+    next_cycle_ += period;
+  } else {
+    serveUntil(Clock::now());
+  }
+  if (exit_requested_.load()) return;
+
+  const robot::RobotStatus status = robot_.advanceToNextStatus();
+  ++cycles_since_reset_;
+  const std::vector<std::uint8_t> sip = encodeSip(sipFromStatus(status, robot_.timeS(), config_.params));
+  std::uint64_t sent = 0;
+  for (auto& session : sessions_) {
+    if (session->broken || session->state != Session::State::kOpen) continue;
+    if (session->sim_stat_mode == 2) sendSimStat(*session);
+    sendTo(*session, sip);
+    ++sent;
+  }
+  std::lock_guard lock(stats_mutex_);
+  ++stats_.cycles;
+  stats_.statuses_sent += sent;
+  stats_.last_cycle_real_s = std::chrono::duration<double>(Clock::now() - cycle_start).count();
+}
+
+void PioneerServer::serveUntil(Deadline deadline) {
+  while (true) {
+    const bool busy = serveOnce();
+    if (exit_requested_.load()) return;
+    const auto now = Clock::now();
+    if (now >= deadline) return;
+    // Nothing arrived: nap briefly. 1 ms bounds the added latency well below a status cycle.
+    if (!busy) std::this_thread::sleep_for(std::min<Clock::duration>(deadline - now, std::chrono::milliseconds(1)));
+  }
+}
+
+bool PioneerServer::serveOnce() {
+  bool busy = false;
+  for (auto& listener : listeners_) {
+    while (auto stream = listener->accept(Clock::now())) {
+      log(stream->describe() + ": connected");
+      auto session = std::make_unique<Session>();
+      session->stream = std::move(stream);
+      sessions_.push_back(std::move(session));
+      busy = true;
+    }
+  }
+  std::uint8_t buffer[512];
+  for (std::size_t index = 0; index < sessions_.size() && !exit_requested_.load(); ++index) {
+    Session& session = *sessions_[index];
+    if (session.broken) continue;
+    const IoResult result = session.stream->read(buffer, Clock::now());
+    if (result.broken()) {
+      log(session.stream->describe() + ": " + result.error);
+      session.broken = true;
+      continue;
+    }
+    if (result.bytes == 0) continue;
+    busy = true;
+    for (const Packet& packet : session.decoder.feed(std::span(buffer, result.bytes))) {
+      handle(session, packet);
+    }
+    const std::uint64_t rejected = session.decoder.stats().rejected();
+    if (rejected != session.counted_rejections) {
+      std::lock_guard lock(stats_mutex_);
+      stats_.rejected_packets += rejected - session.counted_rejections;
+      session.counted_rejections = rejected;
+    }
+  }
+  // Closed connections leave; their robot keeps its setpoints until the watchdog stops it.
+  const auto closed = std::remove_if(sessions_.begin(), sessions_.end(), [](const auto& session) {
+    return session->broken && !session->permanent;
+  });
+  sessions_.erase(closed, sessions_.end());
+  int open = 0;
+  for (const auto& session : sessions_) {
+    open += (!session->broken && session->state == Session::State::kOpen) ? 1 : 0;
+  }
+  std::lock_guard lock(stats_mutex_);
+  open_sessions_ = open;
+  return busy;
+}
+
+void PioneerServer::sendTo(Session& session, const std::vector<std::uint8_t>& bytes) {
+  const IoResult result = session.stream->write(bytes, deadlineIn(config_.write_timeout_s));
+  if (result.broken()) {
+    log(session.stream->describe() + ": " + result.error);
+    session.broken = true;
+  }
+}
+
+void PioneerServer::sendSimStat(Session& session) {
+  SimStat stat;
+  stat.sim_interval_ms = static_cast<std::uint16_t>(std::lround(config_.params.status_cycle_s * 1000.0));
+  stat.real_interval_ms = config_.speed_factor > 0.0
+                              ? static_cast<std::uint16_t>(std::min(
+                                    65535.0, std::round(stat.sim_interval_ms / config_.speed_factor)))
+                              : 0;
+  {
+    std::lock_guard lock(stats_mutex_);
+    stat.last_interval_ms =
+        static_cast<std::uint16_t>(std::min(65535.0, std::round(stats_.last_cycle_real_s * 1000.0)));
+    ++stats_.sim_stats_sent;
+  }
+  stat.true_pose = robot_.truePose();
+  stat.sim_time_s = robot_.timeS();
+  stat.sim_cycles = static_cast<std::uint32_t>(cycles_since_reset_);
+  sendTo(session, encodeSimStat(stat));
+}
+
+void PioneerServer::handleSimCommand(Session& session, const Packet& packet) {
+  std::string error;
+  switch (packet.type) {
+    case cmd::kSimSetPose:
+      if (const auto pose = decodeSimSetPose(packet, &error)) {
+        robot_.setPose(*pose);
+        return;
+      }
+      break;
+    case cmd::kSimReset:
+      robot_.reset();
+      cycles_since_reset_ = 0;
+      return;
+    case cmd::kSimStat: {
+      const CommandArgument argument = decodeArgument(packet);
+      const int mode = argument.kind == CommandArgument::Kind::kInteger ? argument.integer : 1;
+      if (mode == 0 || mode == 2) session.sim_stat_mode = mode;
+      if (mode != 0) sendSimStat(session);
+      return;
+    }
+    case cmd::kSimExit: {
+      const CommandArgument argument = decodeArgument(packet);
+      exit_code_ = argument.kind == CommandArgument::Kind::kInteger ? argument.integer : 0;
+      exit_requested_ = true;
+      log(session.stream->describe() + ": SIM_EXIT " + std::to_string(exit_code_.load()));
+      return;
+    }
+    default: break;
+  }
+  std::lock_guard lock(stats_mutex_);
+  ++stats_.malformed_commands;
+  if (!error.empty()) log(session.stream->describe() + ": " + error);
+}
+
+void PioneerServer::handle(Session& session, const Packet& packet) {
+  using State = Session::State;
+  {
+    std::lock_guard lock(stats_mutex_);
+    ++stats_.commands_received;
+  }
+  if (packet.type == cmd::kSimSetPose || packet.type == cmd::kSimReset ||
+      packet.type == cmd::kSimStat || packet.type == cmd::kSimExit) {
+    handleSimCommand(session, packet);
+    return;
+  }
+
+  if (session.state != State::kOpen) {
+    // The handshake; numbers 0..2 are SYNC0..2 here, OPEN/CLOSE once synced.
+    switch (packet.type) {
+      case cmd::kSync0:
+        sendTo(session, encodePacket(pkt::kSync0));
+        session.state = State::kWaitSync1;
+        return;
+      case cmd::kSync1:
+        if (session.state == State::kWaitSync1) {
+          sendTo(session, encodePacket(pkt::kSync1));
+          session.state = State::kWaitSync2;
+        } else if (session.state == State::kSynced) {
+          session.state = State::kOpen;
+          session.sim_stat_mode = 0;
+          log(session.stream->describe() + ": OPEN");
+          std::lock_guard lock(stats_mutex_);
+          ++stats_.sessions_opened;
+        }
+        return;
+      case cmd::kSync2:
+        if (session.state == State::kWaitSync2) {
+          sendTo(session, encodeSync2Reply(config_.identity));
+          session.state = State::kSynced;
+        } else if (session.state == State::kSynced) {
+          session.state = State::kWaitSync0;  // CLOSE before OPEN
+        }
+        return;
+      default:
+        // Commands before OPEN are ignored, as the firmware does.
+        return;
+    }
+  }
+
+  switch (packet.type) {
+    case cmd::kOpen: return;
+    case cmd::kClose:
+      robot_.apply(robot::MotionCommand::stop());
+      session.state = State::kWaitSync0;
+      session.sim_stat_mode = 0;
+      log(session.stream->describe() + ": CLOSE");
+      return;
+    case cmd::kEStop:
+      robot_.apply(robot::MotionCommand::stop());
+      return;
+    default: break;
+  }
+  std::string error;
+  if (const auto command = decodeMotionCommand(packet, &error)) {
+    robot_.apply(*command);
+    std::lock_guard lock(stats_mutex_);
+    ++stats_.motion_commands;
+    return;
+  }
+  std::lock_guard lock(stats_mutex_);
+  if (error.empty()) {
+    ++stats_.unsupported_commands;
+  } else {
+    ++stats_.malformed_commands;
+  }
+}
+
+}  // namespace speedy::hw

@@ -1,0 +1,149 @@
+// `speedy batch`, `speedy merge` and `speedy compare`: Monte Carlo docking statistics.
+
+#include <set>
+#include <thread>
+#include <iostream>
+
+#include <fmt/format.h>
+
+#include "cli_util.hpp"
+#include "command_registry.hpp"
+#include "speedy/engine/batch.hpp"
+
+namespace speedy::cli {
+namespace {
+
+struct BatchOptions {
+  std::uint64_t trials = 100;
+  std::string map_path;
+  int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::uint64_t seed = 1;
+  std::string profile = "improved";
+  std::string lighting = "nominal";
+  std::string out_dir = "out/batch";
+  bool resume = false;
+  std::string shard;
+  double max_time_s = 600.0;
+};
+
+void addCommonOptions(CLI::App* command, BatchOptions& options) {
+  command->add_option("--trials", options.trials, "Number of trials")->check(CLI::PositiveNumber)->capture_default_str();
+  command->add_option("--map", options.map_path, "ARIA .map file")->capture_default_str();
+  command->add_option("--jobs", options.jobs, "Worker processes")->check(CLI::PositiveNumber)->capture_default_str();
+  command->add_option("--seed", options.seed, "Batch seed: trial i is drawn from (seed, i)")->capture_default_str();
+  command->add_option("--lighting", options.lighting, "Lighting")->check(CLI::IsMember({"nominal", "random"}))->capture_default_str();
+  command->add_option("--max-time", options.max_time_s, "Cap on each trial's simulated time, seconds")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  command->add_option("--out", options.out_dir, "Output folder")->capture_default_str();
+}
+
+engine::BatchConfig toConfig(const BatchOptions& options, const std::string& profile,
+                             const std::string& out_dir) {
+  engine::BatchConfig config;
+  config.map_path = options.map_path;
+  config.trials = options.trials;
+  config.seed = options.seed;
+  config.profile = controller::parseProfile(profile);
+  config.lighting = engine::parseLightingMode(options.lighting);
+  config.jobs = options.jobs;
+  config.out_dir = out_dir;
+  config.resume = options.resume;
+  if (!options.shard.empty()) config.shard = engine::parseShard(options.shard);
+  config.limits.max_time_s = options.max_time_s;
+  return config;
+}
+
+engine::BatchReport runWithProgress(const engine::BatchConfig& config, const std::string& label) {
+  const std::size_t total = config.shard
+                                ? engine::shardIndices(config.trials, config.shard->shard, config.shard->count).size()
+                                : config.trials;
+  Progress progress(label, total);
+  engine::BatchReport report =
+      engine::runBatch(config, [&](std::size_t done, std::size_t, double wall_s) { progress.update(done, wall_s); });
+  progress.finish();
+  return report;
+}
+
+int runBatchCommand(const BatchOptions& options) {
+  const engine::BatchConfig config = toConfig(options, options.profile, options.out_dir);
+  const engine::BatchReport report = runWithProgress(config, "batch");
+  std::cout << engine::formatSummary(report.summary);
+  std::cout << fmt::format("ran {} trials in {:.1f} s wall with {} workers (peak worker memory {:.0f} MB)\n",
+                           report.ran_now, report.wall_time_s, options.jobs, report.peak_worker_rss_mb);
+  std::cout << fmt::format("wrote {0}/trials.jsonl, {0}/summary.json, {0}/heatmap_success.png, {0}/heatmap_time.png\n",
+                           options.out_dir);
+  return 0;
+}
+
+int runCompareCommand(const BatchOptions& options) {
+  std::vector<nlohmann::json> summaries;
+  for (const std::string profile : {"seed", "improved"}) {
+    engine::BatchConfig config = toConfig(options, profile, options.out_dir + "/" + profile);
+    summaries.push_back(runWithProgress(config, profile).summary);
+  }
+  auto cell = [](const nlohmann::json& value, const char* format) {
+    return value.is_number() ? fmt::format(fmt::runtime(format), value.get<double>()) : std::string("-");
+  };
+  std::cout << fmt::format("{:<24}{:>16}{:>16}\n", "same start poses", "seed", "improved");
+  std::cout << fmt::format("{:<24}{:>16}{:>16}\n", "trials", summaries[0]["trials"].get<int>(), summaries[1]["trials"].get<int>());
+  std::cout << fmt::format("{:<24}{:>16}{:>16}\n", "success rate",
+                           cell(summaries[0]["success_rate"], "{:.3f}"), cell(summaries[1]["success_rate"], "{:.3f}"));
+  std::cout << fmt::format("{:<24}{:>16}{:>16}\n", "95 % Wilson interval",
+                           cell(summaries[0]["wilson_low"], "{:.3f}") + ".." + cell(summaries[0]["wilson_high"], "{:.3f}"),
+                           cell(summaries[1]["wilson_low"], "{:.3f}") + ".." + cell(summaries[1]["wilson_high"], "{:.3f}"));
+  for (const char* key : {"p50", "p90", "max"}) {
+    std::cout << fmt::format("{:<24}{:>16}{:>16}\n", std::string("time to dock ") + key,
+                             cell(summaries[0]["time_to_dock_s"][key], "{:.1f} s"),
+                             cell(summaries[1]["time_to_dock_s"][key], "{:.1f} s"));
+  }
+  std::set<std::string> outcomes;
+  for (const auto& summary : summaries) {
+    for (const auto& [outcome, count] : summary["outcomes"].items()) outcomes.insert(outcome);
+  }
+  for (const std::string& outcome : outcomes) {
+    std::cout << fmt::format("{:<24}{:>16}{:>16}\n", outcome, summaries[0]["outcomes"].value(outcome, 0),
+                             summaries[1]["outcomes"].value(outcome, 0));
+  }
+  std::cout << fmt::format("wrote {0}/seed and {0}/improved\n", options.out_dir);
+  return 0;
+}
+
+const CommandRegistration kBatch{"", [](CLI::App& parent, int& exit_code) {
+  auto options = std::make_shared<BatchOptions>();
+  options->map_path = defaultMapPath().string();
+  CLI::App* command = parent.add_subcommand("batch", "Run N docking trials from random start poses in parallel");
+  addCommonOptions(command, *options);
+  command->add_option("--profile", options->profile, "Controller profile")
+      ->check(CLI::IsMember({"improved", "seed"}))->capture_default_str();
+  command->add_flag("--resume", options->resume, "Continue a batch in --out, skipping recorded trials");
+  command->add_option("--shard", options->shard, "Run only shard K of N (K/N, trials with index % N == K)");
+  command->callback([options, &exit_code] { exit_code = runBatchCommand(*options); });
+}};
+
+const CommandRegistration kCompare{"", [](CLI::App& parent, int& exit_code) {
+  auto options = std::make_shared<BatchOptions>();
+  options->map_path = defaultMapPath().string();
+  options->out_dir = "out/compare";
+  CLI::App* command = parent.add_subcommand(
+      "compare", "Run the seed and improved profiles from the same start poses and print them side by side");
+  addCommonOptions(command, *options);
+  command->add_flag("--resume", options->resume, "Continue both batches, skipping recorded trials");
+  command->callback([options, &exit_code] { exit_code = runCompareCommand(*options); });
+}};
+
+const CommandRegistration kMerge{"", [](CLI::App& parent, int& exit_code) {
+  auto dirs = std::make_shared<std::vector<std::string>>();
+  auto out_dir = std::make_shared<std::string>();
+  CLI::App* command = parent.add_subcommand("merge", "Combine the folders of batch shards into one");
+  command->add_option("dirs", *dirs, "Shard folders")->required()->check(CLI::ExistingDirectory);
+  command->add_option("--out", *out_dir, "Merged output folder")->required();
+  command->callback([dirs, out_dir, &exit_code] {
+    std::vector<std::filesystem::path> paths(dirs->begin(), dirs->end());
+    const nlohmann::json summary = engine::mergeBatches(paths, *out_dir);
+    std::cout << engine::formatSummary(summary);
+    exit_code = 0;
+  });
+}};
+
+}  // namespace
+}  // namespace speedy::cli

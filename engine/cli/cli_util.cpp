@@ -1,0 +1,68 @@
+#include "cli_util.hpp"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include <fmt/format.h>
+
+namespace speedy::cli {
+
+robot::Pose2D parsePose(const std::string& text, const std::string& flag) {
+  std::vector<double> values;
+  std::stringstream stream(text);
+  std::string part;
+  while (std::getline(stream, part, ',')) {
+    std::size_t used = 0;
+    double value = 0.0;
+    try {
+      value = std::stod(part, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != part.size() || !std::isfinite(value)) {
+      throw std::invalid_argument(flag + " '" + text + "': '" + part + "' is not a finite number");
+    }
+    values.push_back(value);
+  }
+  if (values.size() != 3) {
+    throw std::invalid_argument(flag + " '" + text + "': expected X_MM,Y_MM,TH_DEG");
+  }
+  return {values[0], values[1], values[2]};
+}
+
+std::filesystem::path defaultMapPath() {
+  const std::filesystem::path relative = "maps/lab.map";
+  if (std::filesystem::exists(relative)) return relative;
+  return std::filesystem::path(SPEEDY_SOURCE_DIR) / relative;
+}
+
+Progress::Progress(std::string what, std::size_t total)
+    : what_(std::move(what)), total_(total), terminal_(::isatty(STDERR_FILENO) == 1) {}
+
+void Progress::update(std::size_t done, double wall_s) {
+  const double rate = wall_s > 0.0 ? done / wall_s : 0.0;
+  const double eta_s = rate > 0.0 ? (total_ - done) / rate : 0.0;
+  if (terminal_) {
+    constexpr int kWidth = 30;
+    const int filled = total_ ? static_cast<int>(kWidth * done / total_) : kWidth;
+    std::fprintf(stderr, "\r%s [%s%s] %zu/%zu  %.2f/s  ETA %.0f s ", what_.c_str(),
+                 std::string(filled, '#').c_str(), std::string(kWidth - filled, '.').c_str(), done,
+                 total_, rate, eta_s);
+    std::fflush(stderr);
+  } else if (wall_s - last_print_s_ >= 5.0 || done == total_) {
+    last_print_s_ = wall_s;
+    std::fprintf(stderr, "%s: %zu/%zu done, %.2f/s, ETA %.0f s\n", what_.c_str(), done, total_, rate,
+                 eta_s);
+  }
+}
+
+void Progress::finish() {
+  if (terminal_) std::fprintf(stderr, "\n");
+}
+
+}  // namespace speedy::cli

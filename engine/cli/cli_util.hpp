@@ -1,0 +1,33 @@
+#pragma once
+// Small pieces the subcommands share: pose parsing, the default map, progress output.
+
+#include <cstddef>
+#include <filesystem>
+#include <string>
+
+#include "speedy/robot/robot_status.hpp"
+
+namespace speedy::cli {
+
+// Parses "X_MM,Y_MM,TH_DEG"; throws std::invalid_argument naming `flag` and the text otherwise.
+robot::Pose2D parsePose(const std::string& text, const std::string& flag);
+
+// maps/lab.map relative to the working directory, else the one in the source tree speedy was built
+// from, so `speedy dock` works from anywhere.
+std::filesystem::path defaultMapPath();
+
+// A progress bar with rate and ETA on a terminal (stderr), plain lines every few seconds otherwise.
+class Progress {
+ public:
+  Progress(std::string what, std::size_t total);
+  void update(std::size_t done, double wall_s);
+  void finish();
+
+ private:
+  std::string what_;
+  std::size_t total_;
+  bool terminal_;
+  double last_print_s_ = -1e9;
+};
+
+}  // namespace speedy::cli

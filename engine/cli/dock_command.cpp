@@ -1,0 +1,165 @@
+// `speedy dock`: one headless docking trial, the main job.
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include <fmt/format.h>
+
+#include "cli_util.hpp"
+#include "command_registry.hpp"
+#include "speedy/engine/lab_plot.hpp"
+#include "speedy/engine/sim_trial.hpp"
+#include "speedy/world/map_loader.hpp"
+
+namespace speedy::cli {
+namespace {
+
+struct DockOptions {
+  std::string map_path;
+  std::string start;
+  std::uint64_t seed = 1;
+  std::string profile = "improved";
+  double max_time_s = 600.0;
+  std::string lighting = "nominal";
+  std::string out_dir;
+  bool json = false;
+  bool video = false;
+};
+
+cv::Scalar stateColor(const std::string& state) {
+  // One colour per controller state, stable across runs.
+  static const std::vector<cv::Scalar> palette = {
+      {200, 120, 0}, {0, 160, 0}, {0, 140, 255}, {200, 0, 200}, {0, 0, 220}, {120, 120, 0}, {80, 80, 80}};
+  std::size_t hash = 0;
+  for (char c : state) hash = hash * 31 + static_cast<unsigned char>(c);
+  return palette[hash % palette.size()];
+}
+
+void writeTrace(const std::filesystem::path& path, const engine::TrialResult& result) {
+  std::ofstream out(path);
+  out << "time_s,state,true_x_mm,true_y_mm,true_heading_deg,odom_x_mm,odom_y_mm,odom_heading_deg,"
+         "landmark,obs_x,obs_y,cmd_vel_mm_s,cmd_heading_deg,left_stalled,right_stalled\n";
+  for (const engine::TraceRow& row : result.trace) {
+    out << fmt::format("{:.2f},{},{:.1f},{:.1f},{:.2f},{:.1f},{:.1f},{:.2f},{},{},{},{:.1f},{:.2f},{},{}\n",
+                       row.time_s, row.state, row.true_pose.x_mm, row.true_pose.y_mm,
+                       row.true_pose.heading_deg, row.odometry.x_mm, row.odometry.y_mm,
+                       row.odometry.heading_deg, row.landmark, row.obs_x, row.obs_y,
+                       row.cmd_vel_mm_s, row.cmd_heading_deg, int(row.left_stalled),
+                       int(row.right_stalled));
+  }
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+void writeTrajectoryPicture(const std::filesystem::path& path, const world::LabMap& map,
+                            const engine::TrialResult& result) {
+  engine::LabPlot plot(map);
+  std::vector<robot::Pose2D> poses;
+  std::vector<cv::Scalar> colors;
+  std::vector<std::pair<std::string, cv::Scalar>> legend;
+  for (const engine::TraceRow& row : result.trace) {
+    poses.push_back(row.true_pose);
+    colors.push_back(stateColor(row.state));
+    if (std::none_of(legend.begin(), legend.end(), [&](const auto& e) { return e.first == row.state; })) {
+      legend.emplace_back(row.state, stateColor(row.state));
+    }
+  }
+  plot.drawPath(poses, colors);
+  if (result.start_pose) plot.drawMarker(*result.start_pose, cv::Scalar(255, 0, 0), "start");
+  if (result.final_pose) {
+    plot.drawRobot(*result.final_pose, cv::Scalar(0, 0, 0));
+    plot.drawMarker(*result.final_pose, cv::Scalar(0, 0, 0), engine::toString(result.outcome));
+  }
+  plot.drawLegend(legend);
+  plot.save(path.string());
+}
+
+std::string humanSummary(const DockOptions& options, const engine::TrialResult& result) {
+  std::string text = fmt::format("speedy dock: {} after {:.1f} s simulated ({:.2f} s wall, {:.0f}x real time)\n",
+                                 engine::toString(result.outcome), result.sim_time_s, result.wall_time_s,
+                                 result.wall_time_s > 0 ? result.sim_time_s / result.wall_time_s : 0.0);
+  text += fmt::format("  {}\n", result.detail);
+  if (result.start_pose) {
+    text += fmt::format("  map {}, start ({:.0f} mm, {:.0f} mm, {:.0f} deg), profile {}, lighting {}, seed {}\n",
+                        options.map_path, result.start_pose->x_mm, result.start_pose->y_mm,
+                        result.start_pose->heading_deg, options.profile, options.lighting, options.seed);
+  }
+  text += "  time in state:";
+  for (const auto& [state, seconds] : result.time_in_state_s) text += fmt::format(" {} {:.1f} s,", state, seconds);
+  if (!result.time_in_state_s.empty()) text.pop_back();
+  text += fmt::format("\n  path {:.2f} m, stall recoveries {}, re-acquisitions {}, retries {}\n",
+                      result.path_length_mm / 1000.0, result.recoveries, result.reacquisitions, result.retries);
+  if (result.lateral_error_mm && result.heading_error_deg) {
+    text += fmt::format("  final error from the docked pose: lateral {:.1f} mm, heading {:.1f} deg\n",
+                        *result.lateral_error_mm, *result.heading_error_deg);
+  }
+  return text;
+}
+
+int runDock(const DockOptions& options) {
+  const world::LabMap map = world::loadMap(options.map_path);
+  engine::SimTrialConfig config;
+  config.seed = options.seed;
+  config.profile = controller::parseProfile(options.profile);
+  config.lighting = engine::parseLightingMode(options.lighting);
+  config.limits.max_time_s = options.max_time_s;
+  if (options.start == "random") {
+    config.start = engine::sampleStartPose(map, options.seed, 0);
+  } else if (!options.start.empty()) {
+    config.start = parsePose(options.start, "--start");
+  }
+  const std::filesystem::path out_dir = options.out_dir;
+  if (!options.out_dir.empty()) {
+    std::filesystem::create_directories(out_dir);
+    config.keep_trace = true;
+    if (options.video) config.video_path = out_dir / "camera.avi";
+  } else if (options.video) {
+    throw std::invalid_argument("--video needs --out DIR to write the video into");
+  }
+
+  engine::SimTrialRunner runner(map);
+  const engine::TrialResult result = runner.run(config);
+  nlohmann::json json = engine::toJson(result);
+  json["map"] = options.map_path;
+  json["seed"] = options.seed;
+  json["profile"] = options.profile;
+  json["lighting"] = options.lighting;
+
+  if (!options.out_dir.empty()) {
+    std::ofstream(out_dir / "result.json") << json.dump(2) << "\n";
+    writeTrace(out_dir / "trace.csv", result);
+    writeTrajectoryPicture(out_dir / "trajectory.png", map, result);
+  }
+  if (options.json) {
+    std::cout << json.dump() << std::endl;
+  } else {
+    std::cout << humanSummary(options, result);
+    if (!options.out_dir.empty()) std::cout << "  wrote " << out_dir.string() << "/{result.json,trace.csv,trajectory.png"
+                                            << (options.video ? ",camera.avi" : "") << "}\n";
+  }
+  return result.outcome == engine::Outcome::kDocked ? 0 : 2;
+}
+
+const CommandRegistration kRegistration{"", [](CLI::App& parent, int& exit_code) {
+  auto options = std::make_shared<DockOptions>();
+  options->map_path = defaultMapPath().string();
+  CLI::App* command = parent.add_subcommand(
+      "dock", "Run one headless docking trial (exit status 0 when DOCKED, 2 otherwise)");
+  command->add_option("--map", options->map_path, "ARIA .map file")->capture_default_str();
+  command->add_option("--start", options->start, "Start pose X_MM,Y_MM,TH_DEG, or 'random' (default: the map's RobotHome)");
+  command->add_option("--seed", options->seed, "Seed of every random stream")->capture_default_str();
+  command->add_option("--profile", options->profile, "Controller profile")
+      ->check(CLI::IsMember({"improved", "seed"}))->capture_default_str();
+  command->add_option("--max-time", options->max_time_s, "Cap on simulated time, seconds")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  command->add_option("--lighting", options->lighting, "Lighting")
+      ->check(CLI::IsMember({"nominal", "random"}))->capture_default_str();
+  command->add_option("--out", options->out_dir, "Write result.json, trace.csv and trajectory.png here");
+  command->add_flag("--json", options->json, "Print one JSON object instead of the summary");
+  command->add_flag("--video", options->video, "With --out: also write the camera view as camera.avi");
+  command->callback([options, &exit_code] { exit_code = runDock(*options); });
+}};
+
+}  // namespace
+}  // namespace speedy::cli

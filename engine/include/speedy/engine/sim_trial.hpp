@@ -1,0 +1,69 @@
+#pragma once
+// A docking trial in simulation: the Box2D base and sonar, the OSMesa camera, in-process vision and
+// the docking controller, on the simulation clock as fast as the CPU allows.
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "speedy/controller/profiles.hpp"
+#include "speedy/engine/trial.hpp"
+#include "speedy/render/lighting.hpp"
+#include "speedy/world/lab_map.hpp"
+#include "speedy/world/sim_world.hpp"
+
+namespace speedy::render {
+class LabRenderer;
+}
+
+namespace speedy::engine {
+
+enum class LightingMode { kNominal, kRandom };
+LightingMode parseLightingMode(const std::string& text);  // "nominal" | "random"
+std::string toString(LightingMode mode);
+
+struct SimTrialConfig {
+  std::optional<robot::Pose2D> start;  // empty: the map's RobotHome
+  std::uint64_t seed = 1;
+  controller::Profile profile = controller::Profile::kImproved;
+  LightingMode lighting = LightingMode::kNominal;
+  TrialLimits limits;
+  bool keep_trace = false;
+  world::SimConfig sim;
+  // When set, every camera frame is written to this video file (MJPG .avi).
+  std::optional<std::filesystem::path> video_path;
+};
+
+// Draws a start pose uniformly over the free floor (the robot's footprint clear of everything by
+// kStartMarginMm), with a uniform heading, from (seed, index) only.
+inline constexpr double kStartMarginMm = 50.0;
+robot::Pose2D sampleStartPose(const world::LabMap& map, std::uint64_t seed, std::uint64_t index);
+
+// Holds what a worker keeps between trials on one map: the map and its render context (created
+// once: an OSMesa context per process).
+class SimTrialRunner {
+ public:
+  explicit SimTrialRunner(world::LabMap map);
+  ~SimTrialRunner();
+  SimTrialRunner(const SimTrialRunner&) = delete;
+  SimTrialRunner& operator=(const SimTrialRunner&) = delete;
+
+  // Runs one trial. Throws std::invalid_argument for a map without a dock or start pose.
+  TrialResult run(const SimTrialConfig& config);
+
+  const world::LabMap& map() const { return map_; }
+
+ private:
+  world::LabMap map_;
+  std::unique_ptr<render::LabRenderer> renderer_;
+};
+
+// The batch's trial `index` with `seed`: its start pose, lighting and simulation seed all derive
+// from (seed, index), so a record never depends on which worker ran it.
+SimTrialConfig batchTrialConfig(const world::LabMap& map, std::uint64_t seed, std::uint64_t index,
+                                controller::Profile profile, LightingMode lighting,
+                                const TrialLimits& limits);
+
+}  // namespace speedy::engine

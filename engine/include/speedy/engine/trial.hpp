@@ -1,0 +1,111 @@
+#pragma once
+// One docking trial: a robot base, a vision source and the docking controller, cycled on the
+// robot's status clock until the controller finishes, the robot is stuck, or the time cap passes;
+// then the outcome is judged from ground truth, never from the controller's word.
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "speedy/controller/docking_controller.hpp"
+#include "speedy/controller/observation.hpp"
+#include "speedy/robot/robot_base.hpp"
+#include "speedy/world/lab_map.hpp"
+
+namespace speedy::engine {
+
+enum class Outcome { kDocked, kFalseDock, kTimeout, kStuck, kGaveUp, kLinkLost, kError };
+std::string toString(Outcome outcome);
+
+// How close to the docked pose counts as docked (documented in the README): the robot centre within
+// kDockLateralToleranceMm of the dock's centre line, its heading within kDockHeadingToleranceDeg of
+// the dock's, and its front pressed against the end stops (centre within kDockDepthToleranceMm of
+// the docked pose along the dock axis).
+inline constexpr double kDockLateralToleranceMm = 40.0;
+inline constexpr double kDockHeadingToleranceDeg = 8.0;
+inline constexpr double kDockDepthToleranceMm = 25.0;
+
+// The truth about the robot, where the backend can tell it (simulator, emulator's SIM_STAT).
+struct TruthSample {
+  robot::Pose2D pose;
+  std::optional<bool> contacts_touched;  // unknown where the backend does not say
+  std::optional<bool> both_end_stops_touched;
+};
+using TruthFn = std::function<std::optional<TruthSample>()>;
+
+// Lateral (mm, + = to the docked robot's left) and heading (deg) error of `pose` from the docked
+// pose, and its depth error along the dock axis (mm, + = not far enough in).
+struct DockError {
+  double lateral_mm = 0.0;
+  double heading_deg = 0.0;
+  double depth_mm = 0.0;
+};
+DockError dockError(const world::DockStation& dock, const robot::Pose2D& pose);
+bool isDocked(const world::DockStation& dock, const TruthSample& truth);
+
+struct TrialLimits {
+  double max_time_s = 600.0;  // simulated (or robot) time cap
+  // STUCK: the robot's true position stays within kStuckRadiusMm for this long while not finished.
+  double stuck_after_s = 60.0;
+};
+inline constexpr double kStuckRadiusMm = 100.0;
+
+struct TraceRow {
+  double time_s = 0.0;
+  std::string state;
+  robot::Pose2D true_pose;  // NaN where no truth is known
+  robot::Pose2D odometry;
+  std::string landmark;
+  int obs_x = controller::kNotSeen;
+  int obs_y = controller::kNotSeen;
+  double cmd_vel_mm_s = 0.0;
+  double cmd_heading_deg = 0.0;
+  bool left_stalled = false;
+  bool right_stalled = false;
+};
+
+struct TrialResult {
+  Outcome outcome = Outcome::kError;
+  std::string detail;  // why: the controller's verdict, the error message...
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+  std::optional<double> time_to_dock_s;
+  std::map<std::string, double> time_in_state_s;
+  double path_length_mm = 0.0;
+  int recoveries = 0;       // StallRecover engagements
+  int reacquisitions = 0;   // landmark lost then found again
+  int retries = 0;          // improved profile: phases restarted
+  bool controller_declared_docked = false;
+  std::optional<robot::Pose2D> start_pose;
+  std::optional<robot::Pose2D> final_pose;
+  std::optional<double> lateral_error_mm;
+  std::optional<double> heading_error_deg;
+  std::vector<TraceRow> trace;  // filled when asked
+};
+
+struct LoopOptions {
+  TrialLimits limits;
+  bool keep_trace = false;
+  // Called after every cycle (for video frames, progress); may be empty.
+  std::function<void(const controller::CycleRecord&, const TraceRow&)> on_cycle;
+};
+
+// Runs the controller against any backend until it finishes, the link is lost, the robot is stuck
+// or time runs out, and judges the outcome with `truth` (when it gives nothing, a declared docking
+// is reported as the controller's verdict DOCKED with detail "unverified").
+TrialResult runDockingLoop(robot::RobotBase& base, controller::VisionSource& vision,
+                           controller::DockingController& controller,
+                           const world::DockStation* dock, const TruthFn& truth,
+                           const LoopOptions& options);
+
+// The JSON object of `result` (outcome, sim_time_s, wall_time_s, time_in_state_s,
+// lateral_error_mm, heading_error_deg, ...). Wall-clock fields are named wall_*.
+nlohmann::json toJson(const TrialResult& result);
+
+}  // namespace speedy::engine

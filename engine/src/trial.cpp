@@ -1,0 +1,216 @@
+#include "speedy/engine/trial.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "speedy/robot/firmware_motion_model.hpp"
+
+namespace speedy::engine {
+
+namespace {
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+nlohmann::json poseJson(const robot::Pose2D& pose) {
+  return {{"x_mm", pose.x_mm}, {"y_mm", pose.y_mm}, {"heading_deg", pose.heading_deg}};
+}
+
+template <typename T>
+nlohmann::json optionalJson(const std::optional<T>& value) {
+  return value ? nlohmann::json(*value) : nlohmann::json(nullptr);
+}
+
+robot::Pose2D unknownPose() {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  return {nan, nan, nan};
+}
+
+}  // namespace
+
+std::string toString(Outcome outcome) {
+  switch (outcome) {
+    case Outcome::kDocked: return "DOCKED";
+    case Outcome::kFalseDock: return "FALSE_DOCK";
+    case Outcome::kTimeout: return "TIMEOUT";
+    case Outcome::kStuck: return "STUCK";
+    case Outcome::kGaveUp: return "GAVE_UP";
+    case Outcome::kLinkLost: return "LINK_LOST";
+    case Outcome::kError: return "ERROR";
+  }
+  return "ERROR";
+}
+
+DockError dockError(const world::DockStation& dock, const robot::Pose2D& pose) {
+  const robot::Pose2D& docked = dock.docked_pose;
+  const double c = std::cos(docked.heading_deg * kDegToRad);
+  const double s = std::sin(docked.heading_deg * kDegToRad);
+  const double dx = pose.x_mm - docked.x_mm;
+  const double dy = pose.y_mm - docked.y_mm;
+  DockError error;
+  error.depth_mm = -(c * dx + s * dy);  // positive: the robot stopped short of the end stops
+  error.lateral_mm = -s * dx + c * dy;
+  error.heading_deg = robot::wrapDeg(pose.heading_deg - docked.heading_deg);
+  return error;
+}
+
+bool isDocked(const world::DockStation& dock, const TruthSample& truth) {
+  const DockError error = dockError(dock, truth.pose);
+  const bool posed = std::abs(error.lateral_mm) <= kDockLateralToleranceMm &&
+                     std::abs(error.heading_deg) <= kDockHeadingToleranceDeg &&
+                     std::abs(error.depth_mm) <= kDockDepthToleranceMm;
+  const bool touching = truth.contacts_touched.value_or(true) &&
+                        truth.both_end_stops_touched.value_or(true);
+  return posed && touching;
+}
+
+TrialResult runDockingLoop(robot::RobotBase& base, controller::VisionSource& vision,
+                           controller::DockingController& controller,
+                           const world::DockStation* dock, const TruthFn& truth,
+                           const LoopOptions& options) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  TrialResult result;
+  std::optional<TruthSample> last_truth;
+  robot::Pose2D stuck_anchor;
+  double stuck_anchor_time_s = 0.0;
+  double previous_time_s = std::numeric_limits<double>::quiet_NaN();
+  double start_time_s = std::numeric_limits<double>::quiet_NaN();
+  bool finished_by_limit = false;
+
+  if (truth) {
+    last_truth = truth();
+    if (last_truth) {
+      result.start_pose = last_truth->pose;
+      stuck_anchor = last_truth->pose;
+    }
+  }
+
+  while (!controller.finished()) {
+    const robot::StatusUpdate update = base.nextStatus();
+    if (!update.ok) {
+      result.outcome = Outcome::kLinkLost;
+      result.detail = update.error;
+      finished_by_limit = true;
+      break;
+    }
+    const robot::RobotStatus& status = update.status;
+    if (std::isnan(start_time_s)) {
+      start_time_s = status.time_s;
+      stuck_anchor_time_s = status.time_s;
+    }
+    const controller::CycleRecord record = controller.step(status, vision);
+    for (const robot::MotionCommand& command : record.commands) base.send(command);
+
+    const std::string state = controller::toString(record.state);
+    if (!std::isnan(previous_time_s)) {
+      result.time_in_state_s[state] += status.time_s - previous_time_s;
+    }
+    previous_time_s = status.time_s;
+    result.sim_time_s = status.time_s - start_time_s;
+
+    std::optional<TruthSample> now_truth = truth ? truth() : std::nullopt;
+    if (now_truth) {
+      if (last_truth) {
+        result.path_length_mm += std::hypot(now_truth->pose.x_mm - last_truth->pose.x_mm,
+                                            now_truth->pose.y_mm - last_truth->pose.y_mm);
+      }
+      last_truth = now_truth;
+      if (std::hypot(now_truth->pose.x_mm - stuck_anchor.x_mm,
+                     now_truth->pose.y_mm - stuck_anchor.y_mm) > kStuckRadiusMm) {
+        stuck_anchor = now_truth->pose;
+        stuck_anchor_time_s = status.time_s;
+      }
+    }
+
+    TraceRow row;
+    row.time_s = result.sim_time_s;
+    row.state = state;
+    row.true_pose = now_truth ? now_truth->pose : unknownPose();
+    row.odometry = status.odometry;
+    row.landmark = record.landmark == controller::Landmark::kGreen ? "green" : "yellow";
+    row.obs_x = record.observation.x;
+    row.obs_y = record.observation.y;
+    row.cmd_vel_mm_s = record.commanded_vel_mm_s;
+    row.cmd_heading_deg = record.commanded_heading_deg;
+    row.left_stalled = status.left_stalled;
+    row.right_stalled = status.right_stalled;
+    if (options.keep_trace) result.trace.push_back(row);
+    if (options.on_cycle) options.on_cycle(record, row);
+
+    result.recoveries = record.recoveries;
+    result.reacquisitions = record.reacquisitions;
+    result.retries = record.retries;
+
+    if (controller.finished()) break;
+    if (result.sim_time_s >= options.limits.max_time_s) {
+      result.outcome = Outcome::kTimeout;
+      result.detail = "no docking within the time cap";
+      finished_by_limit = true;
+      break;
+    }
+    if (now_truth && status.time_s - stuck_anchor_time_s >= options.limits.stuck_after_s) {
+      result.outcome = Outcome::kStuck;
+      result.detail = "the robot stayed within " + std::to_string(static_cast<int>(kStuckRadiusMm)) +
+                      " mm for " + std::to_string(static_cast<int>(options.limits.stuck_after_s)) + " s";
+      finished_by_limit = true;
+      break;
+    }
+  }
+
+  // Stop the robot whatever happened; a lost link may refuse it.
+  base.send(robot::MotionCommand::stop());
+
+  if (!finished_by_limit) {
+    const controller::ControllerOutcome verdict = controller.outcome();
+    if (verdict == controller::ControllerOutcome::kDocked) {
+      result.controller_declared_docked = true;
+      if (last_truth && dock) {
+        result.outcome = isDocked(*dock, *last_truth) ? Outcome::kDocked : Outcome::kFalseDock;
+        result.detail = result.outcome == Outcome::kDocked
+                            ? "in the station against both end stops"
+                            : "the controller declared docked outside the station";
+      } else {
+        result.outcome = Outcome::kDocked;
+        result.detail = "the controller's verdict (no ground truth on this backend): unverified";
+      }
+      if (result.outcome == Outcome::kDocked) result.time_to_dock_s = result.sim_time_s;
+    } else {
+      result.outcome = Outcome::kGaveUp;
+      result.detail = "the controller gave up";
+    }
+  }
+  if (last_truth) {
+    result.final_pose = last_truth->pose;
+    if (dock) {
+      const DockError error = dockError(*dock, last_truth->pose);
+      result.lateral_error_mm = error.lateral_mm;
+      result.heading_error_deg = error.heading_deg;
+    }
+  }
+  result.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return result;
+}
+
+nlohmann::json toJson(const TrialResult& result) {
+  nlohmann::json json;
+  json["outcome"] = toString(result.outcome);
+  json["detail"] = result.detail;
+  json["sim_time_s"] = result.sim_time_s;
+  json["wall_time_s"] = result.wall_time_s;
+  json["time_to_dock_s"] = optionalJson(result.time_to_dock_s);
+  json["time_in_state_s"] = result.time_in_state_s;
+  json["path_length_mm"] = result.path_length_mm;
+  json["recoveries"] = result.recoveries;
+  json["reacquisitions"] = result.reacquisitions;
+  json["retries"] = result.retries;
+  json["controller_declared_docked"] = result.controller_declared_docked;
+  json["start_pose"] = result.start_pose ? poseJson(*result.start_pose) : nlohmann::json(nullptr);
+  json["final_pose"] = result.final_pose ? poseJson(*result.final_pose) : nlohmann::json(nullptr);
+  json["lateral_error_mm"] = optionalJson(result.lateral_error_mm);
+  json["heading_error_deg"] = optionalJson(result.heading_error_deg);
+  return json;
+}
+
+}  // namespace speedy::engine

@@ -42,7 +42,7 @@ std::string describeMap(const LabMap& map) {
   for (const Segment& wall : map.walls) {
     wall_length_mm += std::hypot(wall.b.x_mm - wall.a.x_mm, wall.b.y_mm - wall.a.y_mm);
   }
-  out << "  walls: " << map.walls.size() << " segments, " << num(wall_length_mm / 1000.0) << " m in all\n";
+  out << "  walls: " << map.walls.size() << (map.walls.size() == 1 ? " segment, " : " segments, ") << num(wall_length_mm / 1000.0) << " m in all\n";
   if (!map.points.empty()) out << "  data points: " << map.points.size() << "\n";
 
   out << "  obstacles: " << map.obstacles.size() << "\n";
@@ -103,9 +103,12 @@ std::string describeMap(const LabMap& map) {
   } else {
     out << "  home: none\n";
   }
-  out << "  ignored: " << map.other_cairns.size() << "\n";
+  // Objects of other tools, shown as written (shortened).
+  constexpr std::size_t kShownChars = 72;
+  out << "  ignored cairns and declarations: " << map.other_cairns.size() << "\n";
   for (const OtherCairn& other : map.other_cairns) {
-    out << "    " << other.type << lineRef(other.line) << "\n";
+    const std::string shown = other.text.size() > kShownChars ? other.text.substr(0, kShownChars - 3) + "..." : other.text;
+    out << "    " << shown << lineRef(other.line) << "\n";
   }
   return out.str();
 }

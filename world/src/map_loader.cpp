@@ -296,7 +296,8 @@ class MapParser {
     const std::vector<std::string_view> lines = splitLines(text);
     std::string_view first = lines.empty() ? std::string_view{} : trim(lines[0]);
     if (first.starts_with("\xEF\xBB\xBF")) first = trim(first.substr(3));  // UTF-8 byte-order mark
-    if (lines.empty() || first.empty()) fail(1, "expected '2D-Map' on the first line, found an empty line");
+    if (lines.empty()) fail(1, "empty file: expected '2D-Map' on the first line");
+    if (first.empty()) fail(1, "expected '2D-Map' on the first line, found an empty line");
     if (first != "2D-Map") fail(1, "expected '2D-Map' on the first line, found " + inQuotes(first));
 
     enum class Section { kHeader, kLines, kData } section = Section::kHeader;

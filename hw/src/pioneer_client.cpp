@@ -38,7 +38,9 @@ ClientStats PioneerClient::stats() const {
   return stats;
 }
 
-void PioneerClient::connect() {
+void PioneerClient::connect() { open(config_.handshake_timeout_s); }
+
+void PioneerClient::open(double handshake_timeout_s) {
   if (shut_down_) throw ConnectError(name_ + ": the connection was shut down");
   connected_ = false;
   if (stream_) stream_->close();
@@ -52,12 +54,12 @@ void PioneerClient::connect() {
   decoder_ = PacketDecoder();
   status_decoder_.reset();
   unread_status_.reset();
-  handshake();
+  handshake(handshake_timeout_s);
   connected_ = true;
 }
 
-void PioneerClient::handshake() {
-  const Deadline overall = deadlineIn(config_.handshake_timeout_s);
+void PioneerClient::handshake(double timeout_s) {
+  const Deadline overall = deadlineIn(timeout_s);
   int stage = 0;  // the SYNC packet being sent
   int tries = 0;
   bool synced = false;
@@ -105,7 +107,7 @@ void PioneerClient::handshake() {
   }
   if (!synced) {
     throw ConnectError(name_ + ": no answer to SYNC" + std::to_string(stage) + " within " +
-                       formatMs(config_.handshake_timeout_s) + " (" + std::to_string(tries) +
+                       formatMs(timeout_s) + " (" + std::to_string(tries) +
                        " tries): check the robot is on, the cable, the port and the baud rate");
   }
 
@@ -221,7 +223,7 @@ bool PioneerClient::tryReconnect() {
   if (now_s - last_reconnect_attempt_s_ < config_.reconnect_after_s) return false;
   last_reconnect_attempt_s_ = now_s;
   try {
-    connect();
+    open(std::min(config_.reconnect_timeout_s, config_.handshake_timeout_s));
   } catch (const ConnectError& error) {
     connected_ = true;  // still our session: nextStatus() keeps reporting the loss and retrying
     lost_reason_ = std::string("reconnect failed: ") + error.what();

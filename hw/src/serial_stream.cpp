@@ -55,7 +55,9 @@ std::unique_ptr<SerialStream> SerialStream::open(const std::string& device_path,
   ::cfmakeraw(&settings);
   settings.c_cflag &= ~static_cast<tcflag_t>(PARENB | CSTOPB | CSIZE | CRTSCTS);
   settings.c_cflag |= CS8 | CLOCAL | CREAD;
-  settings.c_cc[VMIN] = 0;
+  // VMIN 1 with O_NONBLOCK: "no data" is EAGAIN and a read of 0 is a hang-up (VMIN 0 would make
+  // both look the same).
+  settings.c_cc[VMIN] = 1;
   settings.c_cc[VTIME] = 0;
   ::cfsetispeed(&settings, speed);
   ::cfsetospeed(&settings, speed);

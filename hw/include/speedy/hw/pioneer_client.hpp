@@ -56,6 +56,7 @@ struct PioneerClientConfig {
   double gap_stop_s = 1.0;              // nothing sent this long: STOP before the next command
   double lost_wait_s = 0.1;             // how long nextStatus() waits per call while the link is lost
   double reconnect_after_s = 2.0;       // lost this long: reopen the stream and redo the handshake
+  double reconnect_timeout_s = 1.0;     // the handshake of a reconnect attempt (nextStatus blocks)
   double write_timeout_s = 0.25;        // per packet
   // SETV / SETRV sent after OPEN; 0 leaves the firmware's limits alone.
   double max_vel_mm_s = 0.0;
@@ -125,7 +126,8 @@ class PioneerClient : public robot::RobotBase {
   bool simExit(int exit_code = 0);
 
  private:
-  void handshake();
+  void open(double handshake_timeout_s);
+  void handshake(double timeout_s);
   // Reads once until `deadline`, decoding what arrives. False when the stream broke.
   bool pump(Deadline deadline);
   void dispatch(const Packet& packet);

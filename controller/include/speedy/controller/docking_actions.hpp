@@ -1,0 +1,241 @@
+#pragma once
+// The four docking actions of the original navigation program (the report's appendix A) and the
+// state they share, which the listing kept in globals (DockingBoard). Exactly one of the four is
+// active at a time; each hands over to the next from inside its own fire(), as the listing does:
+//
+//   WanderForGreenLandmark (60)  search: WANDER at 120 mm/s, or the recovery PAN (+10 deg a cycle for
+//                                80 cycles) when one was requested; green seen -> GoToGreenLandmark.
+//                                Switches StallRecover and AvoidFront on.
+//   GoToGreenLandmark (59)       GO at 100 mm/s steering (160 - x) / 10; y > 220 -> NEAR (80 mm/s
+//                                straight for 30 cycles) -> SearchYellowLandmark; green lost ->
+//                                LOST_TEMP (20 cycles, speed counter / 20 * 100), found again -> GO,
+//                                lost for good -> search.
+//   SearchYellowLandmark (58)    ROTATION -10 deg a cycle (strip not seen = x 50) until |x| < 20 ->
+//                                STOP_BEFORE_KEEP 5 cycles -> KeepYellowLandmark; 100 cycles -> search
+//                                (no pan). Switches AvoidFront off.
+//   KeepYellowLandmark (57)      80 mm/s steering -x / 5; both motors stalled -> docked; lost ->
+//                                LOST_TEMP (20 cycles, speed counter / 20 * 80), lost for good ->
+//                                search with the recovery pan. Switches StallRecover off.
+//
+// Which landmark the vision is asked for follows the listing's type_of_request: green while
+// searching and approaching, yellow while aligning and following. The profile (profiles.hpp)
+// decides each quirk; these classes implement both behaviours.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "speedy/controller/action.hpp"
+#include "speedy/controller/observation.hpp"
+#include "speedy/controller/profiles.hpp"
+
+namespace speedy::controller {
+
+// The docking state after a cycle: the active docking action and its internal flag.
+enum class DockingState {
+  kWander,          // WanderForGreenLandmark, WANDER
+  kPanRotation,     // WanderForGreenLandmark, PAN_ROTATION
+  kGoToGreen,       // GoToGreenLandmark, GO
+  kGreenLost,       // GoToGreenLandmark, LOST_TEMP
+  kNearGreen,       // GoToGreenLandmark, NEAR
+  kSearchYellow,    // SearchYellowLandmark, ROTATION
+  kStopBeforeKeep,  // SearchYellowLandmark, STOP_BEFORE_KEEP
+  kKeepYellow,      // KeepYellowLandmark, GO
+  kYellowLost,      // KeepYellowLandmark, LOST_TEMP
+  kDocked,
+  kGaveUp,
+};
+// "wander", "pan_rotation", "go_to_green", "green_lost", "near_green", "search_yellow",
+// "stop_before_keep", "keep_yellow", "yellow_lost", "docked", "gave_up".
+std::string toString(DockingState state);
+
+// What happened in a cycle, for logs and tests.
+enum class DockingEvent {
+  kPanStarted,
+  kPanFinished,
+  kGreenFound,
+  kGreenLost,
+  kGreenReacquired,
+  kNearFallThrough,  // seed: a re-acquisition counted as a near cycle
+  kGreenReached,
+  kGreenLostForGood,
+  kNearDone,
+  kAligned,
+  kAlignmentFailed,
+  kFollowStarted,
+  kYellowLost,
+  kYellowReacquired,
+  kYellowLostForGood,
+  kDocked,
+  kStallNotDocked,  // improved: both motors stalled without the strip centred recently
+  kPhaseTimeout,
+  kRetry,
+  kGaveUp,
+};
+std::string toString(DockingEvent event);
+
+struct DockingCounters {
+  int retries = 0;  // returns to the search after a failed attempt
+  int green_reacquisitions = 0;
+  int yellow_reacquisitions = 0;
+};
+
+class DockingAction;
+
+// The listing's shared globals plus the improved profile's bookkeeping. Owned by the controller;
+// the actions keep a reference.
+struct DockingBoard {
+  explicit DockingBoard(ProfileSettings profile_settings) : settings(profile_settings) {}
+
+  ProfileSettings settings;
+  // The helpers and the four docking actions (set by the controller before the first cycle).
+  Action* stall_recover = nullptr;
+  Action* avoid_front = nullptr;
+  DockingAction* wander = nullptr;
+  DockingAction* go_to_green = nullptr;
+  DockingAction* search_yellow = nullptr;
+  DockingAction* keep_yellow = nullptr;
+
+  bool pan_requested = false;           // rotation_for_recover
+  Landmark request = Landmark::kGreen;  // type_of_request: what the vision is asked for next
+  bool docked = false;
+  bool gave_up = false;
+  std::string detail;  // why it gave up
+  // The age (s) of this cycle's reading of `request` (StaleVisionGuard looks at it).
+  double request_age_s = kUnbounded;
+  std::uint64_t cycle = 0;  // the controller cycle being fired
+  DockingCounters counters;
+  std::vector<DockingEvent> events;  // this cycle's
+
+  void note(DockingEvent event) { events.push_back(event); }
+  // `from` activates `to` and deactivates itself, as the listing's actions do.
+  void handOver(DockingAction& from, DockingAction& to);
+  // A failed attempt ends in `from`: back to the search (requesting the pan if `pan`), or, once the
+  // profile's max_retries returns have been made, give up.
+  void failAttempt(DockingAction& from, bool pan);
+  void giveUp(DockingAction& from, std::string why);
+};
+
+// Common base: remembers when the action was entered and, when the profile says so, starts each
+// visit from a clean state.
+class DockingAction : public Action {
+ public:
+  DockingAction(std::string name, DockingBoard& board);
+  void activate() override;
+  virtual DockingState state() const = 0;
+
+ protected:
+  // Call first in fire(): stamps the time of entry on the first cycle of a visit.
+  void beginVisit(const CycleContext& context);
+  double timeInVisitS(const CycleContext& context) const { return context.nowS() - entered_s_; }
+  virtual void resetState() = 0;
+  // The listing's lost-landmark speed: (counter / total) * vel, in integers or exactly.
+  double lostSpeed(int counter, int total, int vel_mm_s) const;
+
+  DockingBoard& board_;
+
+ private:
+  bool visit_pending_ = true;
+  double entered_s_ = 0.0;
+};
+
+class WanderForGreenLandmark : public DockingAction {
+ public:
+  enum class Flag { kPanRotation, kWander };
+  explicit WanderForGreenLandmark(DockingBoard& board);
+  std::optional<DesiredMotion> fire(const DesiredMotion& current_desired,
+                                    const CycleContext& context) override;
+  DockingState state() const override;
+  Flag flag() const { return flag_; }
+  int panCycles() const { return counter_; }
+
+ protected:
+  void resetState() override;
+
+ private:
+  Flag flag_ = Flag::kWander;
+  int counter_ = 0;
+};
+
+class GoToGreenLandmark : public DockingAction {
+ public:
+  enum class Flag { kGo, kLostTemp, kNear };
+  explicit GoToGreenLandmark(DockingBoard& board);
+  std::optional<DesiredMotion> fire(const DesiredMotion& current_desired,
+                                    const CycleContext& context) override;
+  DockingState state() const override;
+  Flag flag() const { return flag_; }
+  int nearCycles() const { return near_counter_; }
+  int lostCounter() const { return lost_counter_; }
+
+ protected:
+  void resetState() override;
+
+ private:
+  double steering(int green_x) const;
+
+  Flag flag_ = Flag::kGo;
+  int lost_counter_;
+  int near_counter_ = 0;
+};
+
+class SearchYellowLandmark : public DockingAction {
+ public:
+  enum class Flag { kRotation, kStopBeforeKeep };
+  explicit SearchYellowLandmark(DockingBoard& board);
+  std::optional<DesiredMotion> fire(const DesiredMotion& current_desired,
+                                    const CycleContext& context) override;
+  DockingState state() const override;
+  Flag flag() const { return flag_; }
+  int counter() const { return counter_; }
+
+ protected:
+  void resetState() override;
+
+ private:
+  Flag flag_ = Flag::kRotation;
+  int counter_ = 0;
+};
+
+class KeepYellowLandmark : public DockingAction {
+ public:
+  enum class Flag { kGo, kLostTemp };
+  explicit KeepYellowLandmark(DockingBoard& board);
+  std::optional<DesiredMotion> fire(const DesiredMotion& current_desired,
+                                    const CycleContext& context) override;
+  DockingState state() const override;
+  Flag flag() const { return flag_; }
+  int lostCounter() const { return lost_counter_; }
+
+ protected:
+  void resetState() override;
+
+ private:
+  double steering(int yellow_x) const;
+  // Improved: the strip was seen centred within the evidence window.
+  bool dockEvidence() const;
+
+  Flag flag_ = Flag::kGo;
+  int lost_counter_;
+  std::optional<std::uint64_t> last_centred_cycle_;
+};
+
+// Improved profile only: the limiter behind "stale vision slows and stops the robot". From the
+// profile's vision_slowdown_start_s the max vel (both directions) ramps from
+// stale_reference_vel_mm_s down to 0 at vision_freshness_limit_s; from then on it holds vel 0 and
+// rot vel 0 at full strength, above everything else, until a fresh observation arrives.
+class StaleVisionGuard : public Action {
+ public:
+  explicit StaleVisionGuard(const DockingBoard& board);
+  std::optional<DesiredMotion> fire(const DesiredMotion& current_desired,
+                                    const CycleContext& context) override;
+
+ private:
+  const DockingBoard& board_;
+};
+
+// Not one of the report's: above StallRecover, so that a blind robot stops first.
+inline constexpr int kStaleVisionGuardPriority = 110;
+
+}  // namespace speedy::controller

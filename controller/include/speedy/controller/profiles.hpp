@@ -1,0 +1,90 @@
+#pragma once
+// The two controller profiles and every setting in which they differ.
+//
+// `seed` reproduces the original navigation program (the report's appendix A) as it ran under ARIA:
+// the cycle chained to the 100 ms status packets (the report's setCycleTime(300) did not slow it,
+// SPEC section 4), 20 deg/s maximum rotational velocity, and every quirk of the listing.
+// `improved` (the default) is what the report's text describes, with the quirks fixed and every
+// phase bounded. Both use the same actions, constants and priorities; only the settings below
+// differ.
+//
+// | # | Setting                     | seed (the listing)                      | improved                                  | Why |
+// |---|-----------------------------|-----------------------------------------|-------------------------------------------|-----|
+// | 1 | integer_lost_speed          | (counter/20)*100 in int: 0 at once      | counter*100/20: 95, 90, ... 5             | SPEC 4 quirk 1; the text says the robot slows gradually (same in KeepYellow, *80). |
+// | 2 | lost_falls_through_to_near  | LOST_TEMP has no break: a re-acquisition | a re-acquisition only resumes GO          | SPEC 4 quirk 2: with the fall-through, 30 re-acquisitions start the alignment far from the rectangle. |
+// |   |                             | counts a near cycle, commands 80/0      |                                           | |
+// | 3 | pan_after_green_lost        | not set (the code forgets it)           | green lost for good requests the pan      | SPEC 4 quirk 3: the text says it does; the green was just in view, a pan finds it again. |
+// | 4 | dock_needs_yellow_evidence  | both motors stalled = docked            | both stalled while following the strip    | SPEC 4 quirk 4: a stall against anything while following was a false "docked". Without the |
+// |   | dock_evidence_cycles        |                                         | and seen centred (|x| < 20) within the    | evidence the attempt fails (retry with a pan; StallRecover is back on in the search). The |
+// |   |                             |                                         | last 20 cycles; checked also while lost   | window covers LOST_TEMP because the strip leaves the bottom band in the last ~10 cm. |
+// | 5 | vision_freshness_limit_s    | no age: a frozen vision looks like a    | older than 0.5 s = not seen; from 0.25 s  | SPEC 4 quirk 5: data with no age cannot be trusted; a blind robot must not keep driving. |
+// |   | vision_slowdown_start_s     | landmark that stays put                 | a limiter (StaleVisionGuard) ramps the    | |
+// |   |                             |                                         | speed limit down, at 0.5 s it stops       | |
+// | 6 | reset_on_activation         | state kept from the previous visit:     | each action starts fresh when activated   | Found in the listing (not in SPEC's list): GoToGreen stays LOST_TEMP after losing the green |
+// |   |                             | GoToGreen re-enters in LOST_TEMP, its   |                                           | for good, so its next visit starts with a fall-through near cycle; SearchYellow stays in |
+// |   |                             | near count never resets; SearchYellow   |                                           | STOP_BEFORE_KEEP, so its second visit follows the strip without aligning first. |
+// |   |                             | re-enters in STOP_BEFORE_KEEP           |                                           | |
+// | 7 | shared_vision_buffer        | one reply buffer for both landmarks     | each action reads its own landmark        | An action activated in the same cycle (ARIA fires it at once) reads the other landmark's |
+// |   |                             |                                         |                                           | reply: SearchYellow's first cycle takes the green centroid's x for the strip's. |
+// | 8 | literal_arithmetic          | int division in the heading corrections | exact corrections; y == 220 is "go"       | The listing's C arithmetic truncates (160-x)/10 and -x/5 (dead bands of +-9 px and +-4) and |
+// |   |                             | and y == 220 commands nothing           |                                           | handles neither y > 220 nor y < 220 when y == 220 (ARIA then keeps the last command). |
+// | 9 | search_timeout_s            | unbounded                               | 300 s of searching: give up               | Every phase bounded in time (as Nav2's docking server bounds its phases). |
+// |   | approach_timeout_s          | unbounded                               | 60 s reaching the green: retry            | The camera sees 1.4 m ahead: at 100 mm/s the approach takes ~15 s. |
+// |   | follow_timeout_s            | unbounded                               | 60 s following the strip: retry           | The strip is 138 cm long: at 80 mm/s ~17 s (a one-side stall on a guide can hold it forever). |
+// |   | max_retries                 | unbounded                               | 5 returns to the search, then give up     | A bounded number of retries, then the `gave_up` outcome. |
+//
+// Unchanged in both: priorities, the report's constants, the 100-cycle alignment limit and the
+// 80-cycle pan, which helpers each state switches on and off, the 20 deg/s rotational limit, the
+// ARIA resolver and the StallRecover / AvoidFront algorithms. The alignment failing still returns to
+// the search without a pan, as in the listing.
+
+#include <limits>
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace speedy::controller {
+
+// A bound that never binds.
+inline constexpr double kUnbounded = std::numeric_limits<double>::infinity();
+
+enum class Profile { kSeed, kImproved };
+
+// "seed" or "improved"; throws std::invalid_argument naming the bad value and the valid ones.
+Profile parseProfile(std::string_view name);
+std::string toString(Profile profile);
+
+struct ProfileSettings {
+  // 1. Lost-landmark speed computed as (counter / 20) * vel in integers.
+  bool integer_lost_speed = true;
+  // 2. GoToGreen's LOST_TEMP case falls through into NEAR on a re-acquisition.
+  bool lost_falls_through_to_near = true;
+  // 3. Losing the green landmark for good requests the recovery pan.
+  bool pan_after_green_lost = false;
+  // 4. Docking needs the strip seen centred within the last dock_evidence_cycles cycles.
+  bool dock_needs_yellow_evidence = false;
+  int dock_evidence_cycles = 20;
+  // 5. Observations older than this (s, on the status clock) count as not seen; infinity: no limit.
+  //    From vision_slowdown_start_s the speed limit ramps from stale_reference_vel_mm_s to 0.
+  double vision_freshness_limit_s = kUnbounded;
+  double vision_slowdown_start_s = kUnbounded;
+  double stale_reference_vel_mm_s = 150.0;
+  // 6. Each docking action resets its state when activated.
+  bool reset_on_activation = false;
+  // 7. One shared reply buffer for both landmarks (the listing's values_BUFFER).
+  bool shared_vision_buffer = true;
+  // 8. The listing's C arithmetic: truncating heading corrections, nothing commanded at y == 220.
+  bool literal_arithmetic = true;
+  // 9. Phase bounds (s on the status clock) and retries; infinity / empty: unbounded.
+  double search_timeout_s = kUnbounded;
+  double approach_timeout_s = kUnbounded;
+  double follow_timeout_s = kUnbounded;
+  std::optional<int> max_retries;
+  // The absolute maximum rotational velocity (the report's setAbsoluteMaxRotVel(20)).
+  double max_rot_vel_deg_s = 20.0;
+};
+
+// The settings of `profile`, as in the table above.
+ProfileSettings settingsFor(Profile profile);
+
+}  // namespace speedy::controller

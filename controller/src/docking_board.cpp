@@ -1,0 +1,94 @@
+#include <utility>
+
+#include "speedy/controller/docking_actions.hpp"
+
+namespace speedy::controller {
+
+std::string toString(DockingState state) {
+  switch (state) {
+    case DockingState::kWander: return "wander";
+    case DockingState::kPanRotation: return "pan_rotation";
+    case DockingState::kGoToGreen: return "go_to_green";
+    case DockingState::kGreenLost: return "green_lost";
+    case DockingState::kNearGreen: return "near_green";
+    case DockingState::kSearchYellow: return "search_yellow";
+    case DockingState::kStopBeforeKeep: return "stop_before_keep";
+    case DockingState::kKeepYellow: return "keep_yellow";
+    case DockingState::kYellowLost: return "yellow_lost";
+    case DockingState::kDocked: return "docked";
+    case DockingState::kGaveUp: return "gave_up";
+  }
+  return "unknown";
+}
+
+std::string toString(DockingEvent event) {
+  switch (event) {
+    case DockingEvent::kPanStarted: return "pan started";
+    case DockingEvent::kPanFinished: return "pan finished";
+    case DockingEvent::kGreenFound: return "green found";
+    case DockingEvent::kGreenLost: return "green lost";
+    case DockingEvent::kGreenReacquired: return "green reacquired";
+    case DockingEvent::kNearFallThrough: return "near cycle by fall-through";
+    case DockingEvent::kGreenReached: return "green reached";
+    case DockingEvent::kGreenLostForGood: return "green lost for good";
+    case DockingEvent::kNearDone: return "near approach done";
+    case DockingEvent::kAligned: return "aligned with yellow";
+    case DockingEvent::kAlignmentFailed: return "alignment failed";
+    case DockingEvent::kFollowStarted: return "following yellow";
+    case DockingEvent::kYellowLost: return "yellow lost";
+    case DockingEvent::kYellowReacquired: return "yellow reacquired";
+    case DockingEvent::kYellowLostForGood: return "yellow lost for good";
+    case DockingEvent::kDocked: return "docked";
+    case DockingEvent::kStallNotDocked: return "stalled, not docked";
+    case DockingEvent::kPhaseTimeout: return "phase timed out";
+    case DockingEvent::kRetry: return "retry";
+    case DockingEvent::kGaveUp: return "gave up";
+  }
+  return "unknown";
+}
+
+void DockingBoard::handOver(DockingAction& from, DockingAction& to) {
+  to.activate();
+  from.deactivate();
+}
+
+void DockingBoard::failAttempt(DockingAction& from, bool pan) {
+  if (settings.max_retries && counters.retries >= *settings.max_retries) {
+    giveUp(from, "no docking after " + std::to_string(counters.retries) + " retries");
+    return;
+  }
+  ++counters.retries;
+  note(DockingEvent::kRetry);
+  if (pan) pan_requested = true;
+  request = Landmark::kGreen;
+  handOver(from, *wander);
+}
+
+void DockingBoard::giveUp(DockingAction& from, std::string why) {
+  gave_up = true;
+  detail = std::move(why);
+  note(DockingEvent::kGaveUp);
+  from.deactivate();
+}
+
+DockingAction::DockingAction(std::string name, DockingBoard& board)
+    : Action(std::move(name)), board_(board) {}
+
+void DockingAction::activate() {
+  Action::activate();
+  visit_pending_ = true;
+  if (board_.settings.reset_on_activation) resetState();
+}
+
+void DockingAction::beginVisit(const CycleContext& context) {
+  if (!visit_pending_) return;
+  visit_pending_ = false;
+  entered_s_ = context.nowS();
+}
+
+double DockingAction::lostSpeed(int counter, int total, int vel_mm_s) const {
+  if (board_.settings.integer_lost_speed) return (counter / total) * vel_mm_s;
+  return static_cast<double>(counter) * vel_mm_s / total;
+}
+
+}  // namespace speedy::controller

@@ -1,0 +1,96 @@
+#include "speedy/controller/docking_actions.hpp"
+#include "speedy/controller/docking_constants.hpp"
+
+namespace speedy::controller {
+
+GoToGreenLandmark::GoToGreenLandmark(DockingBoard& board)
+    : DockingAction("GoToGreenLandmark", board), lost_counter_(kGreenLost) {}
+
+void GoToGreenLandmark::resetState() {
+  flag_ = Flag::kGo;
+  lost_counter_ = kGreenLost;
+  near_counter_ = 0;
+}
+
+DockingState GoToGreenLandmark::state() const {
+  switch (flag_) {
+    case Flag::kGo: return DockingState::kGoToGreen;
+    case Flag::kLostTemp: return DockingState::kGreenLost;
+    case Flag::kNear: return DockingState::kNearGreen;
+  }
+  return DockingState::kGoToGreen;
+}
+
+double GoToGreenLandmark::steering(int green_x) const {
+  if (board_.settings.literal_arithmetic) return (kXOffset - green_x) / kGoFactor;
+  return static_cast<double>(kXOffset - green_x) / kGoFactor;
+}
+
+std::optional<DesiredMotion> GoToGreenLandmark::fire(const DesiredMotion&,
+                                                     const CycleContext& context) {
+  beginVisit(context);
+  if (timeInVisitS(context) > board_.settings.approach_timeout_s) {
+    board_.note(DockingEvent::kPhaseTimeout);
+    board_.failAttempt(*this, true);
+    return std::nullopt;
+  }
+
+  const Observation green = context.observation(Landmark::kGreen);
+  const bool lost = green.x == kNotSeen && green.y == kNotSeen;
+  DesiredMotion desired;
+  switch (flag_) {
+    case Flag::kGo:
+      if (lost) {
+        flag_ = Flag::kLostTemp;
+        board_.note(DockingEvent::kGreenLost);
+        desired.setVel(lostSpeed(--lost_counter_, kGreenLost, kGoVelocity));
+      } else if (green.y > kYThreshold) {
+        flag_ = Flag::kNear;
+        board_.note(DockingEvent::kGreenReached);
+        desired.setVel(kNearVelocity);
+        desired.setDeltaHeading(0.0);
+      } else if (green.y < kYThreshold || !board_.settings.literal_arithmetic) {
+        desired.setVel(kGoVelocity);
+        desired.setDeltaHeading(steering(green.x));
+      }
+      break;
+    case Flag::kLostTemp:
+      if (lost) {
+        if (--lost_counter_ == 0) {
+          lost_counter_ = kGreenLost;
+          board_.request = Landmark::kGreen;
+          board_.note(DockingEvent::kGreenLostForGood);
+          board_.failAttempt(*this, board_.settings.pan_after_green_lost);
+          return std::nullopt;
+        }
+        desired.setVel(lostSpeed(lost_counter_, kGreenLost, kGoVelocity));
+        break;
+      }
+      lost_counter_ = kGreenLost;
+      flag_ = Flag::kGo;
+      ++board_.counters.green_reacquisitions;
+      board_.note(DockingEvent::kGreenReacquired);
+      desired.setVel(kGoVelocity);
+      desired.setDeltaHeading(steering(green.x));
+      if (!board_.settings.lost_falls_through_to_near) break;
+      // The listing's missing break: the re-acquisition also runs the NEAR case.
+      board_.note(DockingEvent::kNearFallThrough);
+      [[fallthrough]];
+    case Flag::kNear:
+      if (++near_counter_ == kNearStop) {
+        near_counter_ = 0;
+        flag_ = Flag::kGo;
+        board_.request = Landmark::kYellow;
+        board_.note(DockingEvent::kNearDone);
+        board_.handOver(*this, *board_.search_yellow);
+        return std::nullopt;
+      }
+      desired.setVel(kNearVelocity);
+      desired.setDeltaHeading(0.0);
+      break;
+  }
+  board_.request = Landmark::kGreen;
+  return desired;
+}
+
+}  // namespace speedy::controller

@@ -1,0 +1,38 @@
+#include "speedy/controller/profiles.hpp"
+
+#include <stdexcept>
+
+namespace speedy::controller {
+
+Profile parseProfile(std::string_view name) {
+  if (name == "seed") return Profile::kSeed;
+  if (name == "improved") return Profile::kImproved;
+  throw std::invalid_argument("unknown controller profile '" + std::string(name) +
+                              "' (expected 'seed' or 'improved')");
+}
+
+std::string toString(Profile profile) {
+  return profile == Profile::kSeed ? "seed" : "improved";
+}
+
+ProfileSettings settingsFor(Profile profile) {
+  ProfileSettings settings;  // the defaults are the listing's
+  if (profile == Profile::kSeed) return settings;
+  settings.integer_lost_speed = false;
+  settings.lost_falls_through_to_near = false;
+  settings.pan_after_green_lost = true;
+  settings.dock_needs_yellow_evidence = true;
+  settings.dock_evidence_cycles = 20;
+  settings.vision_freshness_limit_s = 0.5;
+  settings.vision_slowdown_start_s = 0.25;
+  settings.reset_on_activation = true;
+  settings.shared_vision_buffer = false;
+  settings.literal_arithmetic = false;
+  settings.search_timeout_s = 300.0;
+  settings.approach_timeout_s = 60.0;
+  settings.follow_timeout_s = 60.0;
+  settings.max_retries = 5;
+  return settings;
+}
+
+}  // namespace speedy::controller

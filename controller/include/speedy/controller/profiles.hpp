@@ -11,12 +11,12 @@
 // | # | Setting                     | seed (the listing)                      | improved                                  | Why |
 // |---|-----------------------------|-----------------------------------------|-------------------------------------------|-----|
 // | 1 | integer_lost_speed          | (counter/20)*100 in int: 0 at once      | counter*100/20: 95, 90, ... 5             | SPEC 4 quirk 1; the text says the robot slows gradually (same in KeepYellow, *80). |
-// | 2 | lost_falls_through_to_near  | LOST_TEMP has no break: a re-acquisition | a re-acquisition only resumes GO          | SPEC 4 quirk 2: with the fall-through, 30 re-acquisitions start the alignment far from the rectangle. |
+// | 2 | lost_falls_through_to_near  | LOST_TEMP has no break: a reacquisition | a re-acquisition only resumes GO          | SPEC 4 quirk 2: with the fall-through, 30 re-acquisitions start the alignment far from the rectangle. |
 // |   |                             | counts a near cycle, commands 80/0      |                                           | |
 // | 3 | pan_after_green_lost        | not set (the code forgets it)           | green lost for good requests the pan      | SPEC 4 quirk 3: the text says it does; the green was just in view, a pan finds it again. |
 // | 4 | dock_needs_yellow_evidence  | both motors stalled = docked            | both stalled while following the strip    | SPEC 4 quirk 4: a stall against anything while following was a false "docked". Without the |
-// |   | dock_evidence_cycles        |                                         | and seen centred (|x| < 20) within the    | evidence the attempt fails (retry with a pan; StallRecover is back on in the search). The |
-// |   |                             |                                         | last 20 cycles; checked also while lost   | window covers LOST_TEMP because the strip leaves the bottom band in the last ~10 cm. |
+// |   | dock_evidence_cycles        |                                         | and seen centred (abs(x) < 20) within the| evidence the attempt fails (retry with a pan; StallRecover is back on in the search). The |
+// |   |                             |                                         | last 20 cycles; checked also while lost   | window covers LOST_TEMP: the strip may leave the bottom band just before the end stops. |
 // | 5 | vision_freshness_limit_s    | no age: a frozen vision looks like a    | older than 0.5 s = not seen; from 0.25 s  | SPEC 4 quirk 5: data with no age cannot be trusted; a blind robot must not keep driving. |
 // |   | vision_slowdown_start_s     | landmark that stays put                 | a limiter (StaleVisionGuard) ramps the    | |
 // |   |                             |                                         | speed limit down, at 0.5 s it stops       | |

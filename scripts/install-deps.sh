@@ -9,6 +9,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libspdlog-dev libfmt-dev
   slurmctld slurmd slurm-client munge
+  clang libclang-rt-14-dev  # fuzz/build.sh: libFuzzer with ASan/UBSan
 )
 
 missing=()

@@ -56,7 +56,9 @@ class ImageSequenceCamera : public robot::Camera {
     const fs::path& path = files_[next_];
     const std::size_t index = next_;
     next_ = (next_ + 1) % files_.size();
-    const cv::Mat image = cv::imread(path.string(), cv::IMREAD_COLOR);
+    std::error_code error;
+    const cv::Mat image =
+        fs::exists(path, error) ? cv::imread(path.string(), cv::IMREAD_COLOR) : cv::Mat();
     if (image.empty()) {
       return failedFrame(name_ + ": cannot read image " + path.string() + " (frame " +
                          std::to_string(index + 1) + " of " + std::to_string(files_.size()) + ")");
@@ -82,7 +84,8 @@ class VideoFileCamera : public robot::Camera {
     if (!capture_.read(image) || image.empty()) {
       // End of the file: start again. If the first frame does not come either, the file is gone.
       capture_.release();
-      capture_.open(path_);
+      std::error_code error;
+      if (fs::exists(path_, error)) capture_.open(path_);
       if (!capture_.isOpened() || !capture_.read(image) || image.empty()) {
         return failedFrame(name_ + ": the video delivers no more frames");
       }

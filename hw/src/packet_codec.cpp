@@ -217,9 +217,11 @@ void PacketDecoder::step(std::uint8_t byte, std::vector<Packet>& out) {
       break;
   }
   candidate_[candidate_size_++] = byte;
-  if (deliverInnerPacket(out)) return;
   const std::size_t count = candidate_[2];
-  if (candidate_size_ < 3 + count) return;
+  if (candidate_size_ < 3 + count) {
+    deliverInnerPacket(out);
+    return;
+  }
 
   const std::span<const std::uint8_t> body(candidate_.data() + 3, count - 2);
   const std::uint16_t received =

@@ -125,9 +125,11 @@ struct DecoderStats {
 // candidate's bytes from the one after its first header byte, so a valid packet hidden inside
 // garbage (including an `FA FA FB` run) is never lost. A valid packet that begins inside an
 // unfinished candidate (a packet cut off by a line drop, or noise with a plausible count) is
-// delivered as soon as its own last byte arrives, not when the candidate's claimed length has.
-// (The price: a genuine packet whose data happens to contain a complete valid packet loses to it;
-// with a 16-bit checksum that takes a 1 in 65536 coincidence on top of an embedded FA FB.)
+// delivered as soon as its own last byte arrives, not when the candidate's claimed length has: at
+// 9600 baud a bogus count of 200 would otherwise hold the next status packets back for ~400 ms, close
+// to the 500 ms link-loss limit. The price: a genuine packet whose type, data and first checksum byte
+// contain a complete valid packet loses to it (for random data a 1 in 2^32 coincidence per position;
+// the robot protocol never sends such data).
 // Memory is bounded: one packet's worth; work per byte is bounded by one packet's length.
 class PacketDecoder {
  public:

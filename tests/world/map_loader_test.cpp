@@ -182,6 +182,24 @@ TEST(MapLoader, UnknownAriaObjectsAreKeptAndIgnored) {
   EXPECT_DOUBLE_EQ(map.max_pos.y_mm, 4000.0);
 }
 
+TEST(MapLoader, OtherToolsDeclarationsAreKeptWhateverTheirForm) {
+  const LabMap map = parseMap(
+      "2D-Map\n"
+      "MapInfo: GoalType Name=Odd a-loose-token\n"
+      "MapInfo: SomeFutureType\n"
+      "CustomInfo: anything at all\n"
+      "Cairn: Odd 1 2 3\n"
+      "LINES\n"
+      "0 0 1 1\n",
+      "others");
+  ASSERT_EQ(map.other_cairns.size(), 4u);
+  EXPECT_EQ(map.other_cairns[0].text, "MapInfo: GoalType Name=Odd a-loose-token");
+  EXPECT_EQ(map.other_cairns[1].text, "MapInfo: SomeFutureType");
+  EXPECT_EQ(map.other_cairns[2].type, "CustomInfo:");
+  EXPECT_EQ(map.other_cairns[3].type, "Odd");
+  EXPECT_EQ(map.other_cairns[3].line, 5);
+}
+
 TEST(MapLoader, RotatedObjectsFollowAriasRotationAboutTheOrigin) {
   const LabMap map = loadMap(kTestMaps / "rotated.map");
   ASSERT_EQ(map.obstacles.size(), 1u);

@@ -201,6 +201,8 @@ class MapParser {
     readLines(text);
     readDeclarations();
     readCairns();
+    std::stable_sort(map_.other_cairns.begin(), map_.other_cairns.end(),
+                     [](const OtherCairn& a, const OtherCairn& b) { return a.line < b.line; });
     checkWholeMap();
     computeBounds();
     return std::move(map_);
@@ -415,13 +417,16 @@ class MapParser {
   void readDeclarations() {
     for (const HeaderRecord& record : map_infos_) {
       const std::string& type_class = record.tokens[0].text;
-      const std::vector<Param> declared = params(record.tokens, 1, record.line, "MapInfo " + type_class + " line");
-      const Param* name = findParam(declared, "Name");
-      if (name == nullptr || !name->value.starts_with(map_text::kSpeedyPrefix)) {
+      // Other tools' declarations are kept as written, whatever their form.
+      const auto name_token = std::find_if(record.tokens.begin() + 1, record.tokens.end(), [](const Token& token) {
+        return token.text.starts_with("Name=");
+      });
+      if (name_token == record.tokens.end() || !name_token->text.substr(5).starts_with(map_text::kSpeedyPrefix)) {
         map_.other_cairns.push_back({"MapInfo:", record.text, record.line});
         continue;
       }
-      const SpeedyType* type = knownSpeedyType(name->value, record.line);
+      const std::vector<Param> declared = params(record.tokens, 1, record.line, "MapInfo " + type_class + " line");
+      const SpeedyType* type = knownSpeedyType(findParam(declared, "Name")->value, record.line);
       if (type_class != type->map_info_class) {
         fail(record.line, std::string(type->name) + " must be declared as a " + std::string(type->map_info_class) +
                               ", not a " + type_class);

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 
 #include <fmt/format.h>
 
@@ -29,12 +30,17 @@ struct DockOptions {
 };
 
 cv::Scalar stateColor(const std::string& state) {
-  // One colour per controller state, stable across runs.
-  static const std::vector<cv::Scalar> palette = {
-      {200, 120, 0}, {0, 160, 0}, {0, 140, 255}, {200, 0, 200}, {0, 0, 220}, {120, 120, 0}, {80, 80, 80}};
-  std::size_t hash = 0;
-  for (char c : state) hash = hash * 31 + static_cast<unsigned char>(c);
-  return palette[hash % palette.size()];
+  // BGR, one per controller state: search in greys, approach in greens, alignment in orange,
+  // following in blues, losses in red.
+  static const std::map<std::string, cv::Scalar> colors = {
+      {"wander", {140, 140, 140}},     {"pan_rotation", {60, 60, 60}},
+      {"go_to_green", {0, 170, 0}},    {"green_lost", {0, 0, 230}},
+      {"near_green", {0, 110, 0}},     {"search_yellow", {0, 140, 255}},
+      {"stop_before_keep", {0, 80, 160}}, {"keep_yellow", {220, 120, 0}},
+      {"yellow_lost", {160, 0, 200}},  {"docked", {120, 60, 0}},
+      {"gave_up", {0, 0, 0}}};
+  const auto found = colors.find(state);
+  return found != colors.end() ? found->second : cv::Scalar(200, 0, 200);
 }
 
 void writeTrace(const std::filesystem::path& path, const engine::TrialResult& result) {

@@ -1,0 +1,89 @@
+// End-to-end simulated trials: real physics, rendering, vision and controller.
+
+#include "speedy/engine/sim_trial.hpp"
+
+#include <gtest/gtest.h>
+
+#include "speedy/engine/batch.hpp"
+#include "speedy/world/map_loader.hpp"
+
+namespace speedy::engine {
+namespace {
+
+const std::string kLabMap = std::string(SPEEDY_SOURCE_DIR) + "/maps/lab.map";
+// The green rectangle of lab.map is centred at (2000, 4270); the strip runs north from it.
+constexpr robot::Pose2D kFacingGreenFromOneMetre{2000.0, 3270.0, 90.0};
+
+SimTrialRunner& labRunner() {
+  static SimTrialRunner runner(world::loadMap(kLabMap));
+  return runner;
+}
+
+TEST(SimTrial, FacingTheGreenRectangleOneMetreAwayDocksInBothProfiles) {
+  for (const controller::Profile profile : {controller::Profile::kImproved, controller::Profile::kSeed}) {
+    SimTrialConfig config;
+    config.start = kFacingGreenFromOneMetre;
+    config.profile = profile;
+    config.seed = 3;
+    config.limits.max_time_s = 180.0;
+    const TrialResult result = labRunner().run(config);
+    EXPECT_EQ(result.outcome, Outcome::kDocked)
+        << controller::toString(profile) << ": " << toString(result.outcome) << " (" << result.detail
+        << ") after " << result.sim_time_s << " s";
+    ASSERT_TRUE(result.lateral_error_mm.has_value());
+    EXPECT_LE(std::abs(*result.lateral_error_mm), kDockLateralToleranceMm);
+    EXPECT_TRUE(result.controller_declared_docked);
+    EXPECT_GT(result.time_in_state_s.size(), 1u) << "the trial should pass through several states";
+  }
+}
+
+TEST(SimTrial, TheSameTrialTwiceGivesIdenticalRecordsApartFromWallClock) {
+  const world::LabMap& map = labRunner().map();
+  const SimTrialConfig config =
+      batchTrialConfig(map, 5, 2, controller::Profile::kImproved, LightingMode::kRandom, {60.0, 60.0});
+  const nlohmann::json first = withoutWallClock(toJson(labRunner().run(config)));
+  const nlohmann::json second = withoutWallClock(toJson(labRunner().run(config)));
+  EXPECT_EQ(first, second);
+  EXPECT_FALSE(first.contains("wall_time_s"));
+}
+
+TEST(SimTrial, AStallAgainstAWallWhileFollowingYellowIsNotDocked) {
+  // The tape of this variant leads into a bare wall, far from the station.
+  SimTrialRunner runner(world::loadMap(std::string(SPEEDY_TEST_DATA_DIR) + "/tape_into_wall.map"));
+  for (const controller::Profile profile : {controller::Profile::kImproved, controller::Profile::kSeed}) {
+    SimTrialConfig config;
+    config.start = robot::Pose2D{6600.0, 3270.0, 90.0};
+    config.profile = profile;
+    config.limits.max_time_s = 120.0;
+    const TrialResult result = runner.run(config);
+    EXPECT_NE(result.outcome, Outcome::kDocked)
+        << controller::toString(profile) << ": " << result.detail;
+  }
+}
+
+TEST(SimTrial, StartPosesAreOnFreeFloorAndDependOnlyOnSeedAndIndex) {
+  const world::LabMap& map = labRunner().map();
+  for (std::uint64_t index = 0; index < 50; ++index) {
+    const robot::Pose2D pose = sampleStartPose(map, 9, index);
+    EXPECT_TRUE(world::robotFitsAt(map, pose, kStartMarginMm));
+    const robot::Pose2D again = sampleStartPose(map, 9, index);
+    EXPECT_EQ(pose.x_mm, again.x_mm);
+    EXPECT_EQ(pose.heading_deg, again.heading_deg);
+  }
+  EXPECT_NE(sampleStartPose(map, 9, 0).x_mm, sampleStartPose(map, 10, 0).x_mm);
+}
+
+TEST(DockError, MeasuresFromTheDockedPose) {
+  const world::DockStation& dock = *labRunner().map().dock;
+  robot::Pose2D pose = dock.docked_pose;
+  EXPECT_TRUE(isDocked(dock, {pose, true, true}));
+  EXPECT_FALSE(isDocked(dock, {pose, false, true})) << "contacts must touch";
+  pose.heading_deg += 20.0;
+  EXPECT_FALSE(isDocked(dock, {pose, true, true}));
+  const DockError error = dockError(dock, pose);
+  EXPECT_NEAR(error.heading_deg, 20.0, 1e-9);
+  EXPECT_NEAR(error.lateral_mm, 0.0, 1e-9);
+}
+
+}  // namespace
+}  // namespace speedy::engine

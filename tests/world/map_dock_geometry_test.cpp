@@ -26,7 +26,8 @@ DockOffset inDockFrame(const DockStation& dock, Point2 p) {
   const double heading_rad = dock.contact_pose.heading_deg * std::numbers::pi / 180.0;
   const double dx = p.x_mm - dock.contact_pose.x_mm;
   const double dy = p.y_mm - dock.contact_pose.y_mm;
-  return {std::cos(heading_rad) * dx + std::sin(heading_rad) * dy, -std::sin(heading_rad) * dx + std::cos(heading_rad) * dy};
+  return {std::cos(heading_rad) * dx + std::sin(heading_rad) * dy,
+          -std::sin(heading_rad) * dx + std::cos(heading_rad) * dy};
 }
 
 // The dock frame's extent of a box: min/max of u and v over its corners.
@@ -100,15 +101,16 @@ TEST_P(DockGeometryAtPose, GuidesFormTheNamedFunnel) {
     bool has_contact_corner = false;
     for (const Point2& corner : dock.guides[side].corners()) {
       const DockOffset o = inDockFrame(dock, corner);
-      if (std::abs(o.u_mm + dock.guide_depth_mm) < 1e-9 && std::abs(o.v_mm - sign * dock.mouth_width_mm / 2.0) < 1e-9) {
+      if (std::abs(o.u_mm + dock.guide_depth_mm) < 1e-9 &&
+          std::abs(o.v_mm - sign * dock.mouth_width_mm / 2.0) < 1e-9) {
         has_mouth_corner = true;
       }
       if (std::abs(o.u_mm) < 1e-9 && std::abs(o.v_mm - sign * dock.contact_width_mm / 2.0) < 1e-9) {
         has_contact_corner = true;
       }
       // Every corner lies on or outside the funnel's inner face.
-      const double inner_v = dock.contact_width_mm / 2.0 +
-                             (dock.mouth_width_mm - dock.contact_width_mm) / 2.0 * (-o.u_mm / dock.guide_depth_mm);
+      const double inner_v = dock.contact_width_mm / 2.0 + (dock.mouth_width_mm - dock.contact_width_mm) /
+                                                               2.0 * (-o.u_mm / dock.guide_depth_mm);
       EXPECT_GE(sign * o.v_mm, inner_v - 1e-9);
     }
     EXPECT_TRUE(has_mouth_corner) << "inner face at the mouth: 700 mm apart, 400 mm out";
@@ -126,9 +128,10 @@ TEST_P(DockGeometryAtPose, EndStopsMeetBothFrontCornersAndTheSpringsAreCompresse
   EXPECT_NEAR(right_stop.u_min, -dock.end_stop_gap_mm, 1e-9);
 
   // Anywhere within the guides' play, both front corners' edge overlaps both stops across.
-  const double play_mm = dock.contact_width_mm / 2.0 +
-                         (dock.mouth_width_mm - dock.contact_width_mm) / 2.0 * dock.end_stop_gap_mm / dock.guide_depth_mm -
-                         robot.width_mm / 2.0;
+  const double play_mm =
+      dock.contact_width_mm / 2.0 +
+      (dock.mouth_width_mm - dock.contact_width_mm) / 2.0 * dock.end_stop_gap_mm / dock.guide_depth_mm -
+      robot.width_mm / 2.0;
   for (const double shift : {-play_mm, 0.0, play_mm}) {
     const double front_left = shift + robot.width_mm / 2.0;
     const double front_right = shift - robot.width_mm / 2.0;
@@ -178,7 +181,8 @@ TEST(DockGeometry, UnusableDimensionsAreRejected) {
 
   dock = DockStation{};
   dock.mouth_width_mm = 430.0;
-  EXPECT_EQ(dockDimensionProblem(dock), "MouthWidth (430 mm) must not be narrower than ContactWidth (440 mm)");
+  EXPECT_EQ(dockDimensionProblem(dock),
+            "MouthWidth (430 mm) must not be narrower than ContactWidth (440 mm)");
   dock = DockStation{};
   dock.guide_depth_mm = 0.0;
   EXPECT_EQ(dockDimensionProblem(dock), "GuideDepth must be positive, found 0 mm");
@@ -187,14 +191,17 @@ TEST(DockGeometry, UnusableDimensionsAreRejected) {
   EXPECT_EQ(dockDimensionProblem(dock), "EndStopGap must be zero or positive, found -1 mm");
   dock = DockStation{};
   dock.end_stop_size_mm = 200.0;
-  EXPECT_EQ(dockDimensionProblem(dock), "EndStopSize (200 mm) must be less than half the robot width (200 mm)");
+  EXPECT_EQ(dockDimensionProblem(dock),
+            "EndStopSize (200 mm) must be less than half the robot width (200 mm)");
   dock = DockStation{};
   dock.contact_pad_width_mm = 400.0;
-  EXPECT_EQ(dockDimensionProblem(dock), "ContactPadWidth (400 mm) must fit between the end stops (340 mm apart)");
+  EXPECT_EQ(dockDimensionProblem(dock),
+            "ContactPadWidth (400 mm) must fit between the end stops (340 mm apart)");
   dock = DockStation{};
   dock.contact_spring_mm = 10.0;
-  EXPECT_EQ(dockDimensionProblem(dock),
-            "ContactSpring (10 mm) must exceed EndStopGap (10 mm), or the docked robot never touches the contacts");
+  EXPECT_EQ(
+      dockDimensionProblem(dock),
+      "ContactSpring (10 mm) must exceed EndStopGap (10 mm), or the docked robot never touches the contacts");
 }
 
 }  // namespace

@@ -23,8 +23,8 @@ using map_test::Outline;
 using map_test::outlineDistance;
 using map_test::outlineOf;
 
-constexpr double kMinGap_mm = 700.0;         // gaps between solids narrower than this are closed
-constexpr double kTouching_mm = 1.0;         // solids this close count as one
+constexpr double kMinGap_mm = 700.0;  // gaps between solids narrower than this are closed
+constexpr double kTouching_mm = 1.0;  // solids this close count as one
 constexpr double kClearAroundGreen_mm = 1000.0;
 constexpr double kClearBeforeDock_mm = 1000.0;
 constexpr double kDistractorToDock_mm = 1500.0;
@@ -40,7 +40,8 @@ std::vector<Solid> solidsOf(const LabMap& map) {
   for (std::size_t i = 0; i < map.walls.size(); ++i) {
     solids.push_back({"wall " + std::to_string(i + 1), outlineOf(map.walls[i])});
   }
-  for (const BoxObstacle& obstacle : map.obstacles) solids.push_back({obstacle.label, outlineOf(obstacle.footprint)});
+  for (const BoxObstacle& obstacle : map.obstacles)
+    solids.push_back({obstacle.label, outlineOf(obstacle.footprint)});
   for (const Distractor& distractor : map.distractors) {
     if (distractor.solid) solids.push_back({distractor.label, outlineOf(distractor.footprint)});
   }
@@ -69,7 +70,8 @@ OrientedBox floorBeforeDock(const DockStation& dock, double depth_mm) {
 Point2 approachPoint(const DockStation& dock) {
   const double heading_rad = dock.contact_pose.heading_deg * std::numbers::pi / 180.0;
   const double u = -dock.guide_depth_mm - 600.0;
-  return {dock.contact_pose.x_mm + std::cos(heading_rad) * u, dock.contact_pose.y_mm + std::sin(heading_rad) * u};
+  return {dock.contact_pose.x_mm + std::cos(heading_rad) * u,
+          dock.contact_pose.y_mm + std::sin(heading_rad) * u};
 }
 
 class RepositoryMap : public ::testing::TestWithParam<const char*> {
@@ -97,10 +99,13 @@ TEST_P(RepositoryMap, EveryFreeSpotIsReachableFromHome) {
   // A grid over the map and a margin around it: cells outside the building reach the margin.
   constexpr double kMargin_mm = 500.0;
   const Point2 origin{map.min_pos.x_mm - kMargin_mm, map.min_pos.y_mm - kMargin_mm};
-  const int columns = static_cast<int>((map.max_pos.x_mm - map.min_pos.x_mm + 2 * kMargin_mm) / kGridStep_mm) + 1;
-  const int rows = static_cast<int>((map.max_pos.y_mm - map.min_pos.y_mm + 2 * kMargin_mm) / kGridStep_mm) + 1;
+  const int columns =
+      static_cast<int>((map.max_pos.x_mm - map.min_pos.x_mm + 2 * kMargin_mm) / kGridStep_mm) + 1;
+  const int rows =
+      static_cast<int>((map.max_pos.y_mm - map.min_pos.y_mm + 2 * kMargin_mm) / kGridStep_mm) + 1;
   auto cellPoint = [&](int cell) {
-    return Point2{origin.x_mm + (cell % columns) * kGridStep_mm, origin.y_mm + (cell / columns) * kGridStep_mm};
+    return Point2{origin.x_mm + (cell % columns) * kGridStep_mm,
+                  origin.y_mm + (cell / columns) * kGridStep_mm};
   };
   auto cellOf = [&](Point2 p) {
     return static_cast<int>(std::lround((p.y_mm - origin.y_mm) / kGridStep_mm)) * columns +
@@ -146,8 +151,10 @@ TEST_P(RepositoryMap, EveryFreeSpotIsReachableFromHome) {
   ASSERT_TRUE(free_cells[start]) << "the start pose is not free floor";
   const std::vector<char> reached = flood({start});
   std::vector<int> border;
-  for (int column = 0; column < columns; ++column) border.insert(border.end(), {column, (rows - 1) * columns + column});
-  for (int row = 0; row < rows; ++row) border.insert(border.end(), {row * columns, row * columns + columns - 1});
+  for (int column = 0; column < columns; ++column)
+    border.insert(border.end(), {column, (rows - 1) * columns + column});
+  for (int row = 0; row < rows; ++row)
+    border.insert(border.end(), {row * columns, row * columns + columns - 1});
   const std::vector<char> outside = flood(border);
   ASSERT_FALSE(std::any_of(border.begin(), border.end(), [&](int cell) { return reached[cell]; }))
       << "the walls do not close the room: the robot can drive out of the map";
@@ -159,8 +166,8 @@ TEST_P(RepositoryMap, EveryFreeSpotIsReachableFromHome) {
     if (unreachable == 0) example = cellPoint(static_cast<int>(cell));
     ++unreachable;
   }
-  EXPECT_EQ(unreachable, 0) << "free floor the robot cannot reach from home, e.g. at (" << example.x_mm << ", "
-                            << example.y_mm << ")";
+  EXPECT_EQ(unreachable, 0) << "free floor the robot cannot reach from home, e.g. at (" << example.x_mm
+                            << ", " << example.y_mm << ")";
   EXPECT_TRUE(reached[cellOf(map.green->area.center)]) << "the green rectangle is out of reach";
   EXPECT_TRUE(reached[cellOf(approachPoint(*map.dock))]) << "the floor in front of the dock is out of reach";
 }
@@ -172,8 +179,10 @@ TEST_P(RepositoryMap, FloorAroundTheGreenAndBeforeTheDockIsClear) {
   const Outline before_dock = outlineOf(floorBeforeDock(*map.dock, kClearBeforeDock_mm));
   for (const Solid& solid : solidsOf(map)) {
     if (solid.name == "dock") continue;
-    EXPECT_GE(outlineDistance(green, solid.outline), kClearAroundGreen_mm) << solid.name << " crowds the green tape";
-    EXPECT_GT(outlineDistance(before_dock, solid.outline), 0.0) << solid.name << " stands in front of the dock";
+    EXPECT_GE(outlineDistance(green, solid.outline), kClearAroundGreen_mm)
+        << solid.name << " crowds the green tape";
+    EXPECT_GT(outlineDistance(before_dock, solid.outline), 0.0)
+        << solid.name << " stands in front of the dock";
   }
 }
 
@@ -185,7 +194,8 @@ TEST_P(RepositoryMap, DistractorsStayAwayFromTheDockingArea) {
     const Outline outline = outlineOf(distractor.footprint);
     EXPECT_GE(outlineDistance(outline, dock), kDistractorToDock_mm) << distractor.label;
     EXPECT_GE(outlineDistance(outline, outlineOf(map.green->area)), kClearAroundGreen_mm) << distractor.label;
-    EXPECT_GE(outlineDistance(outline, outlineOf(map.yellow->asBox())), kClearAroundGreen_mm) << distractor.label;
+    EXPECT_GE(outlineDistance(outline, outlineOf(map.yellow->asBox())), kClearAroundGreen_mm)
+        << distractor.label;
   }
 }
 

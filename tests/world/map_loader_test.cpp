@@ -1,6 +1,8 @@
 // The map reader: the scenario folder of invalid maps (each with its exact error), the valid maps,
 // the default lab's SPEC dimensions, ignored ARIA objects and the round trip through writeMap.
 
+#include "speedy/world/map_loader.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,8 +13,6 @@
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include "speedy/world/map_loader.hpp"
 
 namespace speedy::world {
 namespace {
@@ -57,7 +57,8 @@ Offset offsetFrom(const robot::Pose2D& origin, Point2 p) {
   const double heading_rad = origin.heading_deg * std::numbers::pi / 180.0;
   const double dx = p.x_mm - origin.x_mm;
   const double dy = p.y_mm - origin.y_mm;
-  return {std::cos(heading_rad) * dx + std::sin(heading_rad) * dy, -std::sin(heading_rad) * dx + std::cos(heading_rad) * dy};
+  return {std::cos(heading_rad) * dx + std::sin(heading_rad) * dy,
+          -std::sin(heading_rad) * dx + std::cos(heading_rad) * dy};
 }
 
 TEST(MapLoader, EveryInvalidMapFailsWithItsExpectedMessage) {
@@ -80,7 +81,8 @@ TEST(MapLoader, EveryInvalidMapFailsWithItsExpectedMessage) {
       EXPECT_EQ(error.file(), map.string());
       const std::string line_text = expected.substr(map.filename().string().size() + 1);
       EXPECT_EQ(error.line(), std::stoi(line_text));
-      EXPECT_EQ(expected, map.filename().string() + ":" + std::to_string(error.line()) + ": " + error.message());
+      EXPECT_EQ(expected,
+                map.filename().string() + ":" + std::to_string(error.line()) + ": " + error.message());
     }
   }
 }
@@ -162,8 +164,8 @@ TEST(MapLoader, UnknownAriaObjectsAreKeptAndIgnored) {
   const LabMap map = loadMap(kTestMaps / "aria_extras.map");
   std::vector<std::string> types;
   for (const OtherCairn& other : map.other_cairns) types.push_back(other.type);
-  const std::vector<std::string> expected = {"MapInfo:", "MapInfo:",     "MapInfo:",      "Goal",
-                                             "GoalWithHeading", "SpecialGoal", "Dock", "ForbiddenLine",
+  const std::vector<std::string> expected = {"MapInfo:",        "MapInfo:",    "MapInfo:", "Goal",
+                                             "GoalWithHeading", "SpecialGoal", "Dock",     "ForbiddenLine",
                                              "ForbiddenArea",   "RobotHome"};
   EXPECT_EQ(types, expected);
   EXPECT_EQ(map.other_cairns[3].text, "Cairn: Goal 3000 2000 0 \"\" ICON \"Desk goal\"");
@@ -301,7 +303,8 @@ TEST(MapLoader, AnUnreadableFileIsAMapError) {
     loadMap(missing);
     FAIL() << "loaded a file that does not exist";
   } catch (const MapError& error) {
-    EXPECT_EQ(std::string(error.what()), missing.string() + ": cannot open the map file (No such file or directory)");
+    EXPECT_EQ(std::string(error.what()),
+              missing.string() + ": cannot open the map file (No such file or directory)");
     EXPECT_EQ(error.line(), 0);
   }
   try {
@@ -382,13 +385,14 @@ TEST(MapLoader, WriteMapReadsBackToTheSameMap) {
 TEST(MapLoader, DescribeMapSummarisesTheLab) {
   const LabMap lab = loadMap(kRepoMaps / "lab.map");
   const std::string text = describeMap(lab);
-  for (const char* expected : {"walls: 8 segments", "obstacles: 11", "\"Table\": 1600 x 900 mm at (4400, 2750)",
-                               "green tape: 420 mm across x 180 mm deep, centre (2000, 4270)",
-                               "yellow strip: (2000, 4270) -> (2000, 5950), 1680 mm long, 50 mm wide",
-                               "funnel 700 mm at the mouth -> 440 mm at the contacts, 400 mm deep",
-                               "docked pose (2000, 5390) heading 90 deg",
-                               "yellow strip: 1380 mm before the contacts, 300 mm past them",
-                               "home: (6900, 1000) heading 135 deg", "distractors: 2"}) {
+  for (const char* expected :
+       {"walls: 8 segments", "obstacles: 11", "\"Table\": 1600 x 900 mm at (4400, 2750)",
+        "green tape: 420 mm across x 180 mm deep, centre (2000, 4270)",
+        "yellow strip: (2000, 4270) -> (2000, 5950), 1680 mm long, 50 mm wide",
+        "funnel 700 mm at the mouth -> 440 mm at the contacts, 400 mm deep",
+        "docked pose (2000, 5390) heading 90 deg",
+        "yellow strip: 1380 mm before the contacts, 300 mm past them", "home: (6900, 1000) heading 135 deg",
+        "distractors: 2"}) {
     EXPECT_NE(text.find(expected), std::string::npos) << "missing '" << expected << "' in:\n" << text;
   }
 }

@@ -11,7 +11,9 @@
 
 namespace speedy::world::map_test {
 
-inline double distance(Point2 a, Point2 b) { return std::hypot(a.x_mm - b.x_mm, a.y_mm - b.y_mm); }
+inline double distance(Point2 a, Point2 b) {
+  return std::hypot(a.x_mm - b.x_mm, a.y_mm - b.y_mm);
+}
 
 inline double pointSegmentDistance(Point2 p, const Segment& s) {
   const double dx = s.b.x_mm - s.a.x_mm;
@@ -54,7 +56,9 @@ inline Outline outlineOf(const OrientedBox& box) {
   return outline;
 }
 
-inline Outline outlineOf(const Segment& wall) { return {{wall}, {}}; }
+inline Outline outlineOf(const Segment& wall) {
+  return {{wall}, {}};
+}
 
 inline Outline merged(const std::vector<Outline>& parts) {
   Outline result;

@@ -49,10 +49,14 @@ std::string dockDimensionProblem(const DockStation& dock) {
     double value;
     bool zero_allowed;
   } dimensions[] = {
-      {"MouthWidth", dock.mouth_width_mm, false},      {"ContactWidth", dock.contact_width_mm, false},
-      {"GuideDepth", dock.guide_depth_mm, false},      {"GuideThickness", dock.guide_thickness_mm, false},
-      {"EndStopGap", dock.end_stop_gap_mm, true},      {"EndStopSize", dock.end_stop_size_mm, false},
-      {"BaseDepth", dock.base_depth_mm, false},        {"ContactSpring", dock.contact_spring_mm, true},
+      {"MouthWidth", dock.mouth_width_mm, false},
+      {"ContactWidth", dock.contact_width_mm, false},
+      {"GuideDepth", dock.guide_depth_mm, false},
+      {"GuideThickness", dock.guide_thickness_mm, false},
+      {"EndStopGap", dock.end_stop_gap_mm, true},
+      {"EndStopSize", dock.end_stop_size_mm, false},
+      {"BaseDepth", dock.base_depth_mm, false},
+      {"ContactSpring", dock.contact_spring_mm, true},
       {"ContactPadWidth", dock.contact_pad_width_mm, false},
   };
   for (const auto& dimension : dimensions) {
@@ -64,8 +68,8 @@ std::string dockDimensionProblem(const DockStation& dock) {
     }
   }
   if (dock.contact_width_mm <= robot.width_mm) {
-    return "ContactWidth (" + format(dock.contact_width_mm) +
-           " mm) must be wider than the robot (" + format(robot.width_mm) + " mm)";
+    return "ContactWidth (" + format(dock.contact_width_mm) + " mm) must be wider than the robot (" +
+           format(robot.width_mm) + " mm)";
   }
   if (dock.mouth_width_mm < dock.contact_width_mm) {
     return "MouthWidth (" + format(dock.mouth_width_mm) + " mm) must not be narrower than ContactWidth (" +
@@ -81,8 +85,8 @@ std::string dockDimensionProblem(const DockStation& dock) {
   }
   const double stop_inner_v_mm = robot.width_mm / 2.0 - dock.end_stop_size_mm;
   if (dock.contact_pad_width_mm / 2.0 > stop_inner_v_mm) {
-    return "ContactPadWidth (" + format(dock.contact_pad_width_mm) +
-           " mm) must fit between the end stops (" + format(2.0 * stop_inner_v_mm) + " mm apart)";
+    return "ContactPadWidth (" + format(dock.contact_pad_width_mm) + " mm) must fit between the end stops (" +
+           format(2.0 * stop_inner_v_mm) + " mm apart)";
   }
   return "";
 }
@@ -108,7 +112,8 @@ void deriveDockGeometry(DockStation& dock) {
     const double normal_v = sign * depth / rail_length;
     const double half_t = dock.guide_thickness_mm / 2.0;
     OrientedBox& rail = dock.guides[side];
-    rail.center = frame.toMap(-depth / 2.0 + normal_u * half_t, (mouth_v + contact_v) / 2.0 + normal_v * half_t);
+    rail.center =
+        frame.toMap(-depth / 2.0 + normal_u * half_t, (mouth_v + contact_v) / 2.0 + normal_v * half_t);
     rail.heading_deg = dock.contact_pose.heading_deg + std::atan2(contact_v - mouth_v, depth) / kDegToRad;
     rail.length_mm = rail_length;
     rail.width_mm = dock.guide_thickness_mm;

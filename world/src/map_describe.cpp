@@ -12,9 +12,13 @@ namespace speedy::world {
 namespace {
 
 // Millimetres and degrees to 0.1, without trailing zeros.
-std::string num(double value) { return map_text::formatNumber(std::round(value * 10.0) / 10.0); }
+std::string num(double value) {
+  return map_text::formatNumber(std::round(value * 10.0) / 10.0);
+}
 
-std::string point(Point2 p) { return "(" + num(p.x_mm) + ", " + num(p.y_mm) + ")"; }
+std::string point(Point2 p) {
+  return "(" + num(p.x_mm) + ", " + num(p.y_mm) + ")";
+}
 
 std::string pose(const robot::Pose2D& p) {
   return "(" + num(p.x_mm) + ", " + num(p.y_mm) + ") heading " + num(p.heading_deg) + " deg";
@@ -26,9 +30,13 @@ std::string box(const OrientedBox& b) {
   return text;
 }
 
-std::string label(const std::string& text) { return text.empty() ? "(unnamed)" : "\"" + text + "\""; }
+std::string label(const std::string& text) {
+  return text.empty() ? "(unnamed)" : "\"" + text + "\"";
+}
 
-std::string lineRef(int line) { return line > 0 ? " [line " + std::to_string(line) + "]" : ""; }
+std::string lineRef(int line) {
+  return line > 0 ? " [line " + std::to_string(line) + "]" : "";
+}
 
 }  // namespace
 
@@ -36,19 +44,20 @@ std::string describeMap(const LabMap& map) {
   std::ostringstream out;
   out << "map " << map.source << "\n";
   out << "  bounds: " << point(map.min_pos) << " .. " << point(map.max_pos) << " mm ("
-      << num((map.max_pos.x_mm - map.min_pos.x_mm) / 1000.0) << " x " << num((map.max_pos.y_mm - map.min_pos.y_mm) / 1000.0)
-      << " m)\n";
+      << num((map.max_pos.x_mm - map.min_pos.x_mm) / 1000.0) << " x "
+      << num((map.max_pos.y_mm - map.min_pos.y_mm) / 1000.0) << " m)\n";
   double wall_length_mm = 0.0;
   for (const Segment& wall : map.walls) {
     wall_length_mm += std::hypot(wall.b.x_mm - wall.a.x_mm, wall.b.y_mm - wall.a.y_mm);
   }
-  out << "  walls: " << map.walls.size() << (map.walls.size() == 1 ? " segment, " : " segments, ") << num(wall_length_mm / 1000.0) << " m in all\n";
+  out << "  walls: " << map.walls.size() << (map.walls.size() == 1 ? " segment, " : " segments, ")
+      << num(wall_length_mm / 1000.0) << " m in all\n";
   if (!map.points.empty()) out << "  data points: " << map.points.size() << "\n";
 
   out << "  obstacles: " << map.obstacles.size() << "\n";
   for (const BoxObstacle& obstacle : map.obstacles) {
-    out << "    " << label(obstacle.label) << ": " << box(obstacle.footprint) << ", " << num(obstacle.height_mm)
-        << " mm high, colour " << map_text::formatColor(obstacle.color)
+    out << "    " << label(obstacle.label) << ": " << box(obstacle.footprint) << ", "
+        << num(obstacle.height_mm) << " mm high, colour " << map_text::formatColor(obstacle.color)
         << (obstacle.sonar_reflects ? "" : ", invisible to sonar") << lineRef(obstacle.line) << "\n";
   }
   out << "  distractors: " << map.distractors.size() << "\n";
@@ -60,17 +69,17 @@ std::string describeMap(const LabMap& map) {
   }
 
   if (map.green) {
-    out << "  green tape: " << num(map.green->area.length_mm) << " mm across x " << num(map.green->area.width_mm)
-        << " mm deep, centre " << point(map.green->area.center) << ", heading " << num(map.green->area.heading_deg)
-        << " deg" << lineRef(map.green->line) << "\n";
+    out << "  green tape: " << num(map.green->area.length_mm) << " mm across x "
+        << num(map.green->area.width_mm) << " mm deep, centre " << point(map.green->area.center)
+        << ", heading " << num(map.green->area.heading_deg) << " deg" << lineRef(map.green->line) << "\n";
   } else {
     out << "  green tape: none\n";
   }
   if (map.yellow) {
     const OrientedBox strip = map.yellow->asBox();
     out << "  yellow strip: " << point(map.yellow->start) << " -> " << point(map.yellow->end) << ", "
-        << num(strip.length_mm) << " mm long, " << num(map.yellow->width_mm) << " mm wide" << lineRef(map.yellow->line)
-        << "\n";
+        << num(strip.length_mm) << " mm long, " << num(map.yellow->width_mm) << " mm wide"
+        << lineRef(map.yellow->line) << "\n";
   } else {
     out << "  yellow strip: none\n";
   }
@@ -78,11 +87,12 @@ std::string describeMap(const LabMap& map) {
     const DockStation& dock = *map.dock;
     out << "  dock: contacts' face at " << pose(dock.contact_pose) << lineRef(dock.line) << "\n"
         << "    funnel " << num(dock.mouth_width_mm) << " mm at the mouth -> " << num(dock.contact_width_mm)
-        << " mm at the contacts, " << num(dock.guide_depth_mm) << " mm deep, rails " << num(dock.guide_thickness_mm)
-        << " mm thick\n"
-        << "    end stops " << num(dock.end_stop_size_mm) << " mm, robot front stops " << num(dock.end_stop_gap_mm)
-        << " mm before the face; contacts " << num(dock.contact_pad_width_mm) << " mm wide, springs "
-        << num(dock.contact_spring_mm) << " mm; base " << num(dock.base_depth_mm) << " mm deep\n"
+        << " mm at the contacts, " << num(dock.guide_depth_mm) << " mm deep, rails "
+        << num(dock.guide_thickness_mm) << " mm thick\n"
+        << "    end stops " << num(dock.end_stop_size_mm) << " mm, robot front stops "
+        << num(dock.end_stop_gap_mm) << " mm before the face; contacts " << num(dock.contact_pad_width_mm)
+        << " mm wide, springs " << num(dock.contact_spring_mm) << " mm; base " << num(dock.base_depth_mm)
+        << " mm deep\n"
         << "    docked pose " << pose(dock.docked_pose) << "\n";
     if (map.yellow) {
       // Where the strip runs relative to the contacts' face, along the docking direction.
@@ -107,7 +117,8 @@ std::string describeMap(const LabMap& map) {
   constexpr std::size_t kShownChars = 72;
   out << "  ignored cairns and declarations: " << map.other_cairns.size() << "\n";
   for (const OtherCairn& other : map.other_cairns) {
-    const std::string shown = other.text.size() > kShownChars ? other.text.substr(0, kShownChars - 3) + "..." : other.text;
+    const std::string shown =
+        other.text.size() > kShownChars ? other.text.substr(0, kShownChars - 3) + "..." : other.text;
     out << "    " << shown << lineRef(other.line) << "\n";
   }
   return out.str();

@@ -32,7 +32,9 @@ using map_text::SpeedyType;
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 
-std::string inQuotes(std::string_view text) { return "'" + std::string(text) + "'"; }
+std::string inQuotes(std::string_view text) {
+  return "'" + std::string(text) + "'";
+}
 
 // One whitespace-separated token of a line; quotes group words ("Label=Green tape", "") and are
 // removed, as ARIA's argument builder does.
@@ -50,7 +52,7 @@ struct Param {
 // A MapInfo or Cairn line kept for the later passes.
 struct HeaderRecord {
   int line = 0;
-  std::string text;  // the line as read, trimmed
+  std::string text;           // the line as read, trimmed
   std::vector<Token> tokens;  // after the "Key:" token
 };
 
@@ -90,23 +92,24 @@ std::vector<std::string_view> splitLines(std::string_view text) {
 }
 
 bool isSectionName(std::string_view token) {
-  return !token.empty() && std::all_of(token.begin(), token.end(), [](char c) {
-    return (c >= 'A' && c <= 'Z') || c == '_' || (c >= '0' && c <= '9');
-  }) && token[0] >= 'A' && token[0] <= 'Z';
+  return !token.empty() &&
+         std::all_of(token.begin(), token.end(),
+                     [](char c) { return (c >= 'A' && c <= 'Z') || c == '_' || (c >= '0' && c <= '9'); }) &&
+         token[0] >= 'A' && token[0] <= 'Z';
 }
 
 // Header keys ARIA maps carry that this reader has no use for: accepted and ignored.
 bool isIgnoredAriaInfoKey(std::string_view key) {
-  static constexpr std::string_view kKeys[] = {"MetaInfo", "TaskInfo", "RouteInfo", "SchedTaskInfo",
+  static constexpr std::string_view kKeys[] = {"MetaInfo",  "TaskInfo",  "RouteInfo", "SchedTaskInfo",
                                                "SchedInfo", "CairnInfo", "CustomInfo"};
   return std::find(std::begin(kKeys), std::end(kKeys), key) != std::end(kKeys);
 }
 
 // ARIA's own MapInfo parameters, valid on the declaration of any type.
 bool isAriaTypeParam(std::string_view key) {
-  static constexpr std::string_view kKeys[] = {"Name",   "Label",  "Desc",   "Vis",          "Shape",
-                                               "Size",   "Color0", "Color1", "Color2",       "NameRequired",
-                                               "IsData", "Heading"};
+  static constexpr std::string_view kKeys[] = {"Name",   "Label",        "Desc",   "Vis",
+                                               "Shape",  "Size",         "Color0", "Color1",
+                                               "Color2", "NameRequired", "IsData", "Heading"};
   return std::find(std::begin(kKeys), std::end(kKeys), key) != std::end(kKeys) || key.starts_with("Sim.");
 }
 
@@ -209,7 +212,9 @@ class MapParser {
   }
 
  private:
-  [[noreturn]] void fail(int line, const std::string& message) const { throw MapError(source_, line, message); }
+  [[noreturn]] void fail(int line, const std::string& message) const {
+    throw MapError(source_, line, message);
+  }
 
   // ---- tokens and numbers ----
 
@@ -288,7 +293,8 @@ class MapParser {
 
   RgbColor color(const Param& param, int line) const {
     const auto value = map_text::parseColor(param.value);
-    if (!value) fail(line, "malformed colour " + inQuotes(param.value) + " for " + param.key + " (expected 0xRRGGBB)");
+    if (!value)
+      fail(line, "malformed colour " + inQuotes(param.value) + " for " + param.key + " (expected 0xRRGGBB)");
     return *value;
   }
 
@@ -313,7 +319,9 @@ class MapParser {
       if (tokens.size() == 1 && !tokens[0].quoted && isSectionName(head)) {
         if (head == "LINES" || head == "DATA") {
           int& start = head == "LINES" ? lines_section_line_ : data_section_line_;
-          if (start != 0) fail(line, "a second " + head + " section (the first starts on line " + std::to_string(start) + ")");
+          if (start != 0)
+            fail(line,
+                 "a second " + head + " section (the first starts on line " + std::to_string(start) + ")");
           start = line;
           section = head == "LINES" ? Section::kLines : Section::kData;
           continue;
@@ -326,7 +334,8 @@ class MapParser {
       if (is_header_line) {
         if (section != Section::kHeader) {
           fail(line, "header line " + inQuotes(head.substr(0, colon + 1)) + " after the " +
-                         (section == Section::kLines ? "LINES" : "DATA") + " section (header lines come first)");
+                         (section == Section::kLines ? "LINES" : "DATA") +
+                         " section (header lines come first)");
         }
         // "Key: value" and "Key:value" both occur; split the key off the first token.
         std::string key = head.substr(0, colon);
@@ -342,7 +351,8 @@ class MapParser {
       } else if (section == Section::kData) {
         readPoint(tokens, line);
       } else {
-        fail(line, "expected a 'Key: value' header line or a LINES or DATA section, found " + inQuotes(content));
+        fail(line,
+             "expected a 'Key: value' header line or a LINES or DATA section, found " + inQuotes(content));
       }
     }
   }
@@ -358,9 +368,9 @@ class MapParser {
       map_.other_cairns.push_back({key + ":", std::string(content), line});
       return;
     }
-    static constexpr std::string_view kSingleKeys[] = {"MinPos",     "MaxPos",   "LineMinPos",      "LineMaxPos",
-                                                       "NumPoints",  "NumLines", "Resolution",      "PointsAreSorted",
-                                                       "LinesAreSorted"};
+    static constexpr std::string_view kSingleKeys[] = {"MinPos",     "MaxPos",          "LineMinPos",
+                                                       "LineMaxPos", "NumPoints",       "NumLines",
+                                                       "Resolution", "PointsAreSorted", "LinesAreSorted"};
     if (std::find(std::begin(kSingleKeys), std::end(kSingleKeys), key) == std::end(kSingleKeys)) {
       fail(line, "unknown header key " + inQuotes(key));
     }
@@ -395,11 +405,13 @@ class MapParser {
 
   void readWall(const std::vector<Token>& tokens, int line) {
     if (tokens.size() != 4) {
-      fail(line, "a LINES entry needs 4 numbers (x1 y1 x2 y2), found " + std::to_string(tokens.size()) + " values");
+      fail(line,
+           "a LINES entry needs 4 numbers (x1 y1 x2 y2), found " + std::to_string(tokens.size()) + " values");
     }
     static const char* kNames[] = {"x1", "y1", "x2", "y2"};
     double v[4];
-    for (int i = 0; i < 4; ++i) v[i] = number(tokens[i].text, line, std::string(kNames[i]) + " of a LINES segment");
+    for (int i = 0; i < 4; ++i)
+      v[i] = number(tokens[i].text, line, std::string(kNames[i]) + " of a LINES segment");
     if (v[0] == v[2] && v[1] == v[3]) fail(line, "wall segment has zero length");
     map_.walls.push_back({{v[0], v[1]}, {v[2], v[3]}});
     wall_lines_.push_back(line);
@@ -409,7 +421,8 @@ class MapParser {
     if (tokens.size() != 2) {
       fail(line, "a DATA entry needs 2 numbers (x y), found " + std::to_string(tokens.size()) + " values");
     }
-    map_.points.push_back({number(tokens[0].text, line, "x of a DATA point"), number(tokens[1].text, line, "y of a DATA point")});
+    map_.points.push_back({number(tokens[0].text, line, "x of a DATA point"),
+                           number(tokens[1].text, line, "y of a DATA point")});
   }
 
   // ---- pass 2: MapInfo declarations ----
@@ -418,18 +431,20 @@ class MapParser {
     for (const HeaderRecord& record : map_infos_) {
       const std::string& type_class = record.tokens[0].text;
       // Other tools' declarations are kept as written, whatever their form.
-      const auto name_token = std::find_if(record.tokens.begin() + 1, record.tokens.end(), [](const Token& token) {
-        return token.text.starts_with("Name=");
-      });
-      if (name_token == record.tokens.end() || !name_token->text.substr(5).starts_with(map_text::kSpeedyPrefix)) {
+      const auto name_token =
+          std::find_if(record.tokens.begin() + 1, record.tokens.end(),
+                       [](const Token& token) { return token.text.starts_with("Name="); });
+      if (name_token == record.tokens.end() ||
+          !name_token->text.substr(5).starts_with(map_text::kSpeedyPrefix)) {
         map_.other_cairns.push_back({"MapInfo:", record.text, record.line});
         continue;
       }
-      const std::vector<Param> declared = params(record.tokens, 1, record.line, "MapInfo " + type_class + " line");
+      const std::vector<Param> declared =
+          params(record.tokens, 1, record.line, "MapInfo " + type_class + " line");
       const SpeedyType* type = knownSpeedyType(findParam(declared, "Name")->value, record.line);
       if (type_class != type->map_info_class) {
-        fail(record.line, std::string(type->name) + " must be declared as a " + std::string(type->map_info_class) +
-                              ", not a " + type_class);
+        fail(record.line, std::string(type->name) + " must be declared as a " +
+                              std::string(type->map_info_class) + ", not a " + type_class);
       }
       if (const auto earlier = declarations_.find(type->kind); earlier != declarations_.end()) {
         fail(record.line, std::string(type->name) + " is declared twice (first on line " +
@@ -440,13 +455,14 @@ class MapParser {
                                   std::any_of(std::begin(kDockDimensions), std::end(kDockDimensions),
                                               [&](const DockDimension& d) { return d.key == param.key; });
         if (!is_dimension && !isAriaTypeParam(param.key)) {
-          fail(record.line, "unknown parameter " + inQuotes(param.key) + " on the " + std::string(type->name) +
-                                " declaration" +
-                                (type->kind == SpeedyKind::kDock ? " (dock dimensions: MouthWidth, ContactWidth, "
-                                                                   "GuideDepth, EndStopGap, GuideThickness, "
-                                                                   "EndStopSize, BaseDepth, ContactSpring, "
-                                                                   "ContactPadWidth)"
-                                                                 : ""));
+          fail(record.line,
+               "unknown parameter " + inQuotes(param.key) + " on the " + std::string(type->name) +
+                   " declaration" +
+                   (type->kind == SpeedyKind::kDock ? " (dock dimensions: MouthWidth, ContactWidth, "
+                                                      "GuideDepth, EndStopGap, GuideThickness, "
+                                                      "EndStopSize, BaseDepth, ContactSpring, "
+                                                      "ContactPadWidth)"
+                                                    : ""));
         }
       }
       declarations_[type->kind] = {type, record.line, declared};
@@ -514,7 +530,8 @@ class MapParser {
     static const char* kNames[] = {"x1", "y1", "x2", "y2"};
     std::array<double, 4> values{};
     for (int i = 0; i < 4; ++i) {
-      values[i] = number(record.tokens[7 + i].text, record.line, std::string(kNames[i]) + " of the " + type + " cairn");
+      values[i] = number(record.tokens[7 + i].text, record.line,
+                         std::string(kNames[i]) + " of the " + type + " cairn");
     }
     return values;
   }
@@ -533,30 +550,34 @@ class MapParser {
     box.length_mm = std::abs(x2 - x1);
     box.width_mm = std::abs(y2 - y1);
     if (box.length_mm <= 0.0 || box.width_mm <= 0.0) {
-      fail(record.line, record.tokens[0].text + " rectangle has non-positive size " + formatNumber(box.length_mm) +
-                            " x " + formatNumber(box.width_mm) + " mm (corners " + formatNumber(x1) + " " +
-                            formatNumber(y1) + " " + formatNumber(x2) + " " + formatNumber(y2) + ")");
+      fail(record.line, record.tokens[0].text + " rectangle has non-positive size " +
+                            formatNumber(box.length_mm) + " x " + formatNumber(box.width_mm) +
+                            " mm (corners " + formatNumber(x1) + " " + formatNumber(y1) + " " +
+                            formatNumber(x2) + " " + formatNumber(y2) + ")");
     }
     return box;
   }
 
-  std::vector<Param> cairnParams(const SpeedyType& type, const HeaderRecord& record, std::size_t first) const {
+  std::vector<Param> cairnParams(const SpeedyType& type, const HeaderRecord& record,
+                                 std::size_t first) const {
     const std::string owner = std::string(type.name) + " cairn";
     if (type.kind == SpeedyKind::kDock && record.tokens.size() > first) {
-      fail(record.line, "unexpected " + inQuotes(record.tokens[first].text) +
-                            " after the SpeedyDock label: the dock's dimensions go on its MapInfo declaration");
+      fail(record.line,
+           "unexpected " + inQuotes(record.tokens[first].text) +
+               " after the SpeedyDock label: the dock's dimensions go on its MapInfo declaration");
     }
     std::vector<Param> result = params(record.tokens, first, record.line, owner);
     const CairnParamRule rule = cairnParamRule(type.kind);
     for (const Param& param : result) {
       if (std::find(rule.allowed.begin(), rule.allowed.end(), param.key) == rule.allowed.end()) {
-        fail(record.line, "unknown parameter " + inQuotes(param.key) + " on the " + owner + " (allowed: " +
-                              joined(rule.allowed) + ")");
+        fail(record.line, "unknown parameter " + inQuotes(param.key) + " on the " + owner +
+                              " (allowed: " + joined(rule.allowed) + ")");
       }
     }
     for (const std::string_view key : rule.required) {
       if (findParam(result, key) == nullptr) {
-        fail(record.line, owner + " needs " + std::string(key) + "=" + (key == "Color" ? "0xRRGGBB" : "<mm>"));
+        fail(record.line,
+             owner + " needs " + std::string(key) + "=" + (key == "Color" ? "0xRRGGBB" : "<mm>"));
       }
     }
     return result;
@@ -621,7 +642,8 @@ class MapParser {
       case SpeedyKind::kYellowTape: {
         checkSingle("yellow strip", yellow_line_, record);
         if (base.pose.heading_deg != 0.0) {
-          fail(record.line, "SpeedyYellowTape is a line: its Theta must be 0, found " + record.tokens[3].text);
+          fail(record.line,
+               "SpeedyYellowTape is a line: its Theta must be 0, found " + record.tokens[3].text);
         }
         const auto [x1, y1, x2, y2] = fromTo(record, "ends");
         YellowStrip yellow;
@@ -643,7 +665,8 @@ class MapParser {
           const Param* param = findParam(declaration.params, dimension.key);
           if (param == nullptr) {
             if (dimension.required) {
-              fail(declaration.line, "the SpeedyDock declaration needs " + std::string(dimension.key) + "=<mm>");
+              fail(declaration.line,
+                   "the SpeedyDock declaration needs " + std::string(dimension.key) + "=<mm>");
             }
             continue;
           }
@@ -681,18 +704,21 @@ class MapParser {
     auto checkCount = [](const std::optional<DeclaredCount>& declared, std::size_t found, const char* key,
                          const char* section, const char* noun, const MapParser& parser) {
       if (declared && static_cast<std::size_t>(declared->value) != found) {
-        parser.fail(declared->line, std::string(key) + " is " + std::to_string(declared->value) + " but the " +
-                                        section + " section holds " + std::to_string(found) + " " + noun);
+        parser.fail(declared->line, std::string(key) + " is " + std::to_string(declared->value) +
+                                        " but the " + section + " section holds " + std::to_string(found) +
+                                        " " + noun);
       }
     };
     checkCount(num_lines_, map_.walls.size(), "NumLines", "LINES", "segments", *this);
     checkCount(num_points_, map_.points.size(), "NumPoints", "DATA", "points", *this);
 
-    for (const auto& [min_key, max_key] : {std::pair{"MinPos", "MaxPos"}, std::pair{"LineMinPos", "LineMaxPos"}}) {
+    for (const auto& [min_key, max_key] :
+         {std::pair{"MinPos", "MaxPos"}, std::pair{"LineMinPos", "LineMaxPos"}}) {
       const auto min = header_bounds_.find(min_key);
       const auto max = header_bounds_.find(max_key);
       if (min == header_bounds_.end() || max == header_bounds_.end()) continue;
-      if (min->second.first.x_mm > max->second.first.x_mm || min->second.first.y_mm > max->second.first.y_mm) {
+      if (min->second.first.x_mm > max->second.first.x_mm ||
+          min->second.first.y_mm > max->second.first.y_mm) {
         fail(max->second.second, std::string(min_key) + " (" + formatNumber(min->second.first.x_mm) + " " +
                                      formatNumber(min->second.first.y_mm) + ") exceeds " + max_key + " (" +
                                      formatNumber(max->second.first.x_mm) + " " +
@@ -706,7 +732,8 @@ class MapParser {
         for (std::size_t i = 0; i < map_.walls.size(); ++i) {
           if (!segmentEntersBox(map_.walls[i], map_.dock->guides[side])) continue;
           const Segment& wall = map_.walls[i];
-          fail(map_.dock->line, std::string("the dock's ") + kSides[side] + " guide overlaps the wall segment on line " +
+          fail(map_.dock->line, std::string("the dock's ") + kSides[side] +
+                                    " guide overlaps the wall segment on line " +
                                     std::to_string(wall_lines_[i]) + " (" + formatNumber(wall.a.x_mm) + " " +
                                     formatNumber(wall.a.y_mm) + " " + formatNumber(wall.b.x_mm) + " " +
                                     formatNumber(wall.b.y_mm) + ")");
@@ -774,7 +801,10 @@ std::string formatWhat(const std::string& file, int line, const std::string& mes
 }  // namespace
 
 MapError::MapError(std::string file, int line, const std::string& message)
-    : std::runtime_error(formatWhat(file, line, message)), file_(std::move(file)), line_(line), message_(message) {}
+    : std::runtime_error(formatWhat(file, line, message)),
+      file_(std::move(file)),
+      line_(line),
+      message_(message) {}
 
 LabMap parseMap(std::string_view text, const std::string& source_name) {
   return MapParser(source_name).parse(text);

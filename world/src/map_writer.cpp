@@ -17,7 +17,9 @@ using map_text::SpeedyKind;
 
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 
-std::string n(double value) { return formatNumber(value); }
+std::string n(double value) {
+  return formatNumber(value);
+}
 
 // The declaration line of a Speedy type, with the MobileSim parameters that make one map serve both
 // simulators.
@@ -32,20 +34,21 @@ std::string declaration(SpeedyKind kind, const std::string& extra) {
     case SpeedyKind::kYellowTape: label = "Yellow tape"; break;
     case SpeedyKind::kDock: label = "Speedy charging station"; break;
   }
-  return "MapInfo: " + std::string(type.map_info_class) + " Name=" + std::string(type.name) + " \"Label=" + label +
-         "\"" + extra + "\n";
+  return "MapInfo: " + std::string(type.map_info_class) + " Name=" + std::string(type.name) +
+         " \"Label=" + label + "\"" + extra + "\n";
 }
 
 // A rectangle cairn: ARIA's corners live in a frame rotated by Theta about the map origin.
-std::string sector(SpeedyKind kind, const std::string& label, const OrientedBox& box, const std::string& params) {
+std::string sector(SpeedyKind kind, const std::string& label, const OrientedBox& box,
+                   const std::string& params) {
   const double c = std::cos(box.heading_deg * kDegToRad);
   const double s = std::sin(box.heading_deg * kDegToRad);
   const double cx = box.heading_deg == 0.0 ? box.center.x_mm : c * box.center.x_mm + s * box.center.y_mm;
   const double cy = box.heading_deg == 0.0 ? box.center.y_mm : -s * box.center.x_mm + c * box.center.y_mm;
   return "Cairn: " + std::string(map_text::speedyType(kind).name) + " " + n(box.center.x_mm) + " " +
-         n(box.center.y_mm) + " " + n(box.heading_deg) + " \"\" ICON \"" + label + "\" " + n(cx - box.length_mm / 2.0) +
-         " " + n(cy - box.width_mm / 2.0) + " " + n(cx + box.length_mm / 2.0) + " " + n(cy + box.width_mm / 2.0) +
-         params + "\n";
+         n(box.center.y_mm) + " " + n(box.heading_deg) + " \"\" ICON \"" + label + "\" " +
+         n(cx - box.length_mm / 2.0) + " " + n(cy - box.width_mm / 2.0) + " " + n(cx + box.length_mm / 2.0) +
+         " " + n(cy + box.width_mm / 2.0) + params + "\n";
 }
 
 }  // namespace
@@ -64,14 +67,17 @@ std::string writeMap(const LabMap& map) {
     const bool reflects = map.obstacles.front().sonar_reflects;
     for (const BoxObstacle& obstacle : map.obstacles) {
       if (obstacle.sonar_reflects != reflects) {
-        throw std::invalid_argument("writeMap: obstacles that reflect sonar and obstacles that do not cannot share the "
-                                    "SpeedyBox type");
+        throw std::invalid_argument(
+            "writeMap: obstacles that reflect sonar and obstacles that do not cannot share the "
+            "SpeedyBox type");
       }
     }
-    header << declaration(SpeedyKind::kBox, std::string(" Sim.Obstacle=yes") + (reflects ? "" : " Sim.SonarReflect=no"));
+    header << declaration(SpeedyKind::kBox,
+                          std::string(" Sim.Obstacle=yes") + (reflects ? "" : " Sim.SonarReflect=no"));
     for (const BoxObstacle& obstacle : map.obstacles) {
-      cairns << sector(SpeedyKind::kBox, obstacle.label, obstacle.footprint,
-                       " Height=" + n(obstacle.height_mm) + " Color=" + map_text::formatColor(obstacle.color));
+      cairns << sector(
+          SpeedyKind::kBox, obstacle.label, obstacle.footprint,
+          " Height=" + n(obstacle.height_mm) + " Color=" + map_text::formatColor(obstacle.color));
     }
   }
   bool has_color_box = false;
@@ -103,19 +109,19 @@ std::string writeMap(const LabMap& map) {
   }
   if (map.dock) {
     const DockStation& dock = *map.dock;
-    header << declaration(SpeedyKind::kDock,
-                          " MouthWidth=" + n(dock.mouth_width_mm) + " ContactWidth=" + n(dock.contact_width_mm) +
-                              " GuideDepth=" + n(dock.guide_depth_mm) + " EndStopGap=" + n(dock.end_stop_gap_mm) +
-                              " GuideThickness=" + n(dock.guide_thickness_mm) +
-                              " EndStopSize=" + n(dock.end_stop_size_mm) + " BaseDepth=" + n(dock.base_depth_mm) +
-                              " ContactSpring=" + n(dock.contact_spring_mm) +
-                              " ContactPadWidth=" + n(dock.contact_pad_width_mm));
+    header << declaration(
+        SpeedyKind::kDock,
+        " MouthWidth=" + n(dock.mouth_width_mm) + " ContactWidth=" + n(dock.contact_width_mm) +
+            " GuideDepth=" + n(dock.guide_depth_mm) + " EndStopGap=" + n(dock.end_stop_gap_mm) +
+            " GuideThickness=" + n(dock.guide_thickness_mm) + " EndStopSize=" + n(dock.end_stop_size_mm) +
+            " BaseDepth=" + n(dock.base_depth_mm) + " ContactSpring=" + n(dock.contact_spring_mm) +
+            " ContactPadWidth=" + n(dock.contact_pad_width_mm));
     cairns << "Cairn: SpeedyDock " << n(dock.contact_pose.x_mm) << " " << n(dock.contact_pose.y_mm) << " "
            << n(dock.contact_pose.heading_deg) << " \"\" ICON \"Dock\"\n";
   }
   if (map.home) {
-    cairns << "Cairn: RobotHome " << n(map.home->x_mm) << " " << n(map.home->y_mm) << " " << n(map.home->heading_deg)
-           << " \"\" ICON \"Home\"\n";
+    cairns << "Cairn: RobotHome " << n(map.home->x_mm) << " " << n(map.home->y_mm) << " "
+           << n(map.home->heading_deg) << " \"\" ICON \"Home\"\n";
   }
   // Other tools' objects, as they were read: declarations and metadata with the header, cairns after.
   for (const OtherCairn& other : map.other_cairns) {

@@ -1,10 +1,12 @@
 #include "physics_scene.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
 #include <vector>
 
+#include <box2d/b2_distance.h>
 #include <box2d/box2d.h>
 
 namespace speedy::world::detail {
@@ -18,11 +20,17 @@ constexpr std::uint16_t kCategorySolid = 0x2;
 constexpr std::uint16_t kCategorySonarEcho = 0x4;
 constexpr std::uint16_t kCategorySensor = 0x8;
 
+// Free flight: solids are looked for within kClearanceQueryMm of the robot's body; the robot flies
+// free for as many steps as it needs, at its top speed, to close its distance to the nearest one
+// down to kContactAllowanceMm (Box2D's contact skin, 2 mm, and a safety allowance).
+constexpr double kClearanceQueryMm = 600.0;
+constexpr double kContactAllowanceMm = 10.0;
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+
 b2Vec2 toUnits(Point2 point) {
   return {static_cast<float>(point.x_mm / kMmPerUnit), static_cast<float>(point.y_mm / kMmPerUnit)};
 }
-
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 b2PolygonShape boxShape(const OrientedBox& box) {
   b2PolygonShape shape;
@@ -32,9 +40,7 @@ b2PolygonShape boxShape(const OrientedBox& box) {
   return shape;
 }
 
-ShapeTag tagOf(b2Fixture* fixture) {
-  return static_cast<ShapeTag>(fixture->GetUserData().pointer);
-}
+ShapeTag tagOf(b2Fixture* fixture) { return static_cast<ShapeTag>(fixture->GetUserData().pointer); }
 
 // Keeps the nearest sonar-visible hit; clipping the ray at each hit lets the tree prune the rest.
 class NearestEchoCallback final : public b2RayCastCallback {
@@ -47,6 +53,19 @@ class NearestEchoCallback final : public b2RayCastCallback {
   float nearest_fraction = -1.0f;
 };
 
+// Collects the solids whose (fattened) bounding boxes meet the query box.
+class SolidsNearbyCallback final : public b2QueryCallback {
+ public:
+  explicit SolidsNearbyCallback(std::vector<b2Fixture*>& found) : found_(found) { found_.clear(); }
+  bool ReportFixture(b2Fixture* fixture) override {
+    if ((fixture->GetFilterData().categoryBits & kCategorySolid) != 0) found_.push_back(fixture);
+    return true;
+  }
+
+ private:
+  std::vector<b2Fixture*>& found_;
+};
+
 }  // namespace
 
 struct PhysicsScene::Box2dState {
@@ -55,6 +74,55 @@ struct PhysicsScene::Box2dState {
   b2Body* robot = nullptr;
   int velocity_iterations = 4;
   int position_iterations = 2;
+  // The robot's state is kept here in double precision; Box2D's body is brought up to date before
+  // each Box2D step (`box2d_pose_stale`) and read back after it.
+  BodyState state;
+  bool box2d_pose_stale = true;
+  double body_radius_mm = 0.0;  // farthest vertex from the reference point
+  double max_point_speed_mm_s = 0.0;
+  int free_steps_left = 0;
+  std::uint64_t box2d_steps = 0;
+  std::uint64_t free_steps = 0;
+  std::uint64_t sonar_rays = 0;
+
+  b2Transform robotTransform() const {
+    return b2Transform(toUnits({state.x_mm, state.y_mm}), b2Rot(static_cast<float>(state.angle_rad)));
+  }
+
+  // How many steps of `dt_s` the robot surely cannot touch a solid in (0: step with Box2D).
+  int stepsClearOfSolids(double dt_s) {
+    const double point_speed_mm_s = std::max(
+        max_point_speed_mm_s, std::hypot(state.vx_mm_s, state.vy_mm_s) +
+                                  std::abs(state.omega_rad_s) * body_radius_mm);
+    const double per_step_mm = point_speed_mm_s * dt_s;
+    if (per_step_mm <= 0.0) return 0;
+    const double reach_mm = body_radius_mm + kClearanceQueryMm;
+    b2AABB box;
+    box.lowerBound = toUnits({state.x_mm - reach_mm, state.y_mm - reach_mm});
+    box.upperBound = toUnits({state.x_mm + reach_mm, state.y_mm + reach_mm});
+    SolidsNearbyCallback callback(nearby);
+    world.QueryAABB(&callback, box);
+
+    // The exact distance from the body to each candidate (GJK on the core shapes).
+    double clearance_mm = kClearanceQueryMm;
+    b2DistanceInput input;
+    input.proxyA.Set(robot->GetFixtureList()->GetShape(), 0);
+    input.transformA = robotTransform();
+    input.transformB = statics->GetTransform();
+    input.useRadii = false;
+    for (b2Fixture* fixture : nearby) {
+      input.proxyB.Set(fixture->GetShape(), 0);
+      b2SimplexCache cache;
+      cache.count = 0;
+      b2DistanceOutput output;
+      b2Distance(&output, &cache, &input);
+      clearance_mm = std::min(clearance_mm, output.distance * kMmPerUnit);
+    }
+    const double steps = (clearance_mm - kContactAllowanceMm) / per_step_mm;
+    return steps >= 1.0 ? static_cast<int>(steps) : 0;
+  }
+
+  std::vector<b2Fixture*> nearby;  // scratch for stepsClearOfSolids, kept to avoid allocation
 };
 
 PhysicsScene::PhysicsScene(int velocity_iterations, int position_iterations)
@@ -105,13 +173,16 @@ void PhysicsScene::addSensorBox(const OrientedBox& box, ShapeTag tag) {
 }
 
 void PhysicsScene::createRobot(std::span<const Point2> polygon_mm, double mass_kg, double friction,
-                               const BodyState& initial) {
+                               double max_point_speed_mm_s, const BodyState& initial) {
   if (box2d_->robot != nullptr) throw std::logic_error("PhysicsScene: robot created twice");
   if (polygon_mm.size() < 3 || polygon_mm.size() > b2_maxPolygonVertices) {
     throw std::invalid_argument("PhysicsScene: robot polygon needs 3 to 8 vertices");
   }
   std::vector<b2Vec2> vertices;
-  for (const Point2 vertex : polygon_mm) vertices.push_back(toUnits(vertex));
+  for (const Point2 vertex : polygon_mm) {
+    vertices.push_back(toUnits(vertex));
+    box2d_->body_radius_mm = std::max(box2d_->body_radius_mm, std::hypot(vertex.x_mm, vertex.y_mm));
+  }
   b2PolygonShape shape;
   shape.Set(vertices.data(), static_cast<int>(vertices.size()));
   b2MassData unit_density;
@@ -129,16 +200,11 @@ void PhysicsScene::createRobot(std::span<const Point2> polygon_mm, double mass_k
   def.filter.maskBits = kCategorySolid | kCategorySensor;
   def.userData.pointer = static_cast<std::uintptr_t>(ShapeTag::kRobot);
   box2d_->robot->CreateFixture(&def);
+  box2d_->max_point_speed_mm_s = max_point_speed_mm_s;
   setRobotState(initial);
 }
 
-BodyState PhysicsScene::robotState() const {
-  const b2Body& body = *box2d_->robot;
-  const b2Vec2 position = body.GetPosition();
-  const b2Vec2 velocity = body.GetLinearVelocity();
-  return {position.x * kMmPerUnit, position.y * kMmPerUnit, body.GetAngle(),
-          velocity.x * kMmPerUnit, velocity.y * kMmPerUnit, body.GetAngularVelocity()};
-}
+BodyState PhysicsScene::robotState() const { return box2d_->state; }
 
 double PhysicsScene::robotMassKg() const { return box2d_->robot->GetMass(); }
 
@@ -147,38 +213,76 @@ double PhysicsScene::robotInertiaKgMm2() const {
 }
 
 void PhysicsScene::setRobotVelocity(double vx_mm_s, double vy_mm_s, double omega_rad_s) {
-  box2d_->robot->SetLinearVelocity(
-      {static_cast<float>(vx_mm_s / kMmPerUnit), static_cast<float>(vy_mm_s / kMmPerUnit)});
-  box2d_->robot->SetAngularVelocity(static_cast<float>(omega_rad_s));
+  box2d_->state.vx_mm_s = vx_mm_s;
+  box2d_->state.vy_mm_s = vy_mm_s;
+  box2d_->state.omega_rad_s = omega_rad_s;
 }
 
 void PhysicsScene::setRobotState(const BodyState& state) {
-  box2d_->robot->SetTransform(toUnits({state.x_mm, state.y_mm}),
-                              static_cast<float>(state.angle_rad));
-  setRobotVelocity(state.vx_mm_s, state.vy_mm_s, state.omega_rad_s);
+  box2d_->state = state;
+  box2d_->box2d_pose_stale = true;
+  box2d_->free_steps_left = 0;  // a teleport may land anywhere
 }
 
 void PhysicsScene::step(double dt_s) {
-  box2d_->world.Step(static_cast<float>(dt_s), box2d_->velocity_iterations,
-                     box2d_->position_iterations);
+  Box2dState& s = *box2d_;
+  if (s.free_steps_left == 0) s.free_steps_left = s.stepsClearOfSolids(dt_s);
+  if (s.free_steps_left > 0) {
+    --s.free_steps_left;
+    ++s.free_steps;
+    s.state.x_mm += s.state.vx_mm_s * dt_s;
+    s.state.y_mm += s.state.vy_mm_s * dt_s;
+    s.state.angle_rad += s.state.omega_rad_s * dt_s;
+    if (std::abs(s.state.angle_rad) > std::numbers::pi) {
+      s.state.angle_rad = std::remainder(s.state.angle_rad, 2.0 * std::numbers::pi);
+    }
+    s.box2d_pose_stale = true;
+    return;
+  }
+
+  b2Body& body = *s.robot;
+  if (s.box2d_pose_stale) {
+    body.SetTransform(toUnits({s.state.x_mm, s.state.y_mm}), static_cast<float>(s.state.angle_rad));
+    s.box2d_pose_stale = false;
+  }
+  body.SetLinearVelocity({static_cast<float>(s.state.vx_mm_s / kMmPerUnit),
+                          static_cast<float>(s.state.vy_mm_s / kMmPerUnit)});
+  body.SetAngularVelocity(static_cast<float>(s.state.omega_rad_s));
+  s.world.Step(static_cast<float>(dt_s), s.velocity_iterations, s.position_iterations);
+  ++s.box2d_steps;
+
+  const b2Vec2 position = body.GetPosition();
+  const b2Vec2 velocity = body.GetLinearVelocity();
+  s.state = {position.x * kMmPerUnit, position.y * kMmPerUnit, body.GetAngle(),
+             velocity.x * kMmPerUnit, velocity.y * kMmPerUnit, body.GetAngularVelocity()};
+  // Box2D keeps the angle unwrapped in single precision; keep it small so it stays precise.
+  if (std::abs(s.state.angle_rad) > std::numbers::pi) {
+    s.state.angle_rad = std::remainder(s.state.angle_rad, 2.0 * std::numbers::pi);
+    s.box2d_pose_stale = true;
+  }
 }
 
-double PhysicsScene::castSonarRay(Point2 from, Point2 to) const {
+std::uint64_t PhysicsScene::box2dSteps() const { return box2d_->box2d_steps; }
+std::uint64_t PhysicsScene::freeSteps() const { return box2d_->free_steps; }
+std::uint64_t PhysicsScene::sonarRays() const { return box2d_->sonar_rays; }
+
+double PhysicsScene::castSonarRay(Point2 from, double dx, double dy, double length_mm) const {
+  ++box2d_->sonar_rays;
   NearestEchoCallback callback;
+  const Point2 to = {from.x_mm + dx * length_mm, from.y_mm + dy * length_mm};
   box2d_->world.RayCast(&callback, toUnits(from), toUnits(to));
   if (callback.nearest_fraction < 0.0f) return -1.0;
-  return callback.nearest_fraction * std::hypot(to.x_mm - from.x_mm, to.y_mm - from.y_mm);
+  return callback.nearest_fraction * length_mm;
 }
 
 bool PhysicsScene::robotTouches(ShapeTag tag) const {
-  for (const b2ContactEdge* edge = box2d_->robot->GetContactList(); edge != nullptr;
-       edge = edge->next) {
-    if (!edge->contact->IsTouching()) continue;
-    // The other body holds every static fixture: the contact's own fixture says which one.
-    b2Fixture* a = edge->contact->GetFixtureA();
-    b2Fixture* b = edge->contact->GetFixtureB();
-    b2Fixture* other = a->GetBody() == box2d_->robot ? b : a;
-    if (tagOf(other) == tag) return true;
+  const b2Shape* robot_shape = box2d_->robot->GetFixtureList()->GetShape();
+  const b2Transform robot_xf = box2d_->robotTransform();
+  const b2Transform statics_xf = box2d_->statics->GetTransform();
+  for (b2Fixture* fixture = box2d_->statics->GetFixtureList(); fixture != nullptr;
+       fixture = fixture->GetNext()) {
+    if (tagOf(fixture) != tag) continue;
+    if (b2TestOverlap(robot_shape, 0, fixture->GetShape(), 0, robot_xf, statics_xf)) return true;
   }
   return false;
 }

@@ -3,6 +3,13 @@
 // and the robot body, in speedy's units (mm, radians, kg). Moving to Box2D 3 means rewriting
 // physics_scene.cpp only.
 //
+// Box2D resolves every contact. While the robot is far from every solid, nothing but its wheels acts
+// on it, and the scene integrates its free motion itself with the integrator Box2D would use
+// (symplectic Euler: position += velocity * dt), skipping b2World::Step and its per-step bookkeeping.
+// A broad-phase query and exact (GJK) distances to the solids it finds decide how many steps the
+// robot cannot reach any solid in; within about a step's travel of a solid every step is a Box2D
+// step.
+//
 // Box2D works in "units" of kMmPerUnit millimetres. Its tolerances are fixed in units (linear slop
 // 0.005, polygon skin 0.01), so at 100 mm per unit two bodies rest about 1.5 mm apart, where with
 // metres they would rest 15 mm apart, too coarse for a dock with a 10 mm end-stop gap.
@@ -57,9 +64,11 @@ class PhysicsScene {
   void addSensorBox(const OrientedBox& box, ShapeTag tag);
 
   // Creates the robot: a convex polygon (robot frame, mm, counter-clockwise, at most 8 vertices)
-  // of uniform density adding up to `mass_kg`. Call once, after the static geometry.
+  // of uniform density adding up to `mass_kg`. `max_point_speed_mm_s` bounds how fast any point of
+  // the body can move on its own wheels (top speed plus top turn rate times the body's radius); it
+  // sizes the free-flight stretches. Call once, after the static geometry.
   void createRobot(std::span<const Point2> polygon_mm, double mass_kg, double friction,
-                   const BodyState& initial);
+                   double max_point_speed_mm_s, const BodyState& initial);
 
   BodyState robotState() const;
   double robotMassKg() const;
@@ -68,14 +77,19 @@ class PhysicsScene {
   // Teleports the robot; velocities as given.
   void setRobotState(const BodyState& state);
 
-  // One Box2D step of `dt_s`.
+  // Advances the robot by `dt_s`: one Box2D step, or a free-flight step when no solid is within
+  // reach (see the file comment).
   void step(double dt_s);
+  std::uint64_t box2dSteps() const;
+  std::uint64_t freeSteps() const;
+  std::uint64_t sonarRays() const;
 
-  // Distance from `from` to the nearest sonar-visible solid along the ray to `to`, or a negative
-  // value when the ray hits none.
-  double castSonarRay(Point2 from, Point2 to) const;
+  // Distance from `from` to the nearest sonar-visible solid along the ray of `length_mm` in the
+  // unit direction (dx, dy), or a negative value when the ray hits none within its length.
+  double castSonarRay(Point2 from, double dx, double dy, double length_mm) const;
 
-  // True when the robot is in contact with (solids) or overlaps (sensors) a fixture tagged `tag`.
+  // True when the robot's body, where it is now, overlaps a fixture tagged `tag` or rests against
+  // it: Box2D's skin counts, so bodies within about 2 mm touch (solids come to rest 1.5 mm apart).
   bool robotTouches(ShapeTag tag) const;
 
  private:

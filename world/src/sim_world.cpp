@@ -1,5 +1,6 @@
 #include "speedy/world/sim_world.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <numbers>
@@ -111,7 +112,13 @@ struct SimWorld::Impl {
     stall = {detail::StallDetector(thresholds), detail::StallDetector(thresholds)};
     buildStatics();
     const Footprint footprint = robotFootprint(config.robot);
-    scene.createRobot(footprint, config.robot_mass_kg, config.robot_friction,
+    double body_radius_mm = 0.0;
+    for (const Point2 vertex : footprint) {
+      body_radius_mm = std::max(body_radius_mm, std::hypot(vertex.x_mm, vertex.y_mm));
+    }
+    const double max_point_speed_mm_s =
+        config.robot.max_vel_mm_s + config.robot.max_rot_vel_deg_s * kDegToRad * body_radius_mm;
+    scene.createRobot(footprint, config.robot_mass_kg, config.robot_friction, max_point_speed_mm_s,
                       {start_pose.x_mm, start_pose.y_mm, start_pose.heading_deg * kDegToRad});
     traction = {scene.robotMassKg(), scene.robotInertiaKgMm2(), config.robot.wheel_track_mm / 2.0,
                 config.motor_force_limit_n, config.lateral_grip_n};
@@ -164,23 +171,20 @@ struct SimWorld::Impl {
     const double dt_s = config.physics_dt_s;
     const detail::BodyState before = scene.robotState();
     setpoints = firmware.update(timeS(), dt_s, odometry.headingDeg());
-    const detail::BodyState driven =
-        detail::driveWheels(before, setpoints.left_mm_s, setpoints.right_mm_s, traction, dt_s);
+    const double cos_heading = std::cos(before.angle_rad);
+    const double sin_heading = std::sin(before.angle_rad);
+    const detail::BodyState driven = detail::driveWheels(
+        before, cos_heading, sin_heading, setpoints.left_mm_s, setpoints.right_mm_s, traction, dt_s);
     scene.setRobotVelocity(driven.vx_mm_s, driven.vy_mm_s, driven.omega_rad_s);
     scene.step(dt_s);
     ++step_count;
 
-    detail::BodyState after = scene.robotState();
     // The wheels rolled along the heading they had during the step.
-    measured = detail::wheelSpeeds(after, before.angle_rad, traction.half_track_mm);
+    measured = detail::wheelSpeeds(scene.robotState(), cos_heading, sin_heading,
+                                   traction.half_track_mm);
     odometry.integrate(measured.left_mm_s * dt_s, measured.right_mm_s * dt_s);
     stall[0].update(setpoints.left_mm_s, measured.left_mm_s);
     stall[1].update(setpoints.right_mm_s, measured.right_mm_s);
-    // Box2D keeps the angle unwrapped in single precision; keep it small so it stays precise.
-    if (std::abs(after.angle_rad) > 2.0 * std::numbers::pi) {
-      after.angle_rad = robot::wrapDeg(after.angle_rad * kRadToDeg) * kDegToRad;
-      scene.setRobotState(after);
-    }
   }
 
   void fillStatus(robot::RobotStatus& status) {
@@ -232,6 +236,7 @@ void SimWorld::apply(const robot::MotionCommand& command) {
 
 robot::RobotStatus SimWorld::advanceToNextStatus() {
   for (int step = 0; step < impl_->steps_per_cycle; ++step) impl_->physicsStep();
+  impl_->odometry.addRandomWalk();
   ++impl_->last_status.cycle;
   impl_->fillStatus(impl_->last_status);
   return impl_->last_status;
@@ -297,6 +302,14 @@ std::uint64_t SimWorld::stateHash() const {
 
 const LabMap& SimWorld::map() const { return impl_->map; }
 const SimConfig& SimWorld::config() const { return impl_->config; }
+
+SimStats SimWorld::stats() const {
+  SimStats stats;
+  stats.physics_steps = static_cast<std::uint64_t>(impl_->step_count);
+  stats.box2d_steps = impl_->scene.box2dSteps();
+  stats.sonar_rays = impl_->scene.sonarRays();
+  return stats;
+}
 const robot::FirmwareMotionModel& SimWorld::firmware() const { return impl_->firmware; }
 
 SimRobotBase::SimRobotBase(SimWorld& world) : world_(world) {}

@@ -41,8 +41,7 @@ double SonarModel::nearestEcho(const PhysicsScene& scene, const Transducer& tran
     const double reach_mm = std::min(nearest_mm, settings_.max_range_mm);
     const double dx = cos_heading * direction.x_mm - sin_heading * direction.y_mm;
     const double dy = sin_heading * direction.x_mm + cos_heading * direction.y_mm;
-    const double hit_mm =
-        scene.castSonarRay(origin, {origin.x_mm + dx * reach_mm, origin.y_mm + dy * reach_mm});
+    const double hit_mm = scene.castSonarRay(origin, dx, dy, reach_mm);
     if (hit_mm >= 0.0) nearest_mm = std::min(nearest_mm, hit_mm);
   }
   return nearest_mm;

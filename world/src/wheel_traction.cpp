@@ -5,17 +5,18 @@
 
 namespace speedy::world::detail {
 
-WheelSpeeds wheelSpeeds(const BodyState& body, double heading_rad, double half_track_mm) {
-  const double forward_mm_s =
-      body.vx_mm_s * std::cos(heading_rad) + body.vy_mm_s * std::sin(heading_rad);
+WheelSpeeds wheelSpeeds(const BodyState& body, double cos_heading, double sin_heading,
+                        double half_track_mm) {
+  const double forward_mm_s = body.vx_mm_s * cos_heading + body.vy_mm_s * sin_heading;
   return {forward_mm_s - body.omega_rad_s * half_track_mm,
           forward_mm_s + body.omega_rad_s * half_track_mm};
 }
 
-BodyState driveWheels(const BodyState& body, double left_setpoint_mm_s,
-                      double right_setpoint_mm_s, const TractionModel& model, double dt_s) {
-  const double c = std::cos(body.angle_rad);
-  const double s = std::sin(body.angle_rad);
+BodyState driveWheels(const BodyState& body, double cos_heading, double sin_heading,
+                      double left_setpoint_mm_s, double right_setpoint_mm_s,
+                      const TractionModel& model, double dt_s) {
+  const double c = cos_heading;
+  const double s = sin_heading;
   double forward_mm_s = body.vx_mm_s * c + body.vy_mm_s * s;
   double lateral_mm_s = -body.vx_mm_s * s + body.vy_mm_s * c;
   double omega_rad_s = body.omega_rad_s;

@@ -21,13 +21,15 @@ struct WheelSpeeds {
   double right_mm_s = 0.0;
 };
 
-// The encoder speeds: the body's velocity at each wheel along the forward axis of heading
-// `heading_rad`.
-WheelSpeeds wheelSpeeds(const BodyState& body, double heading_rad, double half_track_mm);
+// The encoder speeds: the body's velocity at each wheel along the forward axis (cos, sin) of the
+// heading the wheels rolled along.
+WheelSpeeds wheelSpeeds(const BodyState& body, double cos_heading, double sin_heading,
+                        double half_track_mm);
 
 // `body` with its velocities changed by one step (`dt_s`) of wheel impulses towards the wheel speed
-// setpoints, within the traction limits.
-BodyState driveWheels(const BodyState& body, double left_setpoint_mm_s,
-                      double right_setpoint_mm_s, const TractionModel& model, double dt_s);
+// setpoints, within the traction limits. (cos, sin) are of the body's heading.
+BodyState driveWheels(const BodyState& body, double cos_heading, double sin_heading,
+                      double left_setpoint_mm_s, double right_setpoint_mm_s,
+                      const TractionModel& model, double dt_s);
 
 }  // namespace speedy::world::detail

@@ -77,7 +77,8 @@ TrialLogContents readTrialLog(const std::filesystem::path& path) {
       throw std::runtime_error(path.string() + ":" + std::to_string(line_number) +
                                ": record has no trial \"index\"");
     }
-    contents.records[record["index"].get<std::uint64_t>()] = std::move(record);
+    const std::uint64_t index = record["index"].get<std::uint64_t>();
+    contents.records[index] = std::move(record);
   }
   return contents;
 }

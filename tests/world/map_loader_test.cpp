@@ -117,7 +117,7 @@ TEST(MapLoader, LabMapHasTheSpecDimensions) {
   const GreenTape& green = *lab.green;
   const YellowStrip& yellow = *lab.yellow;
 
-  // The room: 8 m x 6 m (the corridor behind the door lies outside it, below y = 0).
+  // The room: 8 m x 6 m (the door recess lies outside it, below y = 0).
   EXPECT_DOUBLE_EQ(lab.max_pos.x_mm - lab.min_pos.x_mm, 8000.0);
   EXPECT_DOUBLE_EQ(lab.max_pos.y_mm, 6000.0);
 

@@ -13,8 +13,8 @@ namespace speedy::world::detail {
 
 struct OdometryNoise {
   bool enabled = true;
-  double scale_error_sd = 0.002;
-  double noise_per_sqrt_mm = 0.05;
+  double scale_error_sd = 0.001;
+  double noise_per_sqrt_mm = 0.03;
 };
 
 class OdometryIntegrator {

@@ -23,9 +23,9 @@
 //   (25 %) of it, in its direction, for stall_time_s (0.2 s) is stalled; the bit clears when the
 //   wheel turns at stall_clear_fraction (50 %) of its setpoint or is no longer commanded.
 // - Odometry: integrated each physics step from the encoder distances, with a per-run wheel scale
-//   error (odometry_scale_error_sd, 0.2 %) and a random walk per wheel whose sd grows with the
-//   square root of the distance it rolled (odometry_noise_per_sqrt_mm, 0.05 mm per sqrt(mm), i.e.
-//   1.6 mm per metre; drawn once per status cycle), in mm and degrees. The firmware model steers by the odometric
+//   error (odometry_scale_error_sd, 0.1 %) and a random walk per wheel whose sd grows with the
+//   square root of the distance it rolled (odometry_noise_per_sqrt_mm, 0.03 mm per sqrt(mm), i.e.
+//   0.95 mm after a metre; drawn once per status cycle), in mm and degrees. The firmware model steers by the odometric
 //   heading, as the real firmware does.
 // - Sonar: the 7 transducers of Pioneer1Params::sonars, each a sonar_cone_deg (30 deg) cone of
 //   sonar_rays_per_cone (5) Box2D raycasts spread evenly over it, nearest hit wins; sampled once per
@@ -67,8 +67,8 @@ struct SimConfig {
   // Echoes at or beyond this read robot::kNoEcho. Defaults to the robot's sonar_max_range_mm (5 m).
   double sonar_max_range_mm = 5000.0;
 
-  double odometry_scale_error_sd = 0.002;    // per wheel, drawn once per run
-  double odometry_noise_per_sqrt_mm = 0.05;  // random walk: sd after d mm rolled is this * sqrt(d)
+  double odometry_scale_error_sd = 0.001;    // per wheel, drawn once per run
+  double odometry_noise_per_sqrt_mm = 0.03;  // random walk: sd after d mm rolled is this * sqrt(d)
   // true: odometry starts at the start pose (map frame), so with noise off it equals truePose().
   // false: it starts at (0, 0, 0), as a freshly opened Pioneer reports.
   bool odometry_from_start_pose = true;

@@ -201,6 +201,12 @@ void PhysicsScene::createRobot(std::span<const Point2> polygon_mm, double mass_k
   def.userData.pointer = static_cast<std::uintptr_t>(ShapeTag::kRobot);
   box2d_->robot->CreateFixture(&def);
   box2d_->max_point_speed_mm_s = max_point_speed_mm_s;
+  // Room for every static fixture, so the clearance query never allocates while stepping.
+  std::size_t static_fixtures = 0;
+  for (b2Fixture* f = box2d_->statics->GetFixtureList(); f != nullptr; f = f->GetNext()) {
+    ++static_fixtures;
+  }
+  box2d_->nearby.reserve(static_fixtures);
   setRobotState(initial);
 }
 

@@ -9,6 +9,7 @@
 
 #include "sim_test_worlds.hpp"
 #include "speedy/world/dock_geometry.hpp"
+#include "speedy/world/map_loader.hpp"
 #include "speedy/world/robot_footprint.hpp"
 #include "speedy/world/sim_world.hpp"
 
@@ -34,13 +35,13 @@ struct DockRun {
   std::optional<double> both_stalled_s;    // when both stall bits were first set
 };
 
-// Drives at `vel_mm_s` holding heading 0 (as the strip follower would, re-sending each cycle) for
-// at most `max_cycles`, noting when the end stops are touched and the wheels stall.
-DockRun driveIn(SimWorld& world, double vel_mm_s, int max_cycles) {
+// Drives at `vel_mm_s` holding `heading_deg` (as the strip follower would, re-sending each cycle)
+// for at most `max_cycles`, noting when the end stops are touched and the wheels stall.
+DockRun driveIn(SimWorld& world, double vel_mm_s, int max_cycles, double heading_deg = 0.0) {
   DockRun run;
   for (int cycle = 0; cycle < max_cycles; ++cycle) {
     world.apply(MotionCommand::velocity(vel_mm_s));
-    world.apply(MotionCommand::heading(0));
+    world.apply(MotionCommand::heading(heading_deg));
     const robot::RobotStatus status = world.advanceToNextStatus();
     const std::array<bool, 2> stops = world.endStopsTouched();
     if (!run.first_end_stop_s && (stops[0] || stops[1])) run.first_end_stop_s = status.time_s;
@@ -110,6 +111,30 @@ TEST_P(SimDockEntry, FunnelCentresTheRobotAndTheEndStopsStallBothWheels) {
 }
 
 INSTANTIATE_TEST_SUITE_P(LateralOffsets, SimDockEntry, ::testing::Values(0.0, 60.0, -90.0, 130.0));
+
+TEST(SimDock, DocksInTheDefaultLab) {
+  const LabMap map = loadMap(std::string(SPEEDY_SOURCE_DIR) + "/maps/lab.map");
+  ASSERT_TRUE(map.dock.has_value());
+  const robot::Pose2D docked = map.dock->docked_pose;
+  const double heading_rad = docked.heading_deg * M_PI / 180.0;
+  // 1 m back along the docking direction and 70 mm to the robot's right, noise on.
+  const robot::Pose2D start = {docked.x_mm - 1000 * std::cos(heading_rad) + 70 * std::sin(heading_rad),
+                               docked.y_mm - 1000 * std::sin(heading_rad) - 70 * std::cos(heading_rad),
+                               docked.heading_deg};
+  ASSERT_TRUE(robotFitsAt(map, start, 0.0));
+  SimWorld world(map, start, 21);
+  const DockRun run = driveIn(world, 100, 200, docked.heading_deg);
+  ASSERT_TRUE(run.first_end_stop_s && run.both_stalled_s);
+  EXPECT_LE(*run.both_stalled_s - *run.first_end_stop_s, 0.5);
+  EXPECT_TRUE(world.contactsTouched());
+  EXPECT_TRUE(world.overYellowTape());
+  EXPECT_FALSE(world.overGreenTape());
+  EXPECT_LT(testing::distanceMm(world.truePose(), docked), 25.0);
+
+  world.setPose({map.green->area.center.x_mm, map.green->area.center.y_mm, 90});
+  EXPECT_TRUE(world.overGreenTape());
+  EXPECT_FALSE(world.contactsTouched());
+}
 
 TEST(SimDock, ContactsAreNotTouchedBeforeTheRobotArrives) {
   const LabMap map = dockRoom();

@@ -170,6 +170,34 @@ TEST(SimDrive, RejectsABadConfiguration) {
   EXPECT_NEAR(world.timeS(), 0.1, 1e-12);
 }
 
+// The free-flight shortcut integrates exactly what Box2D would: the same drive with every step a
+// Box2D step ends in the same place, in open space and against a wall.
+TEST(SimDrive, FreeFlightMatchesBox2dStepping) {
+  for (const bool into_wall : {false, true}) {
+    robot::Pose2D end[2];
+    SimStats stats[2];
+    for (const bool free_flight : {true, false}) {
+      SimConfig config = exactConfig();
+      config.free_flight = free_flight;
+      SimWorld world(testing::walledRoom(-3000, -3000, 3000, 3000), {0, 0, 20}, 1, config);
+      driveFor(world, MotionCommand::velocity(350), 20);
+      driveFor(world, MotionCommand::deltaHeading(into_wall ? -20 : 90), 1);
+      driveFor(world, MotionCommand::pulse(), into_wall ? 120 : 30);
+      end[free_flight] = world.truePose();
+      stats[free_flight] = world.stats();
+    }
+    EXPECT_LT(distanceMm(end[0], end[1]), into_wall ? 2.0 : 0.05) << "into wall " << into_wall;
+    EXPECT_NEAR(robot::wrapDeg(end[0].heading_deg - end[1].heading_deg), 0.0,
+                into_wall ? 0.5 : 0.01);
+    EXPECT_EQ(stats[0].box2d_steps, stats[0].physics_steps);
+    EXPECT_LT(stats[1].box2d_steps, stats[1].physics_steps / 2);
+    if (into_wall) {
+      EXPECT_GT(stats[1].box2d_steps, 0u);
+      EXPECT_NEAR(end[1].x_mm, 3000 - 250, 20.0);  // up against the east wall
+    }
+  }
+}
+
 TEST(SimRobotBase, RefusesAnUnacceptableCommandAndStops) {
   SimWorld world(bigRoom(), {-3000, 0, 0}, 1, exactConfig());
   SimRobotBase base(world);

@@ -74,6 +74,7 @@ struct PhysicsScene::Box2dState {
   b2Body* robot = nullptr;
   int velocity_iterations = 4;
   int position_iterations = 2;
+  bool free_flight = true;
   // The robot's state is kept here in double precision; Box2D's body is brought up to date before
   // each Box2D step (`box2d_pose_stale`) and read back after it.
   BodyState state;
@@ -125,8 +126,9 @@ struct PhysicsScene::Box2dState {
   std::vector<b2Fixture*> nearby;  // scratch for stepsClearOfSolids, kept to avoid allocation
 };
 
-PhysicsScene::PhysicsScene(int velocity_iterations, int position_iterations)
+PhysicsScene::PhysicsScene(int velocity_iterations, int position_iterations, bool free_flight)
     : box2d_(std::make_unique<Box2dState>()) {
+  box2d_->free_flight = free_flight;
   box2d_->velocity_iterations = velocity_iterations;
   box2d_->position_iterations = position_iterations;
   // One slow body among statics: no sleeping (it would freeze a stalled robot's contacts) and no
@@ -232,7 +234,7 @@ void PhysicsScene::setRobotState(const BodyState& state) {
 
 void PhysicsScene::step(double dt_s) {
   Box2dState& s = *box2d_;
-  if (s.free_steps_left == 0) s.free_steps_left = s.stepsClearOfSolids(dt_s);
+  if (s.free_steps_left == 0 && s.free_flight) s.free_steps_left = s.stepsClearOfSolids(dt_s);
   if (s.free_steps_left > 0) {
     --s.free_steps_left;
     ++s.free_steps;

@@ -52,7 +52,8 @@ struct BodyState {
 
 class PhysicsScene {
  public:
-  PhysicsScene(int velocity_iterations, int position_iterations);
+  // `free_flight` false: every step is a Box2D step.
+  PhysicsScene(int velocity_iterations, int position_iterations, bool free_flight);
   ~PhysicsScene();
   PhysicsScene(const PhysicsScene&) = delete;
   PhysicsScene& operator=(const PhysicsScene&) = delete;

@@ -16,6 +16,11 @@
 //   the robot slides along it or stops, and pushed against the end stops its wheels stop turning.
 //   The motor limit is below the tyres' rolling traction, so a blocked wheel stalls rather than
 //   spinning in place.
+// - Stepping: Box2D (2.4) resolves every contact. While no solid is within reach of the robot in
+//   the next steps (a broad-phase query and exact GJK distances, at the robot's top speed), nothing
+//   but the wheels acts on it, and its motion is integrated the way Box2D would (symplectic Euler)
+//   without calling b2World::Step: a large saving, as that call's fixed costs dominate a one-body
+//   scene. SimConfig::free_flight turns this off.
 // - Encoders: the measured wheel speed is the body's velocity at the wheel along the forward axis
 //   (the wheel rolls without slip along its own direction; sideways sliding is not seen).
 // - Stall bits, per wheel, like the firmware: a wheel whose |setpoint| is at least
@@ -56,6 +61,9 @@ struct SimConfig {
   double physics_dt_s = 0.01;
   int velocity_iterations = 4;  // Box2D solver iterations: few, the scene is one body on statics
   int position_iterations = 2;
+  // true: away from every solid the robot's free motion is integrated without b2World::Step (see
+  // the file comment); false: every step is a Box2D step (slower; for checking the shortcut).
+  bool free_flight = true;
 
   // false: no sonar noise, no drop-outs and exact odometry (for tests).
   bool sensor_noise = true;

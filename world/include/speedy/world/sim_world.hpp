@@ -30,8 +30,8 @@
 // - Odometry: integrated each physics step from the encoder distances, with a per-run wheel scale
 //   error (odometry_scale_error_sd, 0.1 %) and a random walk per wheel whose sd grows with the
 //   square root of the distance it rolled (odometry_noise_per_sqrt_mm, 0.03 mm per sqrt(mm), i.e.
-//   0.95 mm after a metre; drawn once per status cycle), in mm and degrees. The firmware model steers by the odometric
-//   heading, as the real firmware does.
+//   0.95 mm after a metre; drawn once per status cycle), in mm and degrees. The firmware model
+//   steers by the odometric heading, as the real firmware does.
 // - Sonar: the 7 transducers of Pioneer1Params::sonars, each a sonar_cone_deg (30 deg) cone of
 //   sonar_rays_per_cone (5) Box2D raycasts spread evenly over it, nearest hit wins; sampled once per
 //   status cycle. Echoes nearer than sonar_min_range_mm (100 mm) read 100 mm; none within
@@ -72,7 +72,7 @@ struct SimConfig {
   double sonar_cone_deg = 30.0;
   int sonar_rays_per_cone = 5;  // >= 1; 1 casts along the transducer axis only
   double sonar_min_range_mm = 100.0;
-  // Echoes at or beyond this read robot::kNoEcho. Defaults to the robot's sonar_max_range_mm (5 m).
+  // Echoes at or beyond this read robot::kNoEcho: 5 m, where ARIA ignores readings.
   double sonar_max_range_mm = 5000.0;
 
   double odometry_scale_error_sd = 0.001;    // per wheel, drawn once per run
@@ -141,7 +141,8 @@ class SimWorld {
   // construction (at `pose`, or at zero when !odometry_from_start_pose). Time goes on.
   void setPose(robot::Pose2D pose);
 
-  // Contact queries reflect the contacts Box2D found at the start of the last physics step.
+  // Contact queries test the robot's body where it is now against the fixtures, with Box2D's
+  // 1 mm skin per shape: bodies within about 2 mm touch (solids come to rest 1.5 mm apart).
   // True while the robot's body overlaps the dock's contacts box (false without a dock).
   bool contactsTouched() const;
   // {left, right} end stop (left as seen by the docked robot) in contact with the robot's body.

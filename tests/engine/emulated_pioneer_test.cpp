@@ -58,7 +58,14 @@ TEST(EmulatedPioneerTest, ADrivenScriptOverTheWireMatchesTheInProcessRun) {
   ASSERT_TRUE(map.home.has_value());
   const robot::Pose2D start = *map.home;
 
-  world::SimWorld in_process(map, start, 7);
+  // Without sensor noise: the emulated world idles through the handshake's cycles first, which would
+  // shift its noise streams against the in-process world's.
+  world::SimConfig config;
+  config.sensor_noise = false;
+  world::SimWorld in_process(map, start, 7, config);
+  // What the client's handshake sends after OPEN: STOP, then ENABLE 1.
+  in_process.apply(MotionCommand::stop());
+  in_process.apply(MotionCommand::enableMotors());
   for (int cycle = 0; cycle < kScriptCycles; ++cycle) {
     in_process.advanceToNextStatus();
     in_process.apply(scriptCommand(cycle));
@@ -66,7 +73,7 @@ TEST(EmulatedPioneerTest, ADrivenScriptOverTheWireMatchesTheInProcessRun) {
   in_process.advanceToNextStatus();
   const robot::Pose2D expected = in_process.truePose();
 
-  EmulatedPioneer emulated(map, start, 7);
+  EmulatedPioneer emulated(map, start, 7, config);
   EmulatedServer server(emulated, /*speed=*/2.0);
   auto client = hw::connectPioneer(server.spec());
   EXPECT_EQ(client->identity().subclass, "pion1m");
@@ -80,7 +87,8 @@ TEST(EmulatedPioneerTest, ADrivenScriptOverTheWireMatchesTheInProcessRun) {
   client->shutdown();
 
   // Each command reaches the server within the status cycle it answers, so both worlds get the same
-  // commands at the same simulated times. Allow one cycle's slip on a loaded machine (25 mm).
+  // commands at the same simulated times and end bit-identical. Allow one cycle's slip on a loaded
+  // machine (25 mm).
   const double distance_mm =
       std::hypot(stat->true_pose.x_mm - expected.x_mm, stat->true_pose.y_mm - expected.y_mm);
   EXPECT_LT(distance_mm, 25.0) << "over the wire (" << stat->true_pose.x_mm << ", "

@@ -25,10 +25,12 @@ class SimulatedPioneer {
   // The true pose in the map frame (what SIMSTAT reports).
   virtual robot::Pose2D truePose() const = 0;
 
-  // Moves the robot to `pose` (SIM_SET_POSE). Odometry is not changed, as in MobileSim.
+  // Moves the robot to `pose` at rest (SIM_SET_POSE). What odometry does is the implementation's:
+  // MobileSim leaves it, world::SimWorld restarts it at the new pose. Clients judge outcomes by the
+  // SIMSTAT true pose, never by odometry.
   virtual void setPose(const robot::Pose2D& pose) = 0;
 
-  // Back to the start pose, at rest, odometry zeroed (SIM_RESET).
+  // Back to the start pose, at rest (SIM_RESET).
   virtual void reset() = 0;
 
   // Simulated seconds since the start.

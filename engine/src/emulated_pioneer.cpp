@@ -1,0 +1,39 @@
+#include "speedy/engine/emulated_pioneer.hpp"
+
+namespace speedy::engine {
+
+EmulatedPioneer::EmulatedPioneer(const world::LabMap& map, robot::Pose2D start_pose,
+                                 std::uint64_t seed, world::SimConfig config)
+    : world_(map, start_pose, seed, std::move(config)), start_pose_(start_pose) {}
+
+void EmulatedPioneer::apply(const robot::MotionCommand& command) {
+  std::lock_guard lock(mutex_);
+  world_.apply(command);
+}
+
+robot::RobotStatus EmulatedPioneer::advanceToNextStatus() {
+  std::lock_guard lock(mutex_);
+  return world_.advanceToNextStatus();
+}
+
+robot::Pose2D EmulatedPioneer::truePose() const {
+  std::lock_guard lock(mutex_);
+  return world_.truePose();
+}
+
+void EmulatedPioneer::setPose(const robot::Pose2D& pose) {
+  std::lock_guard lock(mutex_);
+  world_.setPose(pose);
+}
+
+void EmulatedPioneer::reset() {
+  std::lock_guard lock(mutex_);
+  world_.setPose(start_pose_);
+}
+
+double EmulatedPioneer::timeS() const {
+  std::lock_guard lock(mutex_);
+  return world_.timeS();
+}
+
+}  // namespace speedy::engine

@@ -1,5 +1,6 @@
 // `speedy dock`: one headless docking trial, the main job.
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +11,7 @@
 
 #include "cli_util.hpp"
 #include "command_registry.hpp"
+#include "speedy/engine/hardware_trial.hpp"
 #include "speedy/engine/lab_plot.hpp"
 #include "speedy/engine/sim_trial.hpp"
 #include "speedy/world/map_loader.hpp"
@@ -27,6 +29,7 @@ struct DockOptions {
   std::string out_dir;
   bool json = false;
   bool video = false;
+  engine::BackendSpec backends;
 };
 
 cv::Scalar stateColor(const std::string& state) {
@@ -65,7 +68,8 @@ void writeTrajectoryPicture(const std::filesystem::path& path, const world::LabM
   std::vector<cv::Scalar> colors;
   std::vector<std::pair<std::string, cv::Scalar>> legend;
   for (const engine::TraceRow& row : result.trace) {
-    poses.push_back(row.true_pose);
+    // Without ground truth (a real robot) the path is the robot's own odometry.
+    poses.push_back(std::isnan(row.true_pose.x_mm) ? row.odometry : row.true_pose);
     colors.push_back(stateColor(row.state));
     if (std::none_of(legend.begin(), legend.end(), [&](const auto& e) { return e.first == row.state; })) {
       legend.emplace_back(row.state, stateColor(row.state));
@@ -103,8 +107,29 @@ std::string humanSummary(const DockOptions& options, const engine::TrialResult& 
   return text;
 }
 
+int report(const DockOptions& options, const world::LabMap& map, const engine::TrialResult& result);
+
+// Hardware mode: a Pioneer (or `speedy emulate`) over serial or TCP.
+engine::TrialResult runOnRobot(const DockOptions& options, const world::LabMap& map) {
+  if (!options.start.empty()) {
+    throw std::invalid_argument("--start only applies to --robot sim (place the robot, or use the emulator's --start)");
+  }
+  if (options.video) throw std::invalid_argument("--video only applies to --robot sim");
+  engine::HardwareTrialConfig config;
+  config.backends = options.backends;
+  config.profile = controller::parseProfile(options.profile);
+  config.limits.max_time_s = options.max_time_s;
+  config.keep_trace = !options.out_dir.empty();
+  return engine::runHardwareTrial(config, &map);
+}
+
 int runDock(const DockOptions& options) {
+  engine::validate(options.backends);
   const world::LabMap map = world::loadMap(options.map_path);
+  if (!options.backends.allSimulated()) {
+    if (!options.out_dir.empty()) std::filesystem::create_directories(options.out_dir);
+    return report(options, map, runOnRobot(options, map));
+  }
   engine::SimTrialConfig config;
   config.seed = options.seed;
   config.profile = controller::parseProfile(options.profile);
@@ -125,12 +150,19 @@ int runDock(const DockOptions& options) {
   }
 
   engine::SimTrialRunner runner(map);
-  const engine::TrialResult result = runner.run(config);
+  return report(options, map, runner.run(config));
+}
+
+int report(const DockOptions& options, const world::LabMap& map, const engine::TrialResult& result) {
+  const std::filesystem::path out_dir = options.out_dir;
   nlohmann::json json = engine::toJson(result);
   json["map"] = options.map_path;
   json["seed"] = options.seed;
   json["profile"] = options.profile;
   json["lighting"] = options.lighting;
+  json["robot"] = options.backends.robot;
+  json["camera"] = options.backends.camera;
+  json["vision"] = options.backends.vision;
 
   if (!options.out_dir.empty()) {
     std::ofstream(out_dir / "result.json") << json.dump(2) << "\n";
@@ -164,6 +196,11 @@ const CommandRegistration kRegistration{"", [](CLI::App& parent, int& exit_code)
   command->add_option("--out", options->out_dir, "Write result.json, trace.csv and trajectory.png here");
   command->add_flag("--json", options->json, "Print one JSON object instead of the summary");
   command->add_flag("--video", options->video, "With --out: also write the camera view as camera.avi");
+  command->add_option("--robot", options->backends.robot,
+                      "Robot base: sim | serial:/dev/ttyUSB0[@BAUD] | tcp:HOST:PORT")->capture_default_str();
+  command->add_option("--camera", options->backends.camera, "Camera: sim | v4l2:/dev/videoN | file:PATH")
+      ->capture_default_str();
+  command->add_option("--vision", options->backends.vision, "Vision: inproc | tcp:HOST:PORT")->capture_default_str();
   command->callback([options, &exit_code] { exit_code = runDock(*options); });
 }};
 

@@ -1,0 +1,151 @@
+// `speedy bench render`: frames per second of the simulated webcam at 320x240 on one core, for
+// typical views of the lab, against the floor of what any frame costs (a bare clear and read-back
+// of an empty frame, measured in the same run).
+//
+// Rates are per second of the rendering thread's CPU time (llvmpipe renders on the calling thread,
+// LP_NUM_THREADS=0), so they mean "on one core" even on a loaded machine; the wall-clock rate of the
+// main measurement is printed beside it.
+
+#include <time.h>
+
+#include <chrono>
+#include <iostream>
+#include <memory>
+#include <stdexcept>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "cli_util.hpp"
+#include "command_registry.hpp"
+#include "speedy/render/dataset_poses.hpp"
+#include "speedy/render/lab_renderer.hpp"
+#include "speedy/world/map_loader.hpp"
+
+namespace speedy::cli {
+namespace {
+
+struct BenchRenderOptions {
+  std::string map_path;
+  int frames = 3000;
+  bool json = false;
+};
+
+// Typical views: a fixed mixture of the dataset poses (near, far and beside the green rectangle,
+// along the strip into the station, facing distractors, anywhere), plus the docked pose.
+constexpr int kPoseCount = 48;
+constexpr std::uint64_t kPoseSeed = 20240;
+constexpr int kWarmUpFrames = 50;
+
+double threadCpuSeconds() {
+  timespec now{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) + now.tv_nsec * 1e-9;
+}
+
+struct Rate {
+  double cpu_fps = 0.0;
+  double wall_fps = 0.0;
+};
+
+template <typename Frame>
+Rate framesPerSecond(int frames, Frame&& frame) {
+  for (int i = 0; i < kWarmUpFrames; ++i) {
+    frame(i);
+  }
+  const auto wall_start = std::chrono::steady_clock::now();
+  const double cpu_start = threadCpuSeconds();
+  for (int i = 0; i < frames; ++i) {
+    frame(i);
+  }
+  const double cpu_s = threadCpuSeconds() - cpu_start;
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return {cpu_s > 0.0 ? frames / cpu_s : 0.0, wall_s > 0.0 ? frames / wall_s : 0.0};
+}
+
+int runBenchRender(const BenchRenderOptions& options) {
+  if (options.frames < 1) {
+    throw std::invalid_argument("--frames must be at least 1");
+  }
+  const world::LabMap map = world::loadMap(options.map_path);
+  render::LabRenderer renderer(map);
+  std::vector<robot::Pose2D> poses;
+  for (int i = 0; i < kPoseCount; ++i) {
+    poses.push_back(render::sampleDatasetPose(map, renderer.camera(), kPoseSeed, i).pose);
+  }
+  if (map.dock) {
+    poses.push_back(map.dock->docked_pose);
+  }
+  std::vector<render::Lighting> random_lightings;
+  for (int i = 0; i < 16; ++i) {
+    random_lightings.push_back(render::randomLighting(kPoseSeed, i));
+  }
+  const render::Lighting nominal;
+  render::RenderOutput output;
+  const auto pose_of = [&poses](int frame) { return poses[static_cast<std::size_t>(frame) % poses.size()]; };
+
+  const Rate bare =
+      framesPerSecond(options.frames, [&](int) { renderer.clearAndReadBack(output.image_bgr); });
+  const Rate scene = framesPerSecond(options.frames, [&](int frame) {
+    renderer.renderInto(pose_of(frame), nominal, frame, false, output);
+  });
+  const double truth_fps = framesPerSecond(options.frames, [&](int frame) {
+    renderer.renderInto(pose_of(frame), nominal, frame, true, output);
+  }).cpu_fps;
+  // Lighting changes rarely in a trial (once per trial): each random lighting is held for a run of
+  // frames, as it would be.
+  const double effects_fps = framesPerSecond(options.frames, [&](int frame) {
+    const render::Lighting& lighting = random_lightings[(frame / 200) % random_lightings.size()];
+    renderer.renderInto(pose_of(frame), lighting, frame, false, output);
+  }).cpu_fps;
+  const double fps = scene.cpu_fps;
+  const double bare_fps = bare.cpu_fps;
+  const double ratio = bare_fps > 0.0 ? fps / bare_fps : 0.0;
+
+  if (options.json) {
+    std::cout << nlohmann::json{{"fps", fps},
+                                {"bare_fps", bare_fps},
+                                {"ratio", ratio},
+                                {"wall_fps", scene.wall_fps},
+                                {"truth_fps", truth_fps},
+                                {"effects_fps", effects_fps},
+                                {"frames", options.frames},
+                                {"poses", poses.size()},
+                                {"width_px", renderer.camera().width_px},
+                                {"height_px", renderer.camera().height_px},
+                                {"map", options.map_path}}
+                     .dump()
+              << std::endl;
+  } else {
+    std::cout << fmt::format("bench render: {}x{} on one core, {} frames over {} lab views of {}\n",
+                             renderer.camera().width_px, renderer.camera().height_px,
+                             options.frames, poses.size(), options.map_path);
+    std::cout << fmt::format("  {:.0f} frames/s (target >= 3000); bare clear + read-back {:.0f} "
+                             "frames/s; ratio {:.2f}\n",
+                             fps, bare_fps, ratio);
+    std::cout << fmt::format("  (per CPU second of the rendering thread; by the wall clock {:.0f} "
+                             "frames/s)\n",
+                             scene.wall_fps);
+    std::cout << fmt::format("  with ground truth {:.0f} frames/s; random lighting and effects "
+                             "{:.0f} frames/s\n",
+                             truth_fps, effects_fps);
+  }
+  return 0;
+}
+
+const CommandRegistration kRegistration{"bench", [](CLI::App& parent, int& exit_code) {
+  auto* command = parent.add_subcommand(
+      "render", "Simulated webcam speed: frames/s at 320x240 on one core vs a bare read-back");
+  auto options = std::make_shared<BenchRenderOptions>();
+  options->map_path = defaultMapPath().string();
+  command->add_option("--map", options->map_path, "Lab map (ARIA .map)")->capture_default_str();
+  command->add_option("--frames", options->frames, "Frames per measurement")
+      ->capture_default_str();
+  command->add_flag("--json", options->json, "Print one JSON object");
+  command->callback([options, &exit_code] { exit_code = runBenchRender(*options); });
+}};
+
+}  // namespace
+}  // namespace speedy::cli

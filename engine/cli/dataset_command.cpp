@@ -1,0 +1,148 @@
+// `speedy dataset`: a labelled image set, DIR/images/NNNNNN.png plus DIR/labels.jsonl (one
+// render::DatasetLabel per line), for vision tests and `speedy vision-eval`.
+//
+// Safe to interrupt: each image is written under a temporary name and renamed into place, and its
+// label line is appended and flushed only after that, so every line of labels.jsonl names a
+// complete image. `--resume` continues an interrupted set where its labels end.
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "cli_util.hpp"
+#include "command_registry.hpp"
+#include "speedy/render/dataset_label.hpp"
+#include "speedy/render/dataset_poses.hpp"
+#include "speedy/render/lab_renderer.hpp"
+#include "speedy/world/map_loader.hpp"
+
+namespace speedy::cli {
+namespace {
+
+struct DatasetOptions {
+  std::string map_path;
+  std::uint64_t count = 0;
+  std::uint64_t seed = 0;
+  std::string lighting = "nominal";
+  std::string out_dir;
+  bool resume = false;
+};
+
+// The number of complete label lines of an interrupted set, after cutting off a partial last line.
+std::uint64_t completeLabels(const std::filesystem::path& labels_path) {
+  std::ifstream in(labels_path, std::ios::binary);
+  std::string line;
+  std::uint64_t lines = 0;
+  std::uintmax_t good_bytes = 0;
+  while (std::getline(in, line)) {
+    if (in.eof()) {
+      break;  // no newline: the line was being written when the run stopped
+    }
+    ++lines;
+    good_bytes += line.size() + 1;
+  }
+  in.close();
+  std::filesystem::resize_file(labels_path, good_bytes);
+  return lines;
+}
+
+int runDataset(const DatasetOptions& options) {
+  if (options.count == 0) {
+    throw std::invalid_argument("--count must be at least 1");
+  }
+  if (options.lighting != "nominal" && options.lighting != "random") {
+    throw std::invalid_argument("--lighting '" + options.lighting +
+                                "': expected nominal or random");
+  }
+  const world::LabMap map = world::loadMap(options.map_path);
+  const std::filesystem::path out_dir(options.out_dir);
+  const std::filesystem::path images_dir = out_dir / "images";
+  const std::filesystem::path labels_path = out_dir / "labels.jsonl";
+  std::filesystem::create_directories(images_dir);
+
+  std::uint64_t first = 0;
+  if (std::filesystem::exists(labels_path) && std::filesystem::file_size(labels_path) > 0) {
+    if (!options.resume) {
+      throw std::invalid_argument("--out '" + options.out_dir +
+                                  "': already holds labels.jsonl (use --resume to continue it, "
+                                  "or another directory)");
+    }
+    first = completeLabels(labels_path);
+  }
+  std::FILE* labels = std::fopen(labels_path.c_str(), "ab");
+  if (labels == nullptr) {
+    throw std::runtime_error("--out '" + options.out_dir + "': cannot open " +
+                             labels_path.string());
+  }
+  const std::unique_ptr<std::FILE, int (*)(std::FILE*)> labels_closer(labels, &std::fclose);
+
+  render::LabRenderer renderer(map);
+  Progress progress("dataset", options.count);
+  const auto start = std::chrono::steady_clock::now();
+  render::RenderOutput frame;
+  for (std::uint64_t index = first; index < options.count; ++index) {
+    const render::SampledPose sampled =
+        render::sampleDatasetPose(map, renderer.camera(), options.seed, index);
+    render::Lighting lighting;
+    lighting.seed = options.seed;
+    if (options.lighting == "random") {
+      lighting = render::randomLighting(options.seed, index);
+    }
+    renderer.renderInto(sampled.pose, lighting, index, true, frame);
+
+    const std::string name = fmt::format("{:06d}.png", index);
+    const std::filesystem::path temporary = images_dir / ("." + name + ".part.png");
+    if (!cv::imwrite(temporary.string(), frame.image_bgr)) {
+      throw std::runtime_error("cannot write " + temporary.string());
+    }
+    std::filesystem::rename(temporary, images_dir / name);
+
+    render::DatasetLabel label;
+    label.file = "images/" + name;
+    label.index = index;
+    label.pose = sampled.pose;
+    label.lighting = lighting;
+    label.truth = *frame.truth;
+    const std::string line = render::toJson(label).dump() + "\n";
+    if (std::fwrite(line.data(), 1, line.size(), labels) != line.size() ||
+        std::fflush(labels) != 0) {
+      throw std::runtime_error("cannot append to " + labels_path.string());
+    }
+    const double wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    progress.update(index + 1, wall_s);
+  }
+  progress.finish();
+  std::printf("%s: %llu images (%llu new) of %s, lighting %s, seed %llu\n", out_dir.c_str(),
+              static_cast<unsigned long long>(options.count),
+              static_cast<unsigned long long>(options.count - std::min(first, options.count)),
+              map.source.c_str(), options.lighting.c_str(),
+              static_cast<unsigned long long>(options.seed));
+  return 0;
+}
+
+const CommandRegistration kRegistration{"", [](CLI::App& parent, int& exit_code) {
+  auto* command = parent.add_subcommand(
+      "dataset", "Write a labelled image set: DIR/images/*.png and DIR/labels.jsonl");
+  auto options = std::make_shared<DatasetOptions>();
+  options->map_path = defaultMapPath().string();
+  command->add_option("--map", options->map_path, "Lab map (ARIA .map)")->capture_default_str();
+  command->add_option("--count", options->count, "Number of images")->required();
+  command->add_option("--seed", options->seed, "Seed of the poses and lightings")->required();
+  command->add_option("--lighting", options->lighting, "nominal, or random (one per image)")
+      ->capture_default_str();
+  command->add_option("--out", options->out_dir, "Output directory")->required();
+  command->add_flag("--resume", options->resume,
+                    "Continue an interrupted set in --out (same --map, --seed, --lighting)");
+  command->callback([options, &exit_code] { exit_code = runDataset(*options); });
+}};
+
+}  // namespace
+}  // namespace speedy::cli

@@ -1,0 +1,35 @@
+#pragma once
+// One line of a labelled image set's labels.jsonl (written by `speedy dataset`, and by
+// `speedy render --label`), exactly:
+//   {"file":"images/000000.png","index":0,
+//    "pose":{"x_mm":..,"y_mm":..,"heading_deg":..},
+//    "lighting":{...every Lighting field, see toJson(Lighting)...},
+//    "truth":{"green":{"x":int,"y":int,"pixels":int,"visible_fraction":float},
+//             "yellow":{"x":int,"y":int,"pixels":int},"distractor_pixels":int}}
+// `file` is relative to the labels file's directory; `pose` is the robot's (not the camera's)
+// true pose in the map frame.
+
+#include <cstdint>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "speedy/render/ground_truth.hpp"
+#include "speedy/render/lighting.hpp"
+#include "speedy/robot/robot_status.hpp"
+
+namespace speedy::render {
+
+struct DatasetLabel {
+  std::string file;
+  std::uint64_t index = 0;
+  robot::Pose2D pose;
+  Lighting lighting;
+  GroundTruth truth;
+};
+
+nlohmann::json toJson(const DatasetLabel& label);
+// Throws std::invalid_argument naming the first missing or mistyped key.
+DatasetLabel datasetLabelFromJson(const nlohmann::json& json);
+
+}  // namespace speedy::render

@@ -1,0 +1,77 @@
+#pragma once
+// Off-screen rendering of a lab as Speedy's webcam sees it: OSMesa (Mesa's llvmpipe on the CPU), no
+// window, no X server, no GPU. The scene (floor, tape, walls, boxes, docking station, distractors) is
+// uploaded once when the renderer is made; each frame is one draw of it from the camera pose, read
+// back straight into a cv::Mat, then the image effects of the Lighting.
+//
+// Threads: make one LabRenderer per thread and use it only from that thread. It owns one OSMesa
+// context, made current by each call (cheap when it already is). Before the first context of the
+// process is created the constructor calls setenv("LP_NUM_THREADS", "0", 0), so llvmpipe rasterises
+// on the calling thread instead of starting helper threads (the right choice for many renderers in
+// parallel trials; a value already in the environment is kept).
+//
+// Determinism: the same map, camera, pose, lighting and frame index give a bit-identical image.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+
+#include <opencv2/core/mat.hpp>
+
+#include "speedy/render/camera_model.hpp"
+#include "speedy/render/ground_truth.hpp"
+#include "speedy/render/lighting.hpp"
+#include "speedy/robot/robot_status.hpp"
+#include "speedy/world/lab_map.hpp"
+
+namespace speedy::render {
+
+// Rendering is impossible: OSMesa could not create or bind a context, or a shader failed to build.
+class RenderError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct RenderOutput {
+  cv::Mat image_bgr;                 // CV_8UC3, height_px x width_px, BGR, row 0 = image top
+  std::optional<GroundTruth> truth;  // only when asked for
+};
+
+class LabRenderer {
+ public:
+  // Builds the scene of `map` and an OSMesa context for `camera.width_px` x `camera.height_px`.
+  // Throws RenderError when OSMesa cannot make a context of that size, std::invalid_argument on a
+  // camera model that makes no sense (non-positive fov or height, clip range).
+  explicit LabRenderer(const world::LabMap& map, const CameraModel& camera = {});
+  ~LabRenderer();
+  LabRenderer(LabRenderer&&) noexcept;
+  LabRenderer& operator=(LabRenderer&&) noexcept;
+  LabRenderer(const LabRenderer&) = delete;
+  LabRenderer& operator=(const LabRenderer&) = delete;
+
+  // The view from the camera on a robot at `robot_pose` (the robot's true pose, map frame).
+  // `frame_index` seeds the per-frame sensor noise. `want_truth` adds the ground truth (a second,
+  // object-id pass: about as costly as the image). Throws std::invalid_argument when `lighting`
+  // does not validate().
+  RenderOutput render(const robot::Pose2D& robot_pose, const Lighting& lighting,
+                      std::uint64_t frame_index, bool want_truth);
+
+  // As render(), into `output`, reusing its image buffer when it has the right size and type: the
+  // allocation-free path for loops. A caller that keeps an earlier image must clone() it.
+  void renderInto(const robot::Pose2D& robot_pose, const Lighting& lighting,
+                  std::uint64_t frame_index, bool want_truth, RenderOutput& output);
+
+  // Clears the frame and reads it back, drawing nothing: the floor of what a frame costs, for
+  // `speedy bench render`.
+  void clearAndReadBack(cv::Mat& image_bgr);
+
+  const CameraModel& camera() const;
+  const world::LabMap& map() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace speedy::render

@@ -1,0 +1,703 @@
+#include "speedy/render/lab_renderer.hpp"
+
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/osmesa.h>
+#include <GL/gl.h>
+#include <GL/glext.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <mutex>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <opencv2/imgproc.hpp>
+
+#include "image_effects.hpp"
+#include "floor_light_field.hpp"
+#include "scene_mesh.hpp"
+
+namespace speedy::render {
+
+namespace {
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+// The plain lab light: ambient plus one directional light from above and a little to one side.
+// The ambient term is chosen so that ambient + diffuse * cos = 1 for a horizontal surface, which
+// then shows exactly its own colour; vertical faces get 0.55 .. 0.85.
+constexpr double kLightDirection[3] = {-0.35, -0.25, 0.90};  // towards the light, normalised below
+constexpr double kDiffuse = 0.30;
+
+// The scene shader. Faces are flat (one colour and normal per face), so nothing needs
+// interpolating: the vertex shader lights each face and the fragment shader writes its colour.
+constexpr const char* kSceneVertexShader = R"(
+layout(location = 0) in vec3 a_position_mm;
+layout(location = 1) in vec3 a_normal;
+layout(location = 2) in vec3 a_color;
+layout(location = 3) in float a_object_id;
+uniform mat4 u_clip_from_world;
+invariant gl_Position;
+#if defined(ID_PASS)
+flat out float v_object_id;
+#else
+uniform vec3 u_light_direction;
+uniform float u_ambient;
+uniform float u_diffuse;
+uniform vec3 u_gain;
+flat out vec3 v_lit_color;
+#endif
+void main() {
+  gl_Position = u_clip_from_world * vec4(a_position_mm, 1.0);
+#if defined(ID_PASS)
+  v_object_id = a_object_id;
+#else
+  float shade = u_ambient + u_diffuse * max(dot(a_normal, u_light_direction), 0.0);
+  v_lit_color = a_color * (shade * u_gain);
+#endif
+}
+)";
+
+constexpr const char* kSceneFragmentShader = R"(
+flat in vec3 v_lit_color;
+layout(location = 0) out vec4 o_color;
+void main() {
+  o_color = vec4(v_lit_color, 1.0);
+}
+)";
+
+constexpr const char* kIdFragmentShader = R"(
+flat in float v_object_id;
+layout(location = 0) out vec4 o_color;
+void main() {
+  o_color = vec4(v_object_id / 255.0, 0.0, 0.0, 1.0);
+}
+)";
+
+// The floor light decal (floor_light_field.hpp): half the light factor per vertex, interpolated.
+constexpr const char* kDecalVertexShader = R"(
+layout(location = 0) in vec3 a_position_mm;
+layout(location = 1) in vec3 a_half_factor;
+uniform mat4 u_clip_from_world;
+out vec3 v_half_factor;
+void main() {
+  gl_Position = u_clip_from_world * vec4(a_position_mm, 1.0);
+  v_half_factor = a_half_factor;
+}
+)";
+
+constexpr const char* kDecalFragmentShader = R"(
+in vec3 v_half_factor;
+layout(location = 0) out vec4 o_color;
+void main() {
+  o_color = vec4(v_half_factor, 1.0);
+}
+)";
+
+// LP_NUM_THREADS must be in the environment before llvmpipe's screen is created, i.e. before the
+// first context of the process; once is enough.
+void keepLlvmpipeOnCallingThread() {
+  static std::once_flag once;
+  std::call_once(once, [] { setenv("LP_NUM_THREADS", "0", 0); });
+}
+
+GLuint compileShader(GLenum type, const std::string& source) {
+  const GLuint shader = glCreateShader(type);
+  const char* text = source.c_str();
+  glShaderSource(shader, 1, &text, nullptr);
+  glCompileShader(shader);
+  GLint ok = GL_FALSE;
+  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (ok != GL_TRUE) {
+    char log[2048] = {};
+    glGetShaderInfoLog(shader, sizeof(log), nullptr, log);
+    glDeleteShader(shader);
+    throw RenderError(fmt::format("shader compilation failed: {}", log));
+  }
+  return shader;
+}
+
+GLuint linkProgram(const std::string& defines, const char* vertex_source,
+                   const char* fragment_source) {
+  const std::string header = "#version 330 core\n" + defines;
+  const GLuint vertex = compileShader(GL_VERTEX_SHADER, header + vertex_source);
+  const GLuint fragment = compileShader(GL_FRAGMENT_SHADER, header + fragment_source);
+  const GLuint program = glCreateProgram();
+  glAttachShader(program, vertex);
+  glAttachShader(program, fragment);
+  glLinkProgram(program);
+  glDeleteShader(vertex);
+  glDeleteShader(fragment);
+  GLint ok = GL_FALSE;
+  glGetProgramiv(program, GL_LINK_STATUS, &ok);
+  if (ok != GL_TRUE) {
+    char log[2048] = {};
+    glGetProgramInfoLog(program, sizeof(log), nullptr, log);
+    glDeleteProgram(program);
+    throw RenderError(fmt::format("shader link failed: {}", log));
+  }
+  return program;
+}
+
+void validateCamera(const CameraModel& camera) {
+  auto require = [](bool ok, const char* what) {
+    if (!ok) {
+      throw std::invalid_argument(fmt::format("camera model: {}", what));
+    }
+  };
+  require(camera.vertical_fov_deg > 0.0 && camera.vertical_fov_deg < 170.0,
+          "vertical_fov_deg must be in (0, 170)");
+  require(camera.mount_height_mm > 0.0, "mount_height_mm must be positive");
+  require(camera.near_clip_mm > 0.0 && camera.far_clip_mm > camera.near_clip_mm,
+          "need 0 < near_clip_mm < far_clip_mm");
+  require(std::isfinite(camera.tilt_down_deg) && std::isfinite(camera.mount_x_mm) &&
+              std::isfinite(camera.mount_y_mm),
+          "mount and tilt must be finite");
+}
+
+// Floor area covered by one pixel of each image row (rows above the horizon: 0). For a camera with
+// no roll over a flat floor the area depends on the row only.
+std::vector<double> floorAreaPerRow(const CameraModel& camera) {
+  const double f = camera.focalLengthPx();
+  const double cx = camera.width_px / 2.0;
+  const double cy = camera.height_px / 2.0;
+  const double c = std::cos(camera.tilt_down_deg * kDegToRad);
+  const double s = std::sin(camera.tilt_down_deg * kDegToRad);
+  // Floor point (forward, left) seen at image point (u, v); false above the horizon.
+  auto floorPoint = [&](double u, double v, double& forward, double& left) {
+    const double x = (u - cx) / f;
+    const double y = (v - cy) / f;
+    const double dir_forward = -s * y + c;
+    const double dir_left = -x;
+    const double dir_up = -c * y - s;
+    if (dir_up >= 0.0) {
+      return false;
+    }
+    const double t = camera.mount_height_mm / -dir_up;
+    forward = t * dir_forward;
+    left = t * dir_left;
+    return true;
+  };
+  std::vector<double> area(static_cast<std::size_t>(std::max(camera.height_px, 0)), 0.0);
+  for (int row = 0; row < camera.height_px; ++row) {
+    double p[4][2];
+    const double corners[4][2] = {{cx, row + 0.0}, {cx + 1, row + 0.0}, {cx + 1, row + 1.0},
+                                  {cx, row + 1.0}};
+    bool below_horizon = true;
+    for (int k = 0; k < 4; ++k) {
+      below_horizon = below_horizon && floorPoint(corners[k][0], corners[k][1], p[k][0], p[k][1]);
+    }
+    if (!below_horizon) {
+      continue;
+    }
+    double twice_area = 0.0;
+    for (int k = 0; k < 4; ++k) {
+      twice_area += p[k][0] * p[(k + 1) % 4][1] - p[(k + 1) % 4][0] * p[k][1];
+    }
+    area[static_cast<std::size_t>(row)] = std::abs(twice_area) / 2.0;
+  }
+  return area;
+}
+
+}  // namespace
+
+struct LabRenderer::Impl {
+  world::LabMap map;
+  CameraModel camera;
+  OSMesaContext context = nullptr;
+  std::vector<std::uint8_t> context_buffer;  // OSMesa's colour buffer; frames are read back instead
+  GLuint scene_vertex_array = 0;
+  GLuint scene_vertex_buffer = 0;
+  std::vector<SceneObject> scene_objects;
+  // This frame's objects in view, as glMultiDrawArrays wants them (capacity kept between frames).
+  std::vector<GLint> visible_first;
+  std::vector<GLsizei> visible_count;
+  GLuint scene_program = 0;
+  GLint scene_clip_from_world = -1;
+  GLint scene_gain = -1;
+  GLuint id_program = 0;
+  GLint id_clip_from_world = -1;
+  GLuint decal_program = 0;
+  GLint decal_clip_from_world = -1;
+  GLuint decal_vertex_array = 0;
+  GLuint decal_vertex_buffer = 0;
+  GLuint decal_index_buffer = 0;
+  FloorLightField light_field;
+  bool light_field_valid = false;
+  Lighting light_field_lighting;  // what light_field was built for
+  // A circle on the floor containing everything the camera can see (the view is the pyramid from
+  // the camera down to the floor's view footprint), centred view_center_forward_mm ahead of the
+  // camera's floor point; radius +infinity when the view reaches the horizon.
+  double view_center_forward_mm = 0.0;
+  double view_radius_mm = 0.0;
+  double view_center_mm[2] = {};  // this frame's, in the map frame
+  std::vector<double> row_area_mm2;
+  double green_area_mm2 = 0.0;
+  cv::Mat read_back_bgra;  // CV_8UC4, reused
+  SensorNoise sensor_noise;
+  float clip_from_world[16] = {};
+  double eye_mm[3] = {};
+
+  Impl(const world::LabMap& lab, const CameraModel& model) : map(lab), camera(model) {}
+
+  ~Impl() {
+    if (context == nullptr) {
+      return;
+    }
+    // The context's GL objects go with it.
+    if (OSMesaGetCurrentContext() == context) {
+      OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);
+    }
+    OSMesaDestroyContext(context);
+  }
+
+  void makeCurrent() {
+    if (OSMesaGetCurrentContext() == context) {
+      return;
+    }
+    if (!OSMesaMakeCurrent(context, context_buffer.data(), GL_UNSIGNED_BYTE, camera.width_px,
+                           camera.height_px)) {
+      throw RenderError(fmt::format("OSMesa could not bind a {}x{} frame buffer",
+                                    camera.width_px, camera.height_px));
+    }
+  }
+
+  void createContext() {
+    keepLlvmpipeOnCallingThread();
+    const int attributes[] = {OSMESA_FORMAT,        OSMESA_BGRA,
+                              OSMESA_DEPTH_BITS,    24,
+                              OSMESA_STENCIL_BITS,  0,
+                              OSMESA_ACCUM_BITS,    0,
+                              OSMESA_PROFILE,       OSMESA_CORE_PROFILE,
+                              OSMESA_CONTEXT_MAJOR_VERSION, 3,
+                              OSMESA_CONTEXT_MINOR_VERSION, 3,
+                              0};
+    context = OSMesaCreateContextAttribs(attributes, nullptr);
+    if (context == nullptr) {
+      throw RenderError(
+          "OSMesa could not create an OpenGL 3.3 core context (is Mesa's libOSMesa with llvmpipe "
+          "installed?)");
+    }
+    // OSMesa itself refuses sizes it cannot render (zero or negative); the buffer is only
+    // allocated for sizes that make sense.
+    const bool positive = camera.width_px > 0 && camera.height_px > 0;
+    const std::size_t pixels =
+        positive ? static_cast<std::size_t>(camera.width_px) * camera.height_px : 1;
+    context_buffer.assign(pixels * 4, 0);
+    if (!OSMesaMakeCurrent(context, context_buffer.data(), GL_UNSIGNED_BYTE, camera.width_px,
+                           camera.height_px)) {
+      throw RenderError(fmt::format("OSMesa could not make a {}x{} context current",
+                                    camera.width_px, camera.height_px));
+    }
+    read_back_bgra.create(camera.height_px, camera.width_px, CV_8UC4);
+  }
+
+  void uploadScene() {
+    const SceneMesh mesh = buildSceneMesh(map);
+    const std::vector<SceneVertex>& vertices = mesh.vertices;
+    scene_objects = mesh.objects;
+    visible_first.reserve(scene_objects.size());
+    visible_count.reserve(scene_objects.size());
+    glGenVertexArrays(1, &scene_vertex_array);
+    glBindVertexArray(scene_vertex_array);
+    glGenBuffers(1, &scene_vertex_buffer);
+    glBindBuffer(GL_ARRAY_BUFFER, scene_vertex_buffer);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(SceneVertex)),
+                 vertices.data(), GL_STATIC_DRAW);
+    const auto stride = static_cast<GLsizei>(sizeof(SceneVertex));
+    auto attribute = [stride](GLuint location, GLint size, std::size_t offset) {
+      glEnableVertexAttribArray(location);
+      glVertexAttribPointer(location, size, GL_FLOAT, GL_FALSE, stride,
+                            reinterpret_cast<const void*>(offset));
+    };
+    attribute(0, 3, offsetof(SceneVertex, position_mm));
+    attribute(1, 3, offsetof(SceneVertex, normal));
+    attribute(2, 3, offsetof(SceneVertex, color));
+    attribute(3, 1, offsetof(SceneVertex, object_id));
+
+    glGenVertexArrays(1, &decal_vertex_array);
+    glBindVertexArray(decal_vertex_array);
+    glGenBuffers(1, &decal_vertex_buffer);
+    glGenBuffers(1, &decal_index_buffer);
+    glBindBuffer(GL_ARRAY_BUFFER, decal_vertex_buffer);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, decal_index_buffer);
+    const auto decal_stride = static_cast<GLsizei>(sizeof(FloorLightField::Vertex));
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, decal_stride,
+                          reinterpret_cast<const void*>(offsetof(FloorLightField::Vertex, position_mm)));
+    glEnableVertexAttribArray(1);
+    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, decal_stride,
+                          reinterpret_cast<const void*>(offsetof(FloorLightField::Vertex, half_factor)));
+    glBindVertexArray(scene_vertex_array);
+  }
+
+  void buildPrograms() {
+    double norm = 0.0;
+    for (double component : kLightDirection) {
+      norm += component * component;
+    }
+    norm = std::sqrt(norm);
+    const auto ambient = static_cast<float>(1.0 - kDiffuse * kLightDirection[2] / norm);
+    scene_program = linkProgram("", kSceneVertexShader, kSceneFragmentShader);
+    scene_clip_from_world = glGetUniformLocation(scene_program, "u_clip_from_world");
+    scene_gain = glGetUniformLocation(scene_program, "u_gain");
+    glUseProgram(scene_program);
+    glUniform3f(glGetUniformLocation(scene_program, "u_light_direction"),
+                static_cast<float>(kLightDirection[0] / norm),
+                static_cast<float>(kLightDirection[1] / norm),
+                static_cast<float>(kLightDirection[2] / norm));
+    glUniform1f(glGetUniformLocation(scene_program, "u_ambient"), ambient);
+    glUniform1f(glGetUniformLocation(scene_program, "u_diffuse"), static_cast<float>(kDiffuse));
+
+    id_program = linkProgram("#define ID_PASS 1\n", kSceneVertexShader, kIdFragmentShader);
+    id_clip_from_world = glGetUniformLocation(id_program, "u_clip_from_world");
+    decal_program = linkProgram("", kDecalVertexShader, kDecalFragmentShader);
+    decal_clip_from_world = glGetUniformLocation(decal_program, "u_clip_from_world");
+  }
+
+  void setUpState() {
+    glViewport(0, 0, camera.width_px, camera.height_px);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glEnable(GL_CULL_FACE);
+    // The projection flips the image's y (so that glReadPixels' first row is the image's top),
+    // which turns counter-clockwise faces clockwise on screen.
+    glFrontFace(GL_CW);
+    glCullFace(GL_BACK);
+    // The decal multiplies what is under it by twice its colour: dst * src + src * dst.
+    glBlendFunc(GL_DST_COLOR, GL_SRC_COLOR);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    const GLenum error = glGetError();
+    if (error != GL_NO_ERROR) {
+      throw RenderError(fmt::format("OpenGL set-up failed with error 0x{:x}", error));
+    }
+  }
+
+  // The view's bounding circle, from the image corners' rays (see view_radius_mm).
+  void computeViewFootprint() {
+    const double f = camera.focalLengthPx();
+    const double cx = camera.width_px / 2.0;
+    const double cy = camera.height_px / 2.0;
+    const double c = std::cos(camera.tilt_down_deg * kDegToRad);
+    const double s = std::sin(camera.tilt_down_deg * kDegToRad);
+    double points[4][2];
+    const double corners[4][2] = {{0.0, 0.0},
+                                  {static_cast<double>(camera.width_px), 0.0},
+                                  {0.0, static_cast<double>(camera.height_px)},
+                                  {static_cast<double>(camera.width_px),
+                                   static_cast<double>(camera.height_px)}};
+    for (int k = 0; k < 4; ++k) {
+      const double x = (corners[k][0] - cx) / f;
+      const double y = (corners[k][1] - cy) / f;
+      const double dir_up = -c * y - s;
+      if (dir_up >= 0.0) {
+        view_radius_mm = std::numeric_limits<double>::infinity();
+        return;
+      }
+      const double t = camera.mount_height_mm / -dir_up;
+      points[k][0] = t * (-s * y + c);
+      points[k][1] = t * -x;
+    }
+    // The camera's own floor point (the pyramid's apex, seen from above) is part of the view.
+    double forward_min = 0.0;
+    double forward_max = 0.0;
+    for (const auto& point : points) {
+      forward_min = std::min(forward_min, point[0]);
+      forward_max = std::max(forward_max, point[0]);
+    }
+    view_center_forward_mm = (forward_min + forward_max) / 2.0;
+    view_radius_mm = std::abs(view_center_forward_mm);
+    for (const auto& point : points) {
+      view_radius_mm =
+          std::max(view_radius_mm, std::hypot(point[0] - view_center_forward_mm, point[1]));
+    }
+  }
+
+  // clip = P * V * world, column-major for GL. Camera frame: x right, y down (image rows), z along
+  // the optical axis; the projection maps image row v to GL window row v, so the first row read
+  // back is the image's top row.
+  void updateClipFromWorld(const robot::Pose2D& pose) {
+    const double heading_rad = pose.heading_deg * kDegToRad;
+    const double ch = std::cos(heading_rad);
+    const double sh = std::sin(heading_rad);
+    const double tilt = camera.tilt_down_deg * kDegToRad;
+    const double ct = std::cos(tilt);
+    const double st = std::sin(tilt);
+    eye_mm[0] = pose.x_mm + ch * camera.mount_x_mm - sh * camera.mount_y_mm;
+    eye_mm[1] = pose.y_mm + sh * camera.mount_x_mm + ch * camera.mount_y_mm;
+    eye_mm[2] = camera.mount_height_mm;
+    view_center_mm[0] = eye_mm[0] + ch * view_center_forward_mm;
+    view_center_mm[1] = eye_mm[1] + sh * view_center_forward_mm;
+    const double forward[3] = {ch, sh, 0.0};
+    const double left[3] = {-sh, ch, 0.0};
+    const double up[3] = {0.0, 0.0, 1.0};
+    double axes[3][3];  // rows: camera x, y, z in world coordinates
+    for (int i = 0; i < 3; ++i) {
+      axes[0][i] = -left[i];
+      axes[1][i] = -st * forward[i] - ct * up[i];
+      axes[2][i] = ct * forward[i] - st * up[i];
+    }
+    double view[3][4];
+    for (int r = 0; r < 3; ++r) {
+      view[r][3] = 0.0;
+      for (int i = 0; i < 3; ++i) {
+        view[r][i] = axes[r][i];
+        view[r][3] -= axes[r][i] * eye_mm[i];
+      }
+    }
+    const double f = camera.focalLengthPx();
+    const double n = camera.near_clip_mm;
+    const double fa = camera.far_clip_mm;
+    // Principal point at the image centre: x_ndc = 2 f x / (w z), y_ndc = 2 f y / (h z).
+    const double projection[4][3] = {
+        {2.0 * f / camera.width_px, 0.0, 0.0},
+        {0.0, 2.0 * f / camera.height_px, 0.0},
+        {0.0, 0.0, (fa + n) / (fa - n)},
+        {0.0, 0.0, 1.0},
+    };
+    const double projection_offset_z = -2.0 * fa * n / (fa - n);
+    for (int r = 0; r < 4; ++r) {
+      for (int col = 0; col < 4; ++col) {
+        double value = 0.0;
+        for (int k = 0; k < 3; ++k) {
+          value += projection[r][k] * view[k][col];
+        }
+        if (r == 2 && col == 3) {
+          value += projection_offset_z;
+        }
+        clip_from_world[col * 4 + r] = static_cast<float>(value);
+      }
+    }
+  }
+
+  // The objects whose bounding circles meet the view's (the rest cannot be seen).
+  void selectVisibleObjects() {
+    visible_first.clear();
+    visible_count.clear();
+    for (const SceneObject& object : scene_objects) {
+      const double distance_mm = std::hypot(object.center.x_mm - view_center_mm[0],
+                                            object.center.y_mm - view_center_mm[1]);
+      if (distance_mm <= view_radius_mm + object.radius_mm) {
+        visible_first.push_back(object.first_vertex);
+        visible_count.push_back(object.vertex_count);
+      }
+    }
+  }
+
+  void drawVisibleObjects() {
+    if (!visible_first.empty()) {
+      glMultiDrawArrays(GL_TRIANGLES, visible_first.data(), visible_count.data(),
+                        static_cast<GLsizei>(visible_first.size()));
+    }
+  }
+
+  // The gain of the lighting: brightness times the white balance's channel gains (r, g, b).
+  static std::array<double, 3> channelGains(const Lighting& lighting) {
+    const double t = lighting.temperature_shift;
+    return {lighting.brightness * (1.0 + 0.25 * t), lighting.brightness * (1.0 + 0.03 * t),
+            lighting.brightness * (1.0 - 0.30 * t)};
+  }
+
+  void drawScene(const Lighting& lighting) {
+    glUseProgram(scene_program);
+    glUniformMatrix4fv(scene_clip_from_world, 1, GL_FALSE, clip_from_world);
+    const std::array<double, 3> gain = channelGains(lighting);
+    glUniform3f(scene_gain, static_cast<float>(gain[0]), static_cast<float>(gain[1]),
+                static_cast<float>(gain[2]));
+    // Under the room light the floor is one flat colour (the camera never sees above the horizon,
+    // so every pixel no object covers is floor): clearing to it replaces drawing it, which would
+    // cost as much as all the rest of the frame. The lamp and shadows on it are a decal, after.
+    const world::RgbColor floor = scene_style::kFloorColor;
+    glClearColor(static_cast<float>(std::min(1.0, floor.r / 255.0 * gain[0])),
+                 static_cast<float>(std::min(1.0, floor.g / 255.0 * gain[1])),
+                 static_cast<float>(std::min(1.0, floor.b / 255.0 * gain[2])), 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    drawVisibleObjects();
+  }
+
+  void updateLightField(const Lighting& lighting) {
+    if (light_field_valid && sameFloorLight(light_field_lighting, lighting)) {
+      return;
+    }
+    light_field = buildFloorLightField(map, lighting);
+    glBindVertexArray(decal_vertex_array);
+    glBufferData(GL_ARRAY_BUFFER,
+                 static_cast<GLsizeiptr>(light_field.vertices.size() *
+                                         sizeof(FloorLightField::Vertex)),
+                 light_field.vertices.data(), GL_STATIC_DRAW);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER,
+                 static_cast<GLsizeiptr>(light_field.indices.size() * sizeof(std::uint32_t)),
+                 light_field.indices.data(), GL_STATIC_DRAW);
+    glBindVertexArray(scene_vertex_array);
+    light_field_lighting = lighting;
+    light_field_valid = true;
+  }
+
+  // The lamp's pool and the shadow patches, multiplied onto what lies flat on the floor; only the
+  // tiles that reach the view are drawn.
+  void drawLightField(const Lighting& lighting) {
+    updateLightField(lighting);
+    if (light_field.empty()) {
+      return;
+    }
+    const double center_x = view_center_mm[0];
+    const double center_y = view_center_mm[1];
+    glUseProgram(decal_program);
+    glUniformMatrix4fv(decal_clip_from_world, 1, GL_FALSE, clip_from_world);
+    glBindVertexArray(decal_vertex_array);
+    glEnable(GL_BLEND);
+    glDepthMask(GL_FALSE);
+    for (const FloorLightField::Tile& tile : light_field.tiles) {
+      const double dx = std::max({tile.min.x_mm - center_x, 0.0, center_x - tile.max.x_mm});
+      const double dy = std::max({tile.min.y_mm - center_y, 0.0, center_y - tile.max.y_mm});
+      if (std::hypot(dx, dy) > view_radius_mm) {
+        continue;
+      }
+      glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(tile.index_count), GL_UNSIGNED_INT,
+                     reinterpret_cast<const void*>(tile.first_index * sizeof(std::uint32_t)));
+    }
+    glDepthMask(GL_TRUE);
+    glDisable(GL_BLEND);
+    glBindVertexArray(scene_vertex_array);
+  }
+
+  // Object ids, the floor cleared to its id.
+  void drawIds() {
+    glUseProgram(id_program);
+    glUniformMatrix4fv(id_clip_from_world, 1, GL_FALSE, clip_from_world);
+    glClearColor(static_cast<float>(ObjectId::kFloor) / 255.0f, 0.0f, 0.0f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    drawVisibleObjects();
+  }
+
+  // Reading back in the frame buffer's own layout (BGRA) and dropping alpha with OpenCV's SIMD
+  // code is about twice as fast as letting Mesa convert to GL_BGR.
+  void readBack(cv::Mat& image_bgr) {
+    glReadPixels(0, 0, camera.width_px, camera.height_px, GL_BGRA, GL_UNSIGNED_BYTE,
+                 read_back_bgra.data);
+    image_bgr.create(camera.height_px, camera.width_px, CV_8UC3);
+    cv::cvtColor(read_back_bgra, image_bgr, cv::COLOR_BGRA2BGR);
+  }
+
+  GroundTruth truthFromIds() {
+    // The ids are in the red channel: byte 2 of each BGRA pixel.
+    glReadPixels(0, 0, camera.width_px, camera.height_px, GL_BGRA, GL_UNSIGNED_BYTE,
+                 read_back_bgra.data);
+    const auto green_id = static_cast<std::uint8_t>(ObjectId::kGreenTape);
+    const auto yellow_id = static_cast<std::uint8_t>(ObjectId::kYellowTape);
+    const auto distractor_id = static_cast<std::uint8_t>(ObjectId::kDistractor);
+    const int band_begin = std::max(0, camera.height_px - kYellowBandRows);
+    std::int64_t green_count = 0;
+    std::int64_t green_sum_x = 0;
+    std::int64_t green_sum_y = 0;
+    double green_area_mm2_seen = 0.0;
+    std::int64_t yellow_count = 0;
+    std::int64_t yellow_sum_x = 0;
+    std::int64_t distractor_count = 0;
+    for (int row = 0; row < camera.height_px; ++row) {
+      const std::uint8_t* pixels = read_back_bgra.ptr<std::uint8_t>(row);
+      std::int64_t row_green = 0;
+      for (int col = 0; col < camera.width_px; ++col) {
+        const std::uint8_t id = pixels[4 * col + 2];
+        if (id == green_id) {
+          ++row_green;
+          green_sum_x += col;
+        } else if (id == yellow_id) {
+          if (row >= band_begin) {
+            ++yellow_count;
+            yellow_sum_x += col;
+          }
+        } else if (id == distractor_id) {
+          ++distractor_count;
+        }
+      }
+      green_count += row_green;
+      green_sum_y += row_green * row;
+      green_area_mm2_seen += static_cast<double>(row_green) * row_area_mm2[static_cast<std::size_t>(row)];
+    }
+    GroundTruth truth;
+    if (green_count > 0) {
+      truth.green.x = static_cast<int>(std::lround(static_cast<double>(green_sum_x) / green_count));
+      truth.green.y = static_cast<int>(std::lround(static_cast<double>(green_sum_y) / green_count));
+      truth.green.pixels = static_cast<int>(green_count);
+      truth.green.visible_fraction =
+          green_area_mm2 > 0.0 ? std::min(1.0, green_area_mm2_seen / green_area_mm2) : 0.0;
+    }
+    if (yellow_count > 0) {
+      const double mean_x = static_cast<double>(yellow_sum_x) / yellow_count;
+      const double half_width = camera.width_px / 2.0;
+      truth.yellow.x = static_cast<int>(std::lround((mean_x - half_width) * 50.0 / half_width));
+      truth.yellow.y = kYellowConstantY;
+      truth.yellow.pixels = static_cast<int>(yellow_count);
+    }
+    truth.distractor_pixels = static_cast<int>(distractor_count);
+    return truth;
+  }
+};
+
+LabRenderer::LabRenderer(const world::LabMap& map, const CameraModel& camera)
+    : impl_(std::make_unique<Impl>(map, camera)) {
+  validateCamera(camera);
+  impl_->row_area_mm2 = floorAreaPerRow(camera);
+  if (impl_->map.green) {
+    impl_->green_area_mm2 = impl_->map.green->area.length_mm * impl_->map.green->area.width_mm;
+  }
+  impl_->computeViewFootprint();
+  impl_->createContext();
+  impl_->uploadScene();
+  impl_->buildPrograms();
+  impl_->setUpState();
+}
+
+LabRenderer::~LabRenderer() = default;
+LabRenderer::LabRenderer(LabRenderer&&) noexcept = default;
+LabRenderer& LabRenderer::operator=(LabRenderer&&) noexcept = default;
+
+RenderOutput LabRenderer::render(const robot::Pose2D& robot_pose, const Lighting& lighting,
+                                 std::uint64_t frame_index, bool want_truth) {
+  RenderOutput output;
+  renderInto(robot_pose, lighting, frame_index, want_truth, output);
+  return output;
+}
+
+void LabRenderer::renderInto(const robot::Pose2D& robot_pose, const Lighting& lighting,
+                             std::uint64_t frame_index, bool want_truth, RenderOutput& output) {
+  validate(lighting);
+  if (!std::isfinite(robot_pose.x_mm) || !std::isfinite(robot_pose.y_mm) ||
+      !std::isfinite(robot_pose.heading_deg)) {
+    throw std::invalid_argument("render: the robot pose must be finite");
+  }
+  Impl& impl = *impl_;
+  impl.makeCurrent();
+  impl.updateClipFromWorld(robot_pose);
+  impl.selectVisibleObjects();
+  impl.drawScene(lighting);
+  impl.drawLightField(lighting);
+  impl.readBack(output.image_bgr);
+  if (want_truth) {
+    impl.drawIds();
+    output.truth = impl.truthFromIds();
+  } else {
+    output.truth.reset();
+  }
+  applyBlur(output.image_bgr, lighting.blur_sigma_px);
+  if (lighting.noise_sigma > 0.0) {
+    impl.sensor_noise.apply(output.image_bgr, lighting.noise_sigma, lighting.seed, frame_index);
+  }
+}
+
+void LabRenderer::clearAndReadBack(cv::Mat& image_bgr) {
+  impl_->makeCurrent();
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  impl_->readBack(image_bgr);
+}
+
+const CameraModel& LabRenderer::camera() const { return impl_->camera; }
+const world::LabMap& LabRenderer::map() const { return impl_->map; }
+
+}  // namespace speedy::render

@@ -1,0 +1,140 @@
+#include "light_sources.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "scene_mesh.hpp"
+#include "speedy/robot/random_stream.hpp"
+
+namespace speedy::render {
+
+namespace {
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+// The lamp behind the station: its height, how far behind the contacts, and how far in front of
+// them it is aimed.
+constexpr double kLampHeightMm = 1200.0;
+constexpr double kLampBehindBaseMm = 100.0;
+constexpr double kLampAimAheadMm = 1000.0;
+constexpr double kLampHeightNoDockMm = 2000.0;
+// The inner, full-strength cone is this share of the cone's half-angle.
+constexpr double kInnerConeShare = 0.75;
+// A tungsten lamp seen by a camera white-balanced for the room: warmer (r, g, b).
+constexpr std::array<double, 3> kLampTint = {1.0, 0.90, 0.72};
+
+double smoothstep(double edge0, double edge1, double x) {
+  const double t = std::clamp((x - edge0) / (edge1 - edge0), 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
+}
+
+}  // namespace
+
+SpotLamp spotLamp(const world::LabMap& map, const Lighting& lighting) {
+  std::array<double, 3> lamp;
+  std::array<double, 3> aim;
+  if (map.dock) {
+    const robot::Pose2D& contact = map.dock->contact_pose;
+    const double c = std::cos(contact.heading_deg * kDegToRad);
+    const double s = std::sin(contact.heading_deg * kDegToRad);
+    // The docked robot faces the station: "behind the station" is further along that heading.
+    const double behind_mm = map.dock->base_depth_mm + kLampBehindBaseMm;
+    lamp[0] = contact.x_mm + c * behind_mm;
+    lamp[1] = contact.y_mm + s * behind_mm;
+    lamp[2] = kLampHeightMm;
+    aim[0] = contact.x_mm - c * kLampAimAheadMm;
+    aim[1] = contact.y_mm - s * kLampAimAheadMm;
+    aim[2] = 0.0;
+  } else {
+    const FloorBounds bounds = labBounds(map);
+    lamp[0] = aim[0] = (bounds.min.x_mm + bounds.max.x_mm) / 2.0;
+    lamp[1] = aim[1] = (bounds.min.y_mm + bounds.max.y_mm) / 2.0;
+    lamp[2] = kLampHeightNoDockMm;
+    aim[2] = 0.0;
+  }
+  const double to_aim[3] = {aim[0] - lamp[0], aim[1] - lamp[1], aim[2] - lamp[2]};
+  const double distance_mm =
+      std::sqrt(to_aim[0] * to_aim[0] + to_aim[1] * to_aim[1] + to_aim[2] * to_aim[2]);
+  SpotLamp spot{};
+  spot.tint = kLampTint;
+  for (int i = 0; i < 3; ++i) {
+    spot.position_mm[i] = lamp[i];
+    spot.direction[i] = to_aim[i] / distance_mm;
+  }
+  const double cos_incidence = lamp[2] / distance_mm;  // at the aim point, floor normal up
+  spot.scale = lighting.spot_intensity * distance_mm * distance_mm / cos_incidence;
+  spot.cos_outer = std::cos(lighting.spot_cone_deg * kDegToRad);
+  spot.cos_inner = std::cos(lighting.spot_cone_deg * kInnerConeShare * kDegToRad);
+  return spot;
+}
+
+std::array<double, 3> spotLight(const SpotLamp& lamp, world::Point2 point) {
+  const double to_point[3] = {point.x_mm - lamp.position_mm[0], point.y_mm - lamp.position_mm[1],
+                              -lamp.position_mm[2]};
+  const double distance2 =
+      to_point[0] * to_point[0] + to_point[1] * to_point[1] + to_point[2] * to_point[2];
+  const double distance = std::sqrt(distance2);
+  const double cos_axis = (to_point[0] * lamp.direction[0] + to_point[1] * lamp.direction[1] +
+                           to_point[2] * lamp.direction[2]) /
+                          distance;
+  const double cone = smoothstep(lamp.cos_outer, lamp.cos_inner, cos_axis);
+  const double cos_incidence = std::max(0.0, -to_point[2] / distance);  // floor normal up
+  const double light = lamp.scale * cone * cos_incidence / distance2;
+  return {light * lamp.tint[0], light * lamp.tint[1], light * lamp.tint[2]};
+}
+
+std::vector<ShadowPatch> shadowPatches(const world::LabMap& map, const Lighting& lighting) {
+  auto stream = robot::makeRandomStream(lighting.seed, "lighting-shadows");
+  auto uniform = [&stream](double low, double high) {
+    return std::uniform_real_distribution<double>(low, high)(stream);
+  };
+  // Anchor points on the tape: along the yellow strip, and the green rectangle's centre.
+  std::vector<world::Segment> tape;
+  if (map.yellow) {
+    tape.push_back({map.yellow->start, map.yellow->end});
+  }
+  if (map.green) {
+    tape.push_back({map.green->area.center, map.green->area.center});
+  }
+  const FloorBounds bounds = labBounds(map);
+  std::vector<ShadowPatch> patches;
+  for (int i = 0; i < lighting.shadow_count; ++i) {
+    // Every draw is made for every patch, so the layout of patch i does not depend on the map.
+    const bool near_tape = uniform(0.0, 1.0) < 0.5;
+    const double along = uniform(0.0, 1.0);
+    const double tape_choice = uniform(0.0, 1.0);
+    const double offset_x = uniform(-300.0, 300.0);
+    const double offset_y = uniform(-300.0, 300.0);
+    const double free_x = uniform(bounds.min.x_mm, bounds.max.x_mm);
+    const double free_y = uniform(bounds.min.y_mm, bounds.max.y_mm);
+    ShadowPatch patch;
+    patch.radius_x_mm = lighting.shadow_size_mm / 2.0 * uniform(0.7, 1.3);
+    patch.radius_y_mm = lighting.shadow_size_mm / 2.0 * uniform(0.4, 1.0);
+    patch.heading_deg = uniform(0.0, 180.0);
+    patch.darkness = lighting.shadow_darkness * uniform(0.8, 1.0);
+    if (near_tape && !tape.empty()) {
+      const auto index = std::min(tape.size() - 1, static_cast<std::size_t>(tape_choice * tape.size()));
+      const world::Segment& anchor = tape[index];
+      patch.center = {anchor.a.x_mm + along * (anchor.b.x_mm - anchor.a.x_mm) + offset_x,
+                      anchor.a.y_mm + along * (anchor.b.y_mm - anchor.a.y_mm) + offset_y};
+    } else {
+      patch.center = {free_x, free_y};
+    }
+    patches.push_back(patch);
+  }
+  return patches;
+}
+
+double shadowTransmission(const ShadowPatch& patch, world::Point2 point) {
+  const double c = std::cos(patch.heading_deg * kDegToRad);
+  const double s = std::sin(patch.heading_deg * kDegToRad);
+  const double dx = point.x_mm - patch.center.x_mm;
+  const double dy = point.y_mm - patch.center.y_mm;
+  const double u = (c * dx + s * dy) / patch.radius_x_mm;
+  const double v = (-s * dx + c * dy) / patch.radius_y_mm;
+  // Full darkness inside half the radius, a soft penumbra out to the edge.
+  return 1.0 - patch.darkness * (1.0 - smoothstep(0.5, 1.0, std::sqrt(u * u + v * v)));
+}
+
+}  // namespace speedy::render

@@ -1,0 +1,48 @@
+#pragma once
+// Where the Lighting's floor effects fall in a given lab: the lamp behind the docking station and
+// the shadow patches. Pure geometry and arithmetic, no GL, so it can be tested alone.
+
+#include <array>
+#include <vector>
+
+#include "speedy/render/lighting.hpp"
+#include "speedy/world/lab_map.hpp"
+
+namespace speedy::render {
+
+struct SpotLamp {
+  std::array<double, 3> position_mm;
+  std::array<double, 3> direction;  // unit, the cone's axis
+  // Extra light on the floor = scale * cone(angle off the axis) * cos(incidence) / distance^2, as a
+  // multiple of the nominal light; the scale makes it Lighting::spot_intensity at the aim point.
+  double scale;
+  double cos_outer;  // cone edge: no light beyond
+  double cos_inner;  // full strength inside this
+  // The lamp is a tungsten bulb: its light is warmer than the room's (r, g, b weights).
+  std::array<double, 3> tint;
+};
+
+// The lamp for `lighting` in `map` (see Lighting::spot_intensity for where it stands).
+SpotLamp spotLamp(const world::LabMap& map, const Lighting& lighting);
+
+// The lamp's extra light on the floor at `point`, per channel (0 where it does not reach).
+std::array<double, 3> spotLight(const SpotLamp& lamp, world::Point2 point);
+
+// One soft dark patch on the floor: an ellipse, fully dark inside half its radii, fading to
+// nothing at its edge.
+struct ShadowPatch {
+  world::Point2 center;
+  double radius_x_mm;
+  double radius_y_mm;
+  double heading_deg;
+  double darkness;  // 0..1 of the light removed inside the core
+};
+
+// The patches of `lighting` (count, size, darkness; placed from lighting.seed): about half of them
+// near the tape when the map has any, the rest anywhere within the map bounds.
+std::vector<ShadowPatch> shadowPatches(const world::LabMap& map, const Lighting& lighting);
+
+// The share of the light a patch lets through at `point`: 1 - darkness in its core, 1 outside.
+double shadowTransmission(const ShadowPatch& patch, world::Point2 point);
+
+}  // namespace speedy::render

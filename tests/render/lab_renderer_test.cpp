@@ -1,0 +1,216 @@
+#include "speedy/render/lab_renderer.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+
+#include "render_test_support.hpp"
+
+namespace speedy::render {
+namespace {
+
+using testlab::colorMask;
+using testlab::differ;
+using testlab::kGreenCenterX;
+using testlab::kGreenCenterY;
+using testlab::testLabRenderer;
+
+constexpr double kGreenDepthMm = 180.0;
+
+// A robot facing the green rectangle (heading +y), its centre `distance_mm` before the
+// rectangle's centre.
+robot::Pose2D facingGreen(double distance_mm, double heading_deg = 90.0) {
+  return {kGreenCenterX, kGreenCenterY - distance_mm, heading_deg};
+}
+
+GroundTruth truthAt(const robot::Pose2D& pose) {
+  return *testLabRenderer().render(pose, Lighting{}, 0, true).truth;
+}
+
+TEST(LabRenderer, ImageIs320x240Bgr) {
+  const RenderOutput output = testLabRenderer().render(facingGreen(1000.0), Lighting{}, 0, false);
+  EXPECT_EQ(output.image_bgr.cols, 320);
+  EXPECT_EQ(output.image_bgr.rows, 240);
+  EXPECT_EQ(output.image_bgr.type(), CV_8UC3);
+  EXPECT_FALSE(output.truth.has_value());
+}
+
+TEST(LabRenderer, GreenOneMetreAheadIsNearTheCentreColumnAndFullyVisible) {
+  const GroundTruth truth = truthAt(facingGreen(1000.0));
+  ASSERT_TRUE(truth.greenSeen());
+  EXPECT_NEAR(truth.green.x, 160, 3);
+  EXPECT_GT(truth.green.y, 0);
+  EXPECT_LT(truth.green.y, 240);
+  EXPECT_GT(truth.green.pixels, 2000);
+  EXPECT_NEAR(truth.green.visible_fraction, 1.0, 0.03);
+}
+
+TEST(LabRenderer, TurningLeftMovesTheGreenToTheRightHalf) {
+  const GroundTruth straight = truthAt(facingGreen(1000.0));
+  const GroundTruth turned_left = truthAt(facingGreen(1000.0, 100.0));
+  ASSERT_TRUE(turned_left.greenSeen());
+  EXPECT_GT(turned_left.green.x, 160);
+  EXPECT_GT(turned_left.green.x, straight.green.x + 40);
+  const GroundTruth turned_right = truthAt(facingGreen(1000.0, 80.0));
+  ASSERT_TRUE(turned_right.greenSeen());
+  EXPECT_LT(turned_right.green.x, 160);
+}
+
+TEST(LabRenderer, GreenDisappearsBeyondTheFarEdgeOfTheView) {
+  const CameraModel& camera = testLabRenderer().camera();
+  // Robot distance at which the rectangle's near edge is `camera_mm` ahead of the camera.
+  const auto robot_distance = [&camera](double camera_mm) {
+    return camera_mm + camera.mount_x_mm + kGreenDepthMm / 2.0;
+  };
+  EXPECT_TRUE(truthAt(facingGreen(robot_distance(1350.0))).greenSeen());
+  const GroundTruth beyond = truthAt(facingGreen(robot_distance(1450.0)));
+  EXPECT_FALSE(beyond.greenSeen());
+  EXPECT_EQ(beyond.green.x, kNotSeen);
+  EXPECT_EQ(beyond.green.y, kNotSeen);
+  EXPECT_EQ(beyond.green.pixels, 0);
+  EXPECT_EQ(beyond.green.visible_fraction, 0.0);
+  // Approaching, the centroid moves down the image towards GoToGreen's y > 220 "near" test.
+  const GroundTruth far = truthAt(facingGreen(robot_distance(1200.0)));
+  const GroundTruth near = truthAt(facingGreen(robot_distance(330.0)));
+  EXPECT_LT(far.green.y, 60);
+  EXPECT_GT(near.green.y, 200);
+}
+
+TEST(LabRenderer, VisibleFractionCountsOnlyTheRectanglesPartInView) {
+  // The far edge of the view (1400 mm from the camera) through the rectangle's centre line: the
+  // near half is in view.
+  const CameraModel& camera = testLabRenderer().camera();
+  const GroundTruth half = truthAt(facingGreen(camera.farFloorDistanceMm() + camera.mount_x_mm));
+  ASSERT_TRUE(half.greenSeen());
+  EXPECT_NEAR(half.green.visible_fraction, 0.5, 0.05);
+}
+
+TEST(LabRenderer, YellowStripUnderTheBottomBandReadsNearZero) {
+  const robot::Pose2D on_strip{kGreenCenterX, 2900.0, 90.0};
+  const GroundTruth truth = truthAt(on_strip);
+  ASSERT_TRUE(truth.yellowSeen());
+  EXPECT_NEAR(truth.yellow.x, 0, 1);
+  EXPECT_EQ(truth.yellow.y, kYellowConstantY);
+  EXPECT_GT(truth.yellow.pixels, 100);
+  // The robot 60 mm to the right of the strip sees it on the left: negative x.
+  const GroundTruth right_of_strip = truthAt({kGreenCenterX + 60.0, 2900.0, 90.0});
+  ASSERT_TRUE(right_of_strip.yellowSeen());
+  EXPECT_LT(right_of_strip.yellow.x, -5);
+  // Facing away from the strip, nothing.
+  EXPECT_FALSE(truthAt({kGreenCenterX, 2900.0, -90.0}).yellowSeen());
+}
+
+TEST(LabRenderer, DistractorsAreCountedFromGeometry) {
+  // Facing the green floor mat at (1000, 1000): distractor pixels, but no green landmark.
+  const GroundTruth truth = truthAt({1000.0, 200.0, 90.0});
+  EXPECT_GT(truth.distractor_pixels, 1000);
+  EXPECT_FALSE(truth.greenSeen());
+  EXPECT_EQ(truthAt(facingGreen(1000.0)).distractor_pixels, 0);
+}
+
+// In a render without effects the tape shows exactly its own colour, so a mask of that colour must
+// agree with the geometric ground truth.
+TEST(LabRenderer, GroundTruthAgreesWithTheTapeColoursInTheImage) {
+  const world::LabMap& map = testLabRenderer().map();
+  const robot::Pose2D poses[] = {facingGreen(1000.0),       facingGreen(1000.0, 104.0),
+                                 facingGreen(700.0, 75.0),  facingGreen(1500.0),
+                                 {kGreenCenterX, 2900.0, 90.0}, {kGreenCenterX + 80.0, 3100.0, 95.0},
+                                 {kGreenCenterX - 50.0, 2300.0, 88.0}};
+  for (const robot::Pose2D& pose : poses) {
+    SCOPED_TRACE(::testing::Message() << "pose " << pose.x_mm << "," << pose.y_mm << ","
+                                    << pose.heading_deg);
+    const RenderOutput output = testLabRenderer().render(pose, Lighting{}, 0, true);
+    const GroundTruth& truth = *output.truth;
+
+    const cv::Mat green = colorMask(output.image_bgr, map.green->color);
+    const int green_pixels = cv::countNonZero(green);
+    EXPECT_NEAR(green_pixels, truth.green.pixels, 0.01 * truth.green.pixels + 2);
+    if (truth.greenSeen()) {
+      const cv::Moments moments = cv::moments(green, true);
+      EXPECT_NEAR(moments.m10 / moments.m00, truth.green.x, 2.0);
+      EXPECT_NEAR(moments.m01 / moments.m00, truth.green.y, 2.0);
+    }
+
+    const cv::Mat band = colorMask(output.image_bgr, map.yellow->color)
+                             .rowRange(240 - kYellowBandRows, 240);
+    EXPECT_NEAR(cv::countNonZero(band), truth.yellow.pixels, 0.01 * truth.yellow.pixels + 2);
+    if (truth.yellowSeen()) {
+      const cv::Moments moments = cv::moments(band, true);
+      const double x_px = moments.m10 / moments.m00;
+      // 2 px in the image are 0.6 in the -50..50 scale.
+      EXPECT_NEAR((x_px - 160.0) * 50.0 / 160.0, truth.yellow.x, 1.0);
+    }
+  }
+}
+
+TEST(LabRenderer, SameInputsRenderBitIdenticalImages) {
+  const robot::Pose2D pose = facingGreen(900.0, 97.0);
+  Lighting lighting = parseLighting(
+      "brightness=1.2,spot_intensity=0.6,shadow_count=4,temperature_shift=0.3,noise_sigma=5,"
+      "blur_sigma_px=0.8",
+      7);
+  const cv::Mat first = testLabRenderer().render(pose, lighting, 12, false).image_bgr;
+  // Something else in between, to catch state left behind by a frame.
+  testLabRenderer().render({1000.0, 200.0, 45.0}, randomLighting(3, 1), 3, true);
+  const cv::Mat second = testLabRenderer().render(pose, lighting, 12, false).image_bgr;
+  EXPECT_FALSE(differ(first, second));
+  // And a second renderer of the same lab makes the same image.
+  LabRenderer other(testlab::testLab());
+  EXPECT_FALSE(differ(first, other.render(pose, lighting, 12, false).image_bgr));
+}
+
+// OSMesa refuses to make a context current on a frame buffer of no pixels: the renderer must say
+// so with an exception, and stay usable for the other renderers of the thread.
+TEST(LabRenderer, AContextOSMesaRefusesThrowsInsteadOfCrashing) {
+  CameraModel no_pixels;
+  no_pixels.width_px = 0;
+  EXPECT_THROW(LabRenderer(testlab::testLab(), no_pixels), RenderError);
+  CameraModel negative;
+  negative.height_px = -240;
+  try {
+    LabRenderer renderer(testlab::testLab(), negative);
+    ADD_FAILURE() << "no exception";
+  } catch (const RenderError& error) {
+    EXPECT_NE(std::string(error.what()).find("320x-240"), std::string::npos) << error.what();
+  }
+  EXPECT_TRUE(testLabRenderer().render(facingGreen(1000.0), Lighting{}, 0, true).truth->greenSeen());
+  CameraModel no_fov;
+  no_fov.vertical_fov_deg = 0.0;
+  EXPECT_THROW(LabRenderer(testlab::testLab(), no_fov), std::invalid_argument);
+}
+
+TEST(LabRenderer, RejectsBadLightingAndPoses) {
+  EXPECT_THROW(testLabRenderer().render(facingGreen(1000.0), Lighting{.brightness = 9.0}, 0, false),
+               std::invalid_argument);
+  EXPECT_THROW(testLabRenderer().render({NAN, 0.0, 0.0}, Lighting{}, 0, false),
+               std::invalid_argument);
+}
+
+TEST(LabRenderer, RenderersOnOneThreadDoNotDisturbEachOther) {
+  world::LabMap empty_room = testlab::testLab();
+  empty_room.green.reset();
+  empty_room.yellow.reset();
+  LabRenderer other(empty_room);
+  const robot::Pose2D pose = facingGreen(1000.0);
+  const cv::Mat before = testLabRenderer().render(pose, Lighting{}, 0, false).image_bgr;
+  const GroundTruth empty_truth = *other.render(pose, Lighting{}, 0, true).truth;
+  EXPECT_FALSE(empty_truth.greenSeen());
+  EXPECT_FALSE(differ(before, testLabRenderer().render(pose, Lighting{}, 0, false).image_bgr));
+}
+
+TEST(LabRenderer, RendersTheDefaultLabMap) {
+  // Smoke test on the real lab: from the docked pose the camera looks into the station.
+  const RenderOutput output = [] {
+    const world::LabMap map = testlab::loadDefaultLab();
+    LabRenderer renderer(map);
+    return renderer.render(map.dock->docked_pose, Lighting{}, 0, true);
+  }();
+  EXPECT_EQ(output.image_bgr.size(), cv::Size(320, 240));
+  cv::Scalar mean, stddev;
+  cv::meanStdDev(output.image_bgr, mean, stddev);
+  EXPECT_GT(stddev[0] + stddev[1] + stddev[2], 5.0);  // not a blank frame
+}
+
+}  // namespace
+}  // namespace speedy::render

@@ -1,0 +1,192 @@
+// `speedy emulate`: the simulated lab served over the Pioneer protocol, as MobileSim serves its
+// robots: TCP (port 8101 by default), optionally a pseudo-terminal that behaves like the robot's
+// serial port, and optionally the rendered camera through the vision server, so the original
+// two-program architecture (or `speedy dock --robot tcp:... --vision tcp:...`) runs against it.
+
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "cli_util.hpp"
+#include "command_registry.hpp"
+#include "speedy/controller/vision/vision_server.hpp"
+#include "speedy/engine/emulated_pioneer.hpp"
+#include "speedy/hw/pioneer_server.hpp"
+#include "speedy/hw/pseudo_terminal.hpp"
+#include "speedy/hw/shutdown_signal.hpp"
+#include "speedy/hw/tcp_stream.hpp"
+#include "speedy/render/lab_renderer.hpp"
+#include "speedy/render/lighting.hpp"
+#include "speedy/render/sim_camera.hpp"
+#include "speedy/world/map_loader.hpp"
+
+namespace speedy::cli {
+namespace {
+
+struct EmulateOptions {
+  std::string map_path;
+  int port = 8101;
+  bool no_tcp = false;
+  std::string bind_address = "127.0.0.1";
+  std::string pty_link;
+  int vision_port = 0;
+  double speed = 1.0;
+  std::string start;
+  std::uint64_t seed = 1;
+  std::string lighting = "nominal";
+  double duration_s = 0.0;
+  bool quiet = false;
+};
+
+// The rendered camera for the vision server. The renderer's OSMesa context belongs to the thread that
+// uses it, so it is made on the first grab(), on the vision server's detection thread.
+class EmulatedCamera : public robot::Camera {
+ public:
+  EmulatedCamera(const world::LabMap& map, engine::EmulatedPioneer& robot, render::Lighting lighting)
+      : map_(map), robot_(robot), lighting_(std::move(lighting)) {}
+
+  robot::CameraFrame grab() override {
+    if (!camera_) {
+      try {
+        renderer_ = std::make_unique<render::LabRenderer>(map_);
+        camera_ = std::make_unique<render::SimCamera>(
+            *renderer_, [this] { return robot_.truePose(); }, [this] { return robot_.timeS(); },
+            lighting_);
+      } catch (const std::exception& error) {
+        robot::CameraFrame frame;
+        frame.error = std::string("cannot render the camera: ") + error.what();
+        return frame;
+      }
+    }
+    return camera_->grab();
+  }
+  std::string name() const override { return "sim-camera"; }
+
+ private:
+  const world::LabMap& map_;
+  engine::EmulatedPioneer& robot_;
+  render::Lighting lighting_;
+  std::unique_ptr<render::LabRenderer> renderer_;
+  std::unique_ptr<render::SimCamera> camera_;
+};
+
+int runEmulate(const EmulateOptions& options) {
+  if (!(options.speed >= 0.0)) throw std::invalid_argument("--speed must be >= 0 (0: unpaced)");
+  if (options.no_tcp && options.pty_link.empty()) {
+    throw std::invalid_argument("--no-tcp needs --pty: the robot must be reachable somehow");
+  }
+  const std::string map_path = options.map_path.empty() ? defaultMapPath().string() : options.map_path;
+  const world::LabMap map = world::loadMap(map_path);
+  robot::Pose2D start;
+  if (!options.start.empty()) {
+    start = parsePose(options.start, "--start");
+  } else if (map.home) {
+    start = *map.home;
+  } else {
+    throw std::invalid_argument(map_path + " has no RobotHome cairn: give --start X_MM,Y_MM,TH_DEG");
+  }
+  const render::Lighting lighting = render::parseLighting(options.lighting, options.seed);
+
+  engine::EmulatedPioneer robot(map, start, options.seed);
+  hw::PioneerServerConfig config;
+  config.speed_factor = options.speed;
+  if (!options.quiet) {
+    config.log = [](const std::string& line) { std::fprintf(stderr, "emulate: %s\n", line.c_str()); };
+  }
+  hw::PioneerServer server(robot, config);
+
+  std::vector<std::string> serving;
+  if (!options.no_tcp) {
+    auto listener = std::make_unique<hw::TcpListener>(options.bind_address, options.port);
+    serving.push_back(listener->describe());
+    server.addListener(std::move(listener));
+  }
+  if (!options.pty_link.empty()) {
+    auto pty = hw::PseudoTerminal::open(options.pty_link);
+    serving.push_back("pty " + pty->slavePath() + " (link " + pty->linkPath() + ")");
+    server.addLine(std::move(pty));
+  }
+
+  std::unique_ptr<EmulatedCamera> camera;
+  std::unique_ptr<controller::vision::VisionServer> vision;
+  if (options.vision_port > 0) {
+    camera = std::make_unique<EmulatedCamera>(map, robot, lighting);
+    controller::vision::VisionServerConfig vision_config;
+    vision_config.bind_address = options.bind_address;
+    vision_config.port = options.vision_port;
+    // Fresh enough for a client polling every 100 ms of simulated time.
+    vision_config.detect_interval_s = options.speed > 0.0 ? 0.05 / options.speed : 0.0;
+    if (!options.quiet) {
+      vision_config.log = [](const std::string& line) {
+        std::fprintf(stderr, "emulate: vision: %s\n", line.c_str());
+      };
+    }
+    vision = std::make_unique<controller::vision::VisionServer>(*camera, vision_config);
+    serving.push_back(fmt::format("vision tcp:{}:{}", options.bind_address, vision->start()));
+  }
+
+  std::string where;
+  for (const std::string& item : serving) where += (where.empty() ? "" : ", ") + item;
+  std::printf("speedy emulate: robot Speedy at (%.0f mm, %.0f mm, %.0f deg) in %s; serving %s; "
+              "speed %gx; Ctrl-C to stop\n",
+              start.x_mm, start.y_mm, start.heading_deg, map_path.c_str(), where.c_str(),
+              options.speed);
+  std::fflush(stdout);
+
+  hw::installShutdownHandlers();
+  const auto began = hw::Clock::now();
+  while (!hw::shutdownRequested() && !server.exitRequested()) {
+    server.runCycle();
+    if (options.duration_s > 0.0 &&
+        std::chrono::duration<double>(hw::Clock::now() - began).count() >= options.duration_s) {
+      break;
+    }
+  }
+  if (vision) vision->stop();
+
+  const hw::ServerStats stats = server.stats();
+  const robot::Pose2D final_pose = robot.truePose();
+  std::printf("speedy emulate: %s after %.1f s simulated: %llu status packets sent, %llu commands, "
+              "%llu rejected packets; robot at (%.0f mm, %.0f mm, %.1f deg)\n",
+              server.exitRequested() ? fmt::format("SIM_EXIT {}", server.exitCode()).c_str()
+              : hw::shutdownRequested() ? "interrupted"
+                                        : "done",
+              robot.timeS(), static_cast<unsigned long long>(stats.statuses_sent),
+              static_cast<unsigned long long>(stats.commands_received),
+              static_cast<unsigned long long>(stats.rejected_packets), final_pose.x_mm,
+              final_pose.y_mm, final_pose.heading_deg);
+  return server.exitRequested() ? server.exitCode() : 0;
+}
+
+const CommandRegistration kRegistration{"", [](CLI::App& parent, int& exit_code) {
+  auto options = std::make_shared<EmulateOptions>();
+  auto* command = parent.add_subcommand(
+      "emulate", "Serve the simulated Speedy over the Pioneer protocol (TCP like MobileSim, a "
+                 "pseudo-terminal like its serial port, the camera through the vision server)");
+  command->add_option("--map", options->map_path, "ARIA .map file (default: maps/lab.map)");
+  command->add_option("--port", options->port, "TCP port for robot clients (MobileSim's is 8101)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 65535));
+  command->add_flag("--no-tcp", options->no_tcp, "Serve no TCP port (needs --pty)");
+  command->add_option("--bind", options->bind_address, "Address to listen on")->capture_default_str();
+  command->add_option("--pty", options->pty_link,
+                      "Also serve a pseudo-terminal, with a symlink at this path (e.g. /tmp/speedy-pty)");
+  command->add_option("--vision-port", options->vision_port,
+                      "Serve the rendered camera through the vision server on this port (e.g. 20000)")
+      ->check(CLI::Range(1, 65535));
+  command->add_option("--speed", options->speed, "Simulated seconds per real second (0: unpaced)")
+      ->capture_default_str();
+  command->add_option("--start", options->start, "Start pose X_MM,Y_MM,TH_DEG (default: the map's RobotHome)");
+  command->add_option("--seed", options->seed, "Seed of every random stream")->capture_default_str();
+  command->add_option("--lighting", options->lighting, "Lighting of the rendered camera (see render)")
+      ->capture_default_str();
+  command->add_option("--duration", options->duration_s, "Stop after this many real seconds (0: never)");
+  command->add_flag("--quiet", options->quiet, "No connection log on stderr");
+  command->callback([options, &exit_code] { exit_code = runEmulate(*options); });
+}};
+
+}  // namespace
+}  // namespace speedy::cli

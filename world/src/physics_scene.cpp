@@ -13,12 +13,11 @@ namespace speedy::world::detail {
 
 namespace {
 
-// Collision categories: the robot collides with solids and overlaps sensors; sonar rays see only
-// fixtures that carry kCategorySonarEcho.
+// Collision categories: the robot collides with solids and overlaps sensors. (What sonar sees is
+// decided by membership of the sonar tree.)
 constexpr std::uint16_t kCategoryRobot = 0x1;
 constexpr std::uint16_t kCategorySolid = 0x2;
-constexpr std::uint16_t kCategorySonarEcho = 0x4;
-constexpr std::uint16_t kCategorySensor = 0x8;
+constexpr std::uint16_t kCategorySensor = 0x4;
 
 // Free flight: solids are looked for within kClearanceQueryMm of the robot's body; the robot flies
 // free for as many steps as it needs, at its top speed, to close its distance to the nearest one
@@ -42,15 +41,22 @@ b2PolygonShape boxShape(const OrientedBox& box) {
 
 ShapeTag tagOf(b2Fixture* fixture) { return static_cast<ShapeTag>(fixture->GetUserData().pointer); }
 
-// Keeps the nearest sonar-visible hit; clipping the ray at each hit lets the tree prune the rest.
-class NearestEchoCallback final : public b2RayCastCallback {
+// Casts a sonar ray against the fixtures of the sonar tree, keeping the nearest hit; clipping the
+// ray at each hit lets the tree prune the rest.
+class NearestEchoCallback {
  public:
-  float ReportFixture(b2Fixture* fixture, const b2Vec2&, const b2Vec2&, float fraction) override {
-    if ((fixture->GetFilterData().categoryBits & kCategorySonarEcho) == 0) return -1.0f;
-    nearest_fraction = fraction;
-    return fraction;
+  explicit NearestEchoCallback(const b2DynamicTree& tree) : tree_(tree) {}
+  float RayCastCallback(const b2RayCastInput& input, int32 proxy_id) {
+    b2Fixture* fixture = static_cast<b2Fixture*>(tree_.GetUserData(proxy_id));
+    b2RayCastOutput output;
+    if (!fixture->RayCast(&output, input, 0)) return input.maxFraction;
+    nearest_fraction = output.fraction;
+    return output.fraction;
   }
   float nearest_fraction = -1.0f;
+
+ private:
+  const b2DynamicTree& tree_;
 };
 
 // Collects the solids whose (fattened) bounding boxes meet the query box.
@@ -72,6 +78,9 @@ struct PhysicsScene::Box2dState {
   b2World world{b2Vec2(0.0f, 0.0f)};
   b2Body* statics = nullptr;
   b2Body* robot = nullptr;
+  // The sonar-visible solids only, in a tree of their own, rebuilt for quality once the lab is
+  // complete: sonar rays skip the sensors and the robot, and traverse fewer nodes.
+  b2DynamicTree sonar_tree;
   int velocity_iterations = 4;
   int position_iterations = 2;
   bool free_flight = true;
@@ -142,25 +151,32 @@ PhysicsScene::PhysicsScene(int velocity_iterations, int position_iterations, boo
 
 PhysicsScene::~PhysicsScene() = default;
 
+void PhysicsScene::addToSonarTree(b2Fixture* fixture) {
+  b2AABB box;
+  fixture->GetShape()->ComputeAABB(&box, box2d_->statics->GetTransform(), 0);
+  box2d_->sonar_tree.CreateProxy(box, fixture);
+}
+
 void PhysicsScene::addWall(const Segment& wall) {
   b2EdgeShape shape;
   shape.SetTwoSided(toUnits(wall.a), toUnits(wall.b));
   b2FixtureDef def;
   def.shape = &shape;
-  def.filter.categoryBits = kCategorySolid | kCategorySonarEcho;
+  def.filter.categoryBits = kCategorySolid;
   def.filter.maskBits = kCategoryRobot;
   def.userData.pointer = static_cast<std::uintptr_t>(ShapeTag::kWall);
-  box2d_->statics->CreateFixture(&def);
+  addToSonarTree(box2d_->statics->CreateFixture(&def));
 }
 
 void PhysicsScene::addSolidBox(const OrientedBox& box, ShapeTag tag, bool sonar_visible) {
   const b2PolygonShape shape = boxShape(box);
   b2FixtureDef def;
   def.shape = &shape;
-  def.filter.categoryBits = kCategorySolid | (sonar_visible ? kCategorySonarEcho : 0);
+  def.filter.categoryBits = kCategorySolid;
   def.filter.maskBits = kCategoryRobot;
   def.userData.pointer = static_cast<std::uintptr_t>(tag);
-  box2d_->statics->CreateFixture(&def);
+  b2Fixture* fixture = box2d_->statics->CreateFixture(&def);
+  if (sonar_visible) addToSonarTree(fixture);
 }
 
 void PhysicsScene::addSensorBox(const OrientedBox& box, ShapeTag tag) {
@@ -209,6 +225,7 @@ void PhysicsScene::createRobot(std::span<const Point2> polygon_mm, double mass_k
     ++static_fixtures;
   }
   box2d_->nearby.reserve(static_fixtures);
+  box2d_->sonar_tree.RebuildBottomUp();
   setRobotState(initial);
 }
 
@@ -276,9 +293,12 @@ std::uint64_t PhysicsScene::sonarRays() const { return box2d_->sonar_rays; }
 
 double PhysicsScene::castSonarRay(Point2 from, double dx, double dy, double length_mm) const {
   ++box2d_->sonar_rays;
-  NearestEchoCallback callback;
-  const Point2 to = {from.x_mm + dx * length_mm, from.y_mm + dy * length_mm};
-  box2d_->world.RayCast(&callback, toUnits(from), toUnits(to));
+  NearestEchoCallback callback(box2d_->sonar_tree);
+  b2RayCastInput input;
+  input.p1 = toUnits(from);
+  input.p2 = toUnits({from.x_mm + dx * length_mm, from.y_mm + dy * length_mm});
+  input.maxFraction = 1.0f;
+  box2d_->sonar_tree.RayCast(&callback, input);
   if (callback.nearest_fraction < 0.0f) return -1.0;
   return callback.nearest_fraction * length_mm;
 }

@@ -20,6 +20,8 @@
 
 #include "speedy/world/lab_map.hpp"
 
+class b2Fixture;
+
 namespace speedy::world::detail {
 
 inline constexpr double kMmPerUnit = 100.0;
@@ -85,6 +87,7 @@ class PhysicsScene {
   std::uint64_t freeSteps() const;
   std::uint64_t sonarRays() const;
 
+  // Sonar rays are Box2D raycasts against a b2DynamicTree of the sonar-visible solids alone.
   // Distance from `from` to the nearest sonar-visible solid along the ray of `length_mm` in the
   // unit direction (dx, dy), or a negative value when the ray hits none within its length.
   double castSonarRay(Point2 from, double dx, double dy, double length_mm) const;
@@ -94,6 +97,8 @@ class PhysicsScene {
   bool robotTouches(ShapeTag tag) const;
 
  private:
+  void addToSonarTree(b2Fixture* fixture);
+
   struct Box2dState;
   std::unique_ptr<Box2dState> box2d_;
 };

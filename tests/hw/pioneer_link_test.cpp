@@ -208,6 +208,8 @@ TEST_F(PtyLinkTest, LineCutMidPacketIsDetectedInTimeAndTheRobotStops) {
   EXPECT_TRUE(line_->isCut());
   EXPECT_GE(since_last_ok_s, 0.45);
   EXPECT_LE(detected_after_s, 0.75);
+  RecordProperty("loss_detected_after_cut_s", std::to_string(detected_after_s));
+  RecordProperty("loss_detected_after_last_status_s", std::to_string(since_last_ok_s));
   EXPECT_TRUE(client.linkLost());
   // A STOP went out the moment the loss was declared.
   const auto declared_at = Clock::now();
@@ -259,6 +261,7 @@ TEST_F(PtyLinkTest, LostStatusStreamStopsTheRobotWithinTheLossPeriod) {
   }
   ASSERT_GE(stopped_after_s, 0.0) << "the robot was never commanded to stop";
   EXPECT_LE(stopped_after_s, 0.75);
+  RecordProperty("robot_stopped_after_cut_s", std::to_string(stopped_after_s));
   // And it stays stopped: no VEL gets through while the link is lost.
   drive(MotionCommand::velocity(200), 0.5);
   EXPECT_EQ(robot_.velocitySetpointMmS(), 0.0);

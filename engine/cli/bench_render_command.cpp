@@ -3,19 +3,18 @@
 // of an empty frame, measured in the same run).
 //
 // Rates are per second of the rendering thread's CPU time (llvmpipe renders on the calling thread,
-// LP_NUM_THREADS=0), so they mean "on one core" even on a loaded machine; the wall-clock rate of the
-// main measurement is printed beside it.
+// LP_NUM_THREADS=0), so they mean "on one core" even on a loaded machine; the wall-clock rate of
+// the main measurement is printed beside it.
 
+#include <fmt/format.h>
 #include <time.h>
 
 #include <chrono>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <vector>
-
-#include <fmt/format.h>
-#include <nlohmann/json.hpp>
 
 #include "cli_util.hpp"
 #include "command_registry.hpp"
@@ -84,7 +83,9 @@ int runBenchRender(const BenchRenderOptions& options) {
   }
   const render::Lighting nominal;
   render::RenderOutput output;
-  const auto pose_of = [&poses](int frame) { return poses[static_cast<std::size_t>(frame) % poses.size()]; };
+  const auto pose_of = [&poses](int frame) {
+    return poses[static_cast<std::size_t>(frame) % poses.size()];
+  };
 
   const Rate bare =
       framesPerSecond(options.frames, [&](int) { renderer.clearAndReadBack(output.image_bgr); });
@@ -92,14 +93,15 @@ int runBenchRender(const BenchRenderOptions& options) {
     renderer.renderInto(pose_of(frame), nominal, frame, false, output);
   });
   const double truth_fps = framesPerSecond(options.frames, [&](int frame) {
-    renderer.renderInto(pose_of(frame), nominal, frame, true, output);
-  }).cpu_fps;
+                             renderer.renderInto(pose_of(frame), nominal, frame, true, output);
+                           }).cpu_fps;
   // Lighting changes rarely in a trial (once per trial): each random lighting is held for a run of
   // frames, as it would be.
   const double effects_fps = framesPerSecond(options.frames, [&](int frame) {
-    const render::Lighting& lighting = random_lightings[(frame / 200) % random_lightings.size()];
-    renderer.renderInto(pose_of(frame), lighting, frame, false, output);
-  }).cpu_fps;
+                               const render::Lighting& lighting =
+                                   random_lightings[(frame / 200) % random_lightings.size()];
+                               renderer.renderInto(pose_of(frame), lighting, frame, false, output);
+                             }).cpu_fps;
   const double fps = scene.cpu_fps;
   const double bare_fps = bare.cpu_fps;
   const double ratio = bare_fps > 0.0 ? fps / bare_fps : 0.0;
@@ -122,30 +124,34 @@ int runBenchRender(const BenchRenderOptions& options) {
     std::cout << fmt::format("bench render: {}x{} on one core, {} frames over {} lab views of {}\n",
                              renderer.camera().width_px, renderer.camera().height_px,
                              options.frames, poses.size(), options.map_path);
-    std::cout << fmt::format("  {:.0f} frames/s (target >= 3000); bare clear + read-back {:.0f} "
-                             "frames/s; ratio {:.2f}\n",
-                             fps, bare_fps, ratio);
-    std::cout << fmt::format("  (per CPU second of the rendering thread; by the wall clock {:.0f} "
-                             "frames/s)\n",
-                             scene.wall_fps);
-    std::cout << fmt::format("  with ground truth {:.0f} frames/s; random lighting and effects "
-                             "{:.0f} frames/s\n",
-                             truth_fps, effects_fps);
+    std::cout << fmt::format(
+        "  {:.0f} frames/s (target >= 3000); bare clear + read-back {:.0f} "
+        "frames/s; ratio {:.2f}\n",
+        fps, bare_fps, ratio);
+    std::cout << fmt::format(
+        "  (per CPU second of the rendering thread; by the wall clock {:.0f} "
+        "frames/s)\n",
+        scene.wall_fps);
+    std::cout << fmt::format(
+        "  with ground truth {:.0f} frames/s; random lighting and effects "
+        "{:.0f} frames/s\n",
+        truth_fps, effects_fps);
   }
   return 0;
 }
 
-const CommandRegistration kRegistration{"bench", [](CLI::App& parent, int& exit_code) {
-  auto* command = parent.add_subcommand(
-      "render", "Simulated webcam speed: frames/s at 320x240 on one core vs a bare read-back");
-  auto options = std::make_shared<BenchRenderOptions>();
-  options->map_path = defaultMapPath().string();
-  command->add_option("--map", options->map_path, "Lab map (ARIA .map)")->capture_default_str();
-  command->add_option("--frames", options->frames, "Frames per measurement")
-      ->capture_default_str();
-  command->add_flag("--json", options->json, "Print one JSON object");
-  command->callback([options, &exit_code] { exit_code = runBenchRender(*options); });
-}};
+const CommandRegistration kRegistration{
+    "bench", [](CLI::App& parent, int& exit_code) {
+      auto* command = parent.add_subcommand(
+          "render", "Simulated webcam speed: frames/s at 320x240 on one core vs a bare read-back");
+      auto options = std::make_shared<BenchRenderOptions>();
+      options->map_path = defaultMapPath().string();
+      command->add_option("--map", options->map_path, "Lab map (ARIA .map)")->capture_default_str();
+      command->add_option("--frames", options->frames, "Frames per measurement")
+          ->capture_default_str();
+      command->add_flag("--json", options->json, "Print one JSON object");
+      command->callback([options, &exit_code] { exit_code = runBenchRender(*options); });
+    }};
 
 }  // namespace
 }  // namespace speedy::cli

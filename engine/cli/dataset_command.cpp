@@ -5,16 +5,16 @@
 // label line is appended and flushed only after that, so every line of labels.jsonl names a
 // complete image. `--resume` continues an interrupted set where its labels end.
 
+#include <fmt/format.h>
+
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
 #include <string>
-
-#include <fmt/format.h>
-#include <opencv2/imgcodecs.hpp>
 
 #include "cli_util.hpp"
 #include "command_registry.hpp"
@@ -76,6 +76,13 @@ int runDataset(const DatasetOptions& options) {
     }
     first = completeLabels(labels_path);
   }
+  // Images half-written when an earlier run stopped.
+  for (const auto& entry : std::filesystem::directory_iterator(images_dir)) {
+    const std::string name = entry.path().filename().string();
+    if (name.starts_with(".") && name.ends_with(".part.png")) {
+      std::filesystem::remove(entry.path());
+    }
+  }
   std::FILE* labels = std::fopen(labels_path.c_str(), "ab");
   if (labels == nullptr) {
     throw std::runtime_error("--out '" + options.out_dir + "': cannot open " +
@@ -128,21 +135,22 @@ int runDataset(const DatasetOptions& options) {
   return 0;
 }
 
-const CommandRegistration kRegistration{"", [](CLI::App& parent, int& exit_code) {
-  auto* command = parent.add_subcommand(
-      "dataset", "Write a labelled image set: DIR/images/*.png and DIR/labels.jsonl");
-  auto options = std::make_shared<DatasetOptions>();
-  options->map_path = defaultMapPath().string();
-  command->add_option("--map", options->map_path, "Lab map (ARIA .map)")->capture_default_str();
-  command->add_option("--count", options->count, "Number of images")->required();
-  command->add_option("--seed", options->seed, "Seed of the poses and lightings")->required();
-  command->add_option("--lighting", options->lighting, "nominal, or random (one per image)")
-      ->capture_default_str();
-  command->add_option("--out", options->out_dir, "Output directory")->required();
-  command->add_flag("--resume", options->resume,
-                    "Continue an interrupted set in --out (same --map, --seed, --lighting)");
-  command->callback([options, &exit_code] { exit_code = runDataset(*options); });
-}};
+const CommandRegistration kRegistration{
+    "", [](CLI::App& parent, int& exit_code) {
+      auto* command = parent.add_subcommand(
+          "dataset", "Write a labelled image set: DIR/images/*.png and DIR/labels.jsonl");
+      auto options = std::make_shared<DatasetOptions>();
+      options->map_path = defaultMapPath().string();
+      command->add_option("--map", options->map_path, "Lab map (ARIA .map)")->capture_default_str();
+      command->add_option("--count", options->count, "Number of images")->required();
+      command->add_option("--seed", options->seed, "Seed of the poses and lightings")->required();
+      command->add_option("--lighting", options->lighting, "nominal, or random (one per image)")
+          ->capture_default_str();
+      command->add_option("--out", options->out_dir, "Output directory")->required();
+      command->add_flag("--resume", options->resume,
+                        "Continue an interrupted set in --out (same --map, --seed, --lighting)");
+      command->callback([options, &exit_code] { exit_code = runDataset(*options); });
+    }};
 
 }  // namespace
 }  // namespace speedy::cli

@@ -4,11 +4,10 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <opencv2/imgcodecs.hpp>
 #include <optional>
 #include <stdexcept>
 #include <string>
-
-#include <opencv2/imgcodecs.hpp>
 
 #include "cli_util.hpp"
 #include "command_registry.hpp"
@@ -66,38 +65,39 @@ int runRender(const RenderOptions& options) {
               render::describe(lighting).c_str());
   if (frame.truth) {
     const render::GroundTruth& truth = *frame.truth;
-    std::printf("truth: green %d %d (%d px, %.0f %% visible), yellow %d %d (%d px), "
-                "distractors %d px\n",
-                truth.green.x, truth.green.y, truth.green.pixels,
-                truth.green.visible_fraction * 100.0, truth.yellow.x, truth.yellow.y,
-                truth.yellow.pixels, truth.distractor_pixels);
+    std::printf(
+        "truth: green %d %d (%d px, %.0f %% visible), yellow %d %d (%d px), "
+        "distractors %d px\n",
+        truth.green.x, truth.green.y, truth.green.pixels, truth.green.visible_fraction * 100.0,
+        truth.yellow.x, truth.yellow.y, truth.yellow.pixels, truth.distractor_pixels);
   }
   return 0;
 }
 
-const CommandRegistration kRegistration{"", [](CLI::App& parent, int& exit_code) {
-  auto* command = parent.add_subcommand(
-      "render", "Render the lab through Speedy's webcam at a pose (and its ground truth)");
-  auto options = std::make_shared<RenderOptions>();
-  options->map_path = defaultMapPath().string();
-  command->add_option("--map", options->map_path, "Lab map (ARIA .map)")->capture_default_str();
-  command->add_option("--pose", options->pose, "Robot pose X_MM,Y_MM,TH_DEG (map frame)")
-      ->required();
-  command
-      ->add_option("--light", options->light,
-                   "Lighting: nominal, random[:INDEX], or key=value,... with the keys "
-                   "brightness, spot_intensity, spot_cone_deg, shadow_count, shadow_darkness, "
-                   "shadow_size_mm, temperature_shift, noise_sigma, blur_sigma_px, seed")
-      ->capture_default_str();
-  command->add_option("--seed", options->seed, "Seed of random lighting, shadows and noise")
-      ->capture_default_str();
-  command->add_option("--frame", options->frame, "Frame index (varies the sensor noise)")
-      ->capture_default_str();
-  command->add_option("-o,--output", options->output_path, "Image to write (.png)")->required();
-  command->add_option("--label", options->label_path,
-                      "Also write the ground truth as one dataset label (JSON)");
-  command->callback([options, &exit_code] { exit_code = runRender(*options); });
-}};
+const CommandRegistration kRegistration{
+    "", [](CLI::App& parent, int& exit_code) {
+      auto* command = parent.add_subcommand(
+          "render", "Render the lab through Speedy's webcam at a pose (and its ground truth)");
+      auto options = std::make_shared<RenderOptions>();
+      options->map_path = defaultMapPath().string();
+      command->add_option("--map", options->map_path, "Lab map (ARIA .map)")->capture_default_str();
+      command->add_option("--pose", options->pose, "Robot pose X_MM,Y_MM,TH_DEG (map frame)")
+          ->required();
+      command
+          ->add_option("--light", options->light,
+                       "Lighting: nominal, random[:INDEX], or key=value,... with the keys "
+                       "brightness, spot_intensity, spot_cone_deg, shadow_count, shadow_darkness, "
+                       "shadow_size_mm, temperature_shift, noise_sigma, blur_sigma_px, seed")
+          ->capture_default_str();
+      command->add_option("--seed", options->seed, "Seed of random lighting, shadows and noise")
+          ->capture_default_str();
+      command->add_option("--frame", options->frame, "Frame index (varies the sensor noise)")
+          ->capture_default_str();
+      command->add_option("-o,--output", options->output_path, "Image to write (.png)")->required();
+      command->add_option("--label", options->label_path,
+                          "Also write the ground truth as one dataset label (JSON)");
+      command->callback([options, &exit_code] { exit_code = runRender(*options); });
+    }};
 
 }  // namespace
 }  // namespace speedy::cli

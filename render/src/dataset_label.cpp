@@ -1,8 +1,8 @@
 #include "speedy/render/dataset_label.hpp"
 
-#include <stdexcept>
-
 #include <fmt/format.h>
+
+#include <stdexcept>
 
 namespace speedy::render {
 
@@ -38,7 +38,9 @@ nlohmann::json toJson(const DatasetLabel& label) {
       {"file", label.file},
       {"index", label.index},
       {"pose",
-       {{"x_mm", label.pose.x_mm}, {"y_mm", label.pose.y_mm}, {"heading_deg", label.pose.heading_deg}}},
+       {{"x_mm", label.pose.x_mm},
+        {"y_mm", label.pose.y_mm},
+        {"heading_deg", label.pose.heading_deg}}},
       {"lighting", toJson(label.lighting)},
       {"truth", toJson(label.truth)},
   };

@@ -1,12 +1,12 @@
 #include "speedy/render/dataset_poses.hpp"
 
+#include <fmt/format.h>
+
 #include <array>
 #include <cmath>
 #include <numbers>
 #include <random>
 #include <stdexcept>
-
-#include <fmt/format.h>
 
 #include "scene_mesh.hpp"
 #include "speedy/robot/random_stream.hpp"
@@ -106,7 +106,8 @@ robot::Pose2D drawPose(Stream& stream, const world::LabMap& map, const CameraMod
               strip.start.y_mm + uy * along + ux * beside, heading_deg};
     }
     case PoseKind::kDistractor: {
-      const auto index = std::uniform_int_distribution<std::size_t>(0, map.distractors.size() - 1)(stream);
+      const auto index =
+          std::uniform_int_distribution<std::size_t>(0, map.distractors.size() - 1)(stream);
       return facing(stream, map.distractors[index].footprint.center, near_mm, far_mm,
                     uniform(stream, -15.0, 15.0), camera);
     }

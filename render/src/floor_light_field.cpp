@@ -28,9 +28,9 @@ bool sameFloorLight(const Lighting& a, const Lighting& b) {
   const bool same_spot =
       !spotOn(a) || (a.spot_intensity == b.spot_intensity && a.spot_cone_deg == b.spot_cone_deg);
   const bool same_shadows =
-      !shadowsOn(a) || (a.seed == b.seed && a.shadow_count == b.shadow_count &&
-                        a.shadow_darkness == b.shadow_darkness &&
-                        a.shadow_size_mm == b.shadow_size_mm);
+      !shadowsOn(a) ||
+      (a.seed == b.seed && a.shadow_count == b.shadow_count &&
+       a.shadow_darkness == b.shadow_darkness && a.shadow_size_mm == b.shadow_size_mm);
   return same_spot && same_shadows;
 }
 
@@ -60,8 +60,7 @@ FloorLightField buildFloorLightField(const world::LabMap& map, const Lighting& l
   std::vector<bool> changes(half_factors.size());
   for (int iy = 0; iy < points_y; ++iy) {
     for (int ix = 0; ix < points_x; ++ix) {
-      const world::Point2 point{bounds.min.x_mm + ix * cell_mm,
-                                bounds.min.y_mm + iy * cell_mm};
+      const world::Point2 point{bounds.min.x_mm + ix * cell_mm, bounds.min.y_mm + iy * cell_mm};
       std::array<double, 3> factor = {1.0, 1.0, 1.0};
       if (spotOn(lighting)) {
         const std::array<double, 3> extra = spotLight(lamp, point);
@@ -129,15 +128,14 @@ FloorLightField buildFloorLightField(const world::LabMap& map, const Lighting& l
           vertex.position_mm[0] = static_cast<float>(bounds.min.x_mm + x * cell_mm);
           vertex.position_mm[1] = static_cast<float>(bounds.min.y_mm + y * cell_mm);
           vertex.position_mm[2] = static_cast<float>(kLightFieldZMm);
-          const std::array<float, 3>& half = half_factors[static_cast<std::size_t>(y) * points_x + x];
+          const std::array<float, 3>& half =
+              half_factors[static_cast<std::size_t>(y) * points_x + x];
           std::copy(half.begin(), half.end(), vertex.half_factor);
           field.vertices.push_back(vertex);
         }
       }
-      tile.min = {bounds.min.x_mm + cx_begin * cell_mm,
-                  bounds.min.y_mm + cy_begin * cell_mm};
-      tile.max = {bounds.min.x_mm + cx_end * cell_mm,
-                  bounds.min.y_mm + cy_end * cell_mm};
+      tile.min = {bounds.min.x_mm + cx_begin * cell_mm, bounds.min.y_mm + cy_begin * cell_mm};
+      tile.max = {bounds.min.x_mm + cx_end * cell_mm, bounds.min.y_mm + cy_end * cell_mm};
       field.tiles.push_back(tile);
     }
   }

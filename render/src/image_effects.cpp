@@ -2,9 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
-
 #include <opencv2/imgproc.hpp>
+#include <stdexcept>
 
 #include "speedy/robot/random_stream.hpp"
 
@@ -76,7 +75,8 @@ void SensorNoise::apply(cv::Mat& image, double sigma, std::uint64_t seed,
                         std::uint64_t frame_index) {
   const std::size_t count = image.total() * image.channels();
   if (image.depth() != CV_8U || !image.isContinuous() || count > kPoolSamples) {
-    throw std::invalid_argument("sensor noise needs a continuous 8-bit image of at most 2^20 values");
+    throw std::invalid_argument(
+        "sensor noise needs a continuous 8-bit image of at most 2^20 values");
   }
   if (pool_.empty() || pool_sigma_ != sigma || pool_seed_ != seed) {
     fillPool(sigma, seed);

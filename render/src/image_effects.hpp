@@ -2,9 +2,8 @@
 // The webcam's own effects, applied to the rendered image on the CPU: lens blur, then sensor noise.
 
 #include <cstdint>
-#include <vector>
-
 #include <opencv2/core/mat.hpp>
+#include <vector>
 
 namespace speedy::render {
 

@@ -1,9 +1,10 @@
 #include "speedy/render/lab_renderer.hpp"
 
 #define GL_GLEXT_PROTOTYPES 1
-#include <GL/osmesa.h>
 #include <GL/gl.h>
 #include <GL/glext.h>
+#include <GL/osmesa.h>
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <array>
@@ -12,14 +13,12 @@
 #include <limits>
 #include <mutex>
 #include <numbers>
+#include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
 
-#include <fmt/format.h>
-#include <opencv2/imgproc.hpp>
-
-#include "image_effects.hpp"
 #include "floor_light_field.hpp"
+#include "image_effects.hpp"
 #include "scene_mesh.hpp"
 
 namespace speedy::render {
@@ -186,8 +185,8 @@ std::vector<double> floorAreaPerRow(const CameraModel& camera) {
   std::vector<double> area(static_cast<std::size_t>(std::max(camera.height_px, 0)), 0.0);
   for (int row = 0; row < camera.height_px; ++row) {
     double p[4][2];
-    const double corners[4][2] = {{cx, row + 0.0}, {cx + 1, row + 0.0}, {cx + 1, row + 1.0},
-                                  {cx, row + 1.0}};
+    const double corners[4][2] = {
+        {cx, row + 0.0}, {cx + 1, row + 0.0}, {cx + 1, row + 1.0}, {cx, row + 1.0}};
     bool below_horizon = true;
     for (int k = 0; k < 4; ++k) {
       below_horizon = below_horizon && floorPoint(corners[k][0], corners[k][1], p[k][0], p[k][1]);
@@ -262,20 +261,27 @@ struct LabRenderer::Impl {
     }
     if (!OSMesaMakeCurrent(context, context_buffer.data(), GL_UNSIGNED_BYTE, camera.width_px,
                            camera.height_px)) {
-      throw RenderError(fmt::format("OSMesa could not bind a {}x{} frame buffer",
-                                    camera.width_px, camera.height_px));
+      throw RenderError(fmt::format("OSMesa could not bind a {}x{} frame buffer", camera.width_px,
+                                    camera.height_px));
     }
   }
 
   void createContext() {
     keepLlvmpipeOnCallingThread();
-    const int attributes[] = {OSMESA_FORMAT,        OSMESA_BGRA,
-                              OSMESA_DEPTH_BITS,    24,
-                              OSMESA_STENCIL_BITS,  0,
-                              OSMESA_ACCUM_BITS,    0,
-                              OSMESA_PROFILE,       OSMESA_CORE_PROFILE,
-                              OSMESA_CONTEXT_MAJOR_VERSION, 3,
-                              OSMESA_CONTEXT_MINOR_VERSION, 3,
+    const int attributes[] = {OSMESA_FORMAT,
+                              OSMESA_BGRA,
+                              OSMESA_DEPTH_BITS,
+                              24,
+                              OSMESA_STENCIL_BITS,
+                              0,
+                              OSMESA_ACCUM_BITS,
+                              0,
+                              OSMESA_PROFILE,
+                              OSMESA_CORE_PROFILE,
+                              OSMESA_CONTEXT_MAJOR_VERSION,
+                              3,
+                              OSMESA_CONTEXT_MINOR_VERSION,
+                              3,
                               0};
     context = OSMesaCreateContextAttribs(attributes, nullptr);
     if (context == nullptr) {
@@ -328,11 +334,13 @@ struct LabRenderer::Impl {
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, decal_index_buffer);
     const auto decal_stride = static_cast<GLsizei>(sizeof(FloorLightField::Vertex));
     glEnableVertexAttribArray(0);
-    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, decal_stride,
-                          reinterpret_cast<const void*>(offsetof(FloorLightField::Vertex, position_mm)));
+    glVertexAttribPointer(
+        0, 3, GL_FLOAT, GL_FALSE, decal_stride,
+        reinterpret_cast<const void*>(offsetof(FloorLightField::Vertex, position_mm)));
     glEnableVertexAttribArray(1);
-    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, decal_stride,
-                          reinterpret_cast<const void*>(offsetof(FloorLightField::Vertex, half_factor)));
+    glVertexAttribPointer(
+        1, 3, GL_FLOAT, GL_FALSE, decal_stride,
+        reinterpret_cast<const void*>(offsetof(FloorLightField::Vertex, half_factor)));
     glBindVertexArray(scene_vertex_array);
   }
 
@@ -386,11 +394,11 @@ struct LabRenderer::Impl {
     const double c = std::cos(camera.tilt_down_deg * kDegToRad);
     const double s = std::sin(camera.tilt_down_deg * kDegToRad);
     double points[4][2];
-    const double corners[4][2] = {{0.0, 0.0},
-                                  {static_cast<double>(camera.width_px), 0.0},
-                                  {0.0, static_cast<double>(camera.height_px)},
-                                  {static_cast<double>(camera.width_px),
-                                   static_cast<double>(camera.height_px)}};
+    const double corners[4][2] = {
+        {0.0, 0.0},
+        {static_cast<double>(camera.width_px), 0.0},
+        {0.0, static_cast<double>(camera.height_px)},
+        {static_cast<double>(camera.width_px), static_cast<double>(camera.height_px)}};
     for (int k = 0; k < 4; ++k) {
       const double x = (corners[k][0] - cx) / f;
       const double y = (corners[k][1] - cy) / f;
@@ -526,10 +534,10 @@ struct LabRenderer::Impl {
     }
     light_field = buildFloorLightField(map, lighting);
     glBindVertexArray(decal_vertex_array);
-    glBufferData(GL_ARRAY_BUFFER,
-                 static_cast<GLsizeiptr>(light_field.vertices.size() *
-                                         sizeof(FloorLightField::Vertex)),
-                 light_field.vertices.data(), GL_STATIC_DRAW);
+    glBufferData(
+        GL_ARRAY_BUFFER,
+        static_cast<GLsizeiptr>(light_field.vertices.size() * sizeof(FloorLightField::Vertex)),
+        light_field.vertices.data(), GL_STATIC_DRAW);
     glBufferData(GL_ELEMENT_ARRAY_BUFFER,
                  static_cast<GLsizeiptr>(light_field.indices.size() * sizeof(std::uint32_t)),
                  light_field.indices.data(), GL_STATIC_DRAW);
@@ -618,7 +626,8 @@ struct LabRenderer::Impl {
       }
       green_count += row_green;
       green_sum_y += row_green * row;
-      green_area_mm2_seen += static_cast<double>(row_green) * row_area_mm2[static_cast<std::size_t>(row)];
+      green_area_mm2_seen +=
+          static_cast<double>(row_green) * row_area_mm2[static_cast<std::size_t>(row)];
     }
     GroundTruth truth;
     if (green_count > 0) {

@@ -114,7 +114,8 @@ std::vector<ShadowPatch> shadowPatches(const world::LabMap& map, const Lighting&
     patch.heading_deg = uniform(0.0, 180.0);
     patch.darkness = lighting.shadow_darkness * uniform(0.8, 1.0);
     if (near_tape && !tape.empty()) {
-      const auto index = std::min(tape.size() - 1, static_cast<std::size_t>(tape_choice * tape.size()));
+      const auto index =
+          std::min(tape.size() - 1, static_cast<std::size_t>(tape_choice * tape.size()));
       const world::Segment& anchor = tape[index];
       patch.center = {anchor.a.x_mm + along * (anchor.b.x_mm - anchor.a.x_mm) + offset_x,
                       anchor.a.y_mm + along * (anchor.b.y_mm - anchor.a.y_mm) + offset_y};

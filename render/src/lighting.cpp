@@ -1,12 +1,12 @@
 #include "speedy/render/lighting.hpp"
 
+#include <fmt/format.h>
+
 #include <charconv>
 #include <cmath>
 #include <random>
 #include <stdexcept>
 #include <variant>
-
-#include <fmt/format.h>
 
 #include "speedy/robot/random_stream.hpp"
 
@@ -200,8 +200,8 @@ Lighting parseLighting(std::string_view spec, std::uint64_t default_seed) {
         std::from_chars(index_text.data(), index_text.data() + index_text.size(), index);
     if (error != std::errc() || ptr != index_text.data() + index_text.size() ||
         index_text.empty()) {
-      throw std::invalid_argument(
-          fmt::format("lighting 'random:{}': the index must be a non-negative integer", index_text));
+      throw std::invalid_argument(fmt::format(
+          "lighting 'random:{}': the index must be a non-negative integer", index_text));
     }
     return randomLighting(default_seed, index);
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numbers>
 
 namespace speedy::render {
 
@@ -196,7 +197,21 @@ SceneMesh buildSceneMesh(const world::LabMap& map) {
     for (const world::OrientedBox& end_stop : dock.end_stops) {
       mesh.box(end_stop, 0.0, dock.end_stop_size_mm, kEndStopColor, ObjectId::kDock);
     }
-    mesh.box(dock.base, 0.0, kDockBaseHeightMm, kDockBaseColor, ObjectId::kDock);
+    // The station body stands on two side blocks with an open slot between them, as wide as the
+    // contact pad: the yellow strip runs on under the station and the webcam of a docked robot
+    // still sees it in its bottom band (the original docked on the strip being in view up to the
+    // stall).
+    const double slot_width_mm = std::min(dock.contact_pad_width_mm, dock.base.width_mm);
+    const double block_width_mm = (dock.base.width_mm - slot_width_mm) / 2.0;
+    const double across_rad = (dock.base.heading_deg + 90.0) * std::numbers::pi / 180.0;
+    for (const double side : {1.0, -1.0}) {
+      world::OrientedBox block = dock.base;
+      const double offset_mm = side * (slot_width_mm + block_width_mm) / 2.0;
+      block.center.x_mm += offset_mm * std::cos(across_rad);
+      block.center.y_mm += offset_mm * std::sin(across_rad);
+      block.width_mm = block_width_mm;
+      mesh.box(block, 0.0, kDockBaseHeightMm, kDockBaseColor, ObjectId::kDock);
+    }
     mesh.box(dock.contacts, kContactBottomMm, kContactTopMm, kContactColor, ObjectId::kDock);
     mesh.endObject();
   }

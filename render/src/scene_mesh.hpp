@@ -1,8 +1,8 @@
 #pragma once
-// The lab as triangles, built once from a LabMap: what the GL pass draws, object by object so that a
-// frame can skip what is out of view. Also the looks the map does not give (floor and wall colours,
-// wall and station heights), as named constants. The floor itself is not in the mesh: the renderer
-// clears to its colour (see lab_renderer.cpp).
+// The lab as triangles, built once from a LabMap: what the GL pass draws, object by object so that
+// a frame can skip what is out of view. Also the looks the map does not give (floor and wall
+// colours, wall and station heights), as named constants. The floor itself is not in the mesh: the
+// renderer clears to its colour (see lab_renderer.cpp).
 
 #include <cstdint>
 #include <vector>

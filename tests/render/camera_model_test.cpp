@@ -1,27 +1,28 @@
 #include "speedy/render/camera_model.hpp"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <limits>
-
-#include <gtest/gtest.h>
 
 namespace speedy::render {
 namespace {
 
-// SPEC section 2: the visible floor reaches about 140 cm, its near edge is about 40 cm, both
-// measured from the point below the camera along the centre column.
-TEST(CameraModel, DefaultsSeeTheFloorFrom400To1400MmAheadOfTheCamera) {
+// SPEC section 2: the visible floor reaches about 140 cm, its near edge is about 40 cm, both read as
+// straight-line distances from the lens along the centre column (camera_model.hpp says why).
+TEST(CameraModel, DefaultsSeeTheFloorFrom400To1400MmFromTheLens) {
   const CameraModel camera;
-  EXPECT_NEAR(camera.nearFloorDistanceMm(), 400.0, 1.0);
-  EXPECT_NEAR(camera.farFloorDistanceMm(), 1400.0, 1.0);
+  EXPECT_NEAR(std::hypot(camera.nearFloorDistanceMm(), camera.mount_height_mm), 400.0, 1.0);
+  EXPECT_NEAR(std::hypot(camera.farFloorDistanceMm(), camera.mount_height_mm), 1400.0, 1.0);
+  EXPECT_NEAR(camera.nearFloorDistanceMm(), 240.0, 1.0);
   EXPECT_EQ(camera.width_px, 320);
   EXPECT_EQ(camera.height_px, 240);
 }
 
 TEST(CameraModel, SquarePixelsGiveAUsualWebcamLens) {
   const CameraModel camera;
-  EXPECT_NEAR(camera.focalLengthPx(), 463.1, 0.2);
-  EXPECT_NEAR(camera.horizontalFovDeg(), 38.1, 0.1);
+  EXPECT_NEAR(camera.focalLengthPx(), 330.4, 0.2);
+  EXPECT_NEAR(camera.horizontalFovDeg(), 51.7, 0.1);
 }
 
 TEST(CameraModel, TopEdgeAtOrAboveTheHorizonSeesNoFarEdge) {
@@ -33,8 +34,8 @@ TEST(CameraModel, TopEdgeAtOrAboveTheHorizonSeesNoFarEdge) {
 TEST(CameraModel, RaisingTheCameraPushesTheViewOut) {
   CameraModel camera;
   camera.mount_height_mm *= 2.0;
-  EXPECT_NEAR(camera.nearFloorDistanceMm(), 800.0, 2.0);
-  EXPECT_NEAR(camera.farFloorDistanceMm(), 2800.0, 2.0);
+  EXPECT_NEAR(camera.nearFloorDistanceMm(), 480.0, 2.0);
+  EXPECT_NEAR(camera.farFloorDistanceMm(), 2725.9, 2.0);
 }
 
 }  // namespace

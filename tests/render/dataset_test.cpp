@@ -1,9 +1,9 @@
 // The pose sampler and label format behind `speedy dataset`.
 
+#include <gtest/gtest.h>
+
 #include <map>
 #include <set>
-
-#include <gtest/gtest.h>
 
 #include "render_test_support.hpp"
 #include "speedy/render/dataset_label.hpp"
@@ -85,9 +85,8 @@ TEST(DatasetLabel, HasExactlyTheSchemaTheVisionEvaluationReads) {
   label.index = 7;
   label.pose = {1200.5, 800.0, -45.0};
   label.lighting = randomLighting(2, 7);
-  label.truth = *testLabRenderer()
-                     .render({testlab::kGreenCenterX, 1470.0, 90.0}, Lighting{}, 0, true)
-                     .truth;
+  label.truth =
+      *testLabRenderer().render({testlab::kGreenCenterX, 1470.0, 90.0}, Lighting{}, 0, true).truth;
   const nlohmann::json json = toJson(label);
   EXPECT_EQ(json.size(), 5u);
   EXPECT_EQ(json["file"], "images/000007.png");

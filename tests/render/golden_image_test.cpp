@@ -6,12 +6,12 @@
 // To regenerate after an intended change (then look at the images before committing them):
 //   SPEEDY_REGENERATE_GOLDEN=1 build-render/tests/speedy_render_tests --gtest_filter='GoldenImage*'
 
+#include <gtest/gtest.h>
+
 #include <cstdlib>
 #include <filesystem>
-#include <string>
-
-#include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
+#include <string>
 
 #include "render_test_support.hpp"
 
@@ -61,13 +61,15 @@ TEST_P(GoldenImage, MatchesTheCommittedImage) {
 INSTANTIATE_TEST_SUITE_P(
     TestLab, GoldenImage,
     ::testing::Values(
-        GoldenView{"green_1m", {testlab::kGreenCenterX, testlab::kGreenCenterY - 1000.0, 90.0}, "nominal"},
+        GoldenView{
+            "green_1m", {testlab::kGreenCenterX, testlab::kGreenCenterY - 1000.0, 90.0}, "nominal"},
         GoldenView{"strip_to_dock", {testlab::kGreenCenterX + 40.0, 3050.0, 93.0}, "nominal"},
         GoldenView{"green_mat", {1000.0, 100.0, 80.0}, "nominal"},
-        GoldenView{"dock_lamp_shadows", {testlab::kGreenCenterX, 2700.0, 90.0},
+        GoldenView{"dock_lamp_shadows",
+                   {testlab::kGreenCenterX, 2700.0, 90.0},
                    "spot_intensity=0.5,shadow_count=5,shadow_darkness=0.6,seed=4"},
-        GoldenView{"yellow_box_warm_dim", {3000.0, 2380.0, 10.0},
-                   "brightness=0.6,temperature_shift=0.5"}),
+        GoldenView{
+            "yellow_box_warm_dim", {3000.0, 2380.0, 10.0}, "brightness=0.6,temperature_shift=0.5"}),
     [](const ::testing::TestParamInfo<GoldenView>& info) { return info.param.name; });
 
 }  // namespace

@@ -1,9 +1,10 @@
 #include "speedy/render/lab_renderer.hpp"
 
-#include <cmath>
-#include <stdexcept>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
 
 #include "render_test_support.hpp"
 
@@ -57,11 +58,13 @@ TEST(LabRenderer, TurningLeftMovesTheGreenToTheRightHalf) {
   EXPECT_LT(turned_right.green.x, 160);
 }
 
+// SPEC section 2: the camera sees the floor up to about 1.4 m from the lens.
 TEST(LabRenderer, GreenDisappearsBeyondTheFarEdgeOfTheView) {
   const CameraModel& camera = testLabRenderer().camera();
-  // Robot distance at which the rectangle's near edge is `camera_mm` ahead of the camera.
-  const auto robot_distance = [&camera](double camera_mm) {
-    return camera_mm + camera.mount_x_mm + kGreenDepthMm / 2.0;
+  // Robot distance at which the rectangle's near edge is `lens_mm` from the lens in a straight line.
+  const auto robot_distance = [&camera](double lens_mm) {
+    const double floor_mm = std::sqrt(lens_mm * lens_mm - camera.mount_height_mm * camera.mount_height_mm);
+    return floor_mm + camera.mount_x_mm + kGreenDepthMm / 2.0;
   };
   EXPECT_TRUE(truthAt(facingGreen(robot_distance(1350.0))).greenSeen());
   const GroundTruth beyond = truthAt(facingGreen(robot_distance(1450.0)));
@@ -70,20 +73,29 @@ TEST(LabRenderer, GreenDisappearsBeyondTheFarEdgeOfTheView) {
   EXPECT_EQ(beyond.green.y, kNotSeen);
   EXPECT_EQ(beyond.green.pixels, 0);
   EXPECT_EQ(beyond.green.visible_fraction, 0.0);
-  // Approaching, the centroid moves down the image towards GoToGreen's y > 220 "near" test.
-  const GroundTruth far = truthAt(facingGreen(robot_distance(1200.0)));
-  const GroundTruth near = truthAt(facingGreen(robot_distance(330.0)));
+  // Approaching, the centroid moves down the image, past GoToGreen's y > 220 "near" test as the
+  // rectangle slides under the bottom edge.
+  const GroundTruth far = truthAt(facingGreen(robot_distance(1250.0)));
+  const double bottom_edge_mm = camera.nearFloorDistanceMm() + camera.mount_x_mm;
+  const GroundTruth near = truthAt(facingGreen(bottom_edge_mm - 40.0));
   EXPECT_LT(far.green.y, 60);
-  EXPECT_GT(near.green.y, 200);
+  ASSERT_TRUE(near.greenSeen());
+  EXPECT_GT(near.green.y, 220);
 }
 
+// A straight line through the rectangle's centre halves it: put the image's left edge there.
 TEST(LabRenderer, VisibleFractionCountsOnlyTheRectanglesPartInView) {
-  // The far edge of the view (1400 mm from the camera) through the rectangle's centre line: the
-  // near half is in view.
   const CameraModel& camera = testLabRenderer().camera();
-  const GroundTruth half = truthAt(facingGreen(camera.farFloorDistanceMm() + camera.mount_x_mm));
+  const double forward_mm = 1000.0 - camera.mount_x_mm;  // camera to the rectangle's centre
+  const double tilt_rad = camera.tilt_down_deg * std::numbers::pi / 180.0;
+  const double depth_mm =
+      forward_mm * std::cos(tilt_rad) + camera.mount_height_mm * std::sin(tilt_rad);
+  const double left_edge_mm = (camera.width_px / 2.0) * depth_mm / camera.focalLengthPx();
+  // Heading +y, "left" is -x: the camera stands left_edge_mm to the right of the centre.
+  const GroundTruth half = truthAt({kGreenCenterX + left_edge_mm, kGreenCenterY - 1000.0, 90.0});
   ASSERT_TRUE(half.greenSeen());
-  EXPECT_NEAR(half.green.visible_fraction, 0.5, 0.05);
+  EXPECT_NEAR(half.green.visible_fraction, 0.5, 0.02);
+  EXPECT_LT(half.green.x, 60);
 }
 
 TEST(LabRenderer, YellowStripUnderTheBottomBandReadsNearZero) {
@@ -113,13 +125,16 @@ TEST(LabRenderer, DistractorsAreCountedFromGeometry) {
 // agree with the geometric ground truth.
 TEST(LabRenderer, GroundTruthAgreesWithTheTapeColoursInTheImage) {
   const world::LabMap& map = testLabRenderer().map();
-  const robot::Pose2D poses[] = {facingGreen(1000.0),       facingGreen(1000.0, 104.0),
-                                 facingGreen(700.0, 75.0),  facingGreen(1500.0),
-                                 {kGreenCenterX, 2900.0, 90.0}, {kGreenCenterX + 80.0, 3100.0, 95.0},
+  const robot::Pose2D poses[] = {facingGreen(1000.0),
+                                 facingGreen(1000.0, 104.0),
+                                 facingGreen(700.0, 75.0),
+                                 facingGreen(1500.0),
+                                 {kGreenCenterX, 2900.0, 90.0},
+                                 {kGreenCenterX + 80.0, 3100.0, 95.0},
                                  {kGreenCenterX - 50.0, 2300.0, 88.0}};
   for (const robot::Pose2D& pose : poses) {
-    SCOPED_TRACE(::testing::Message() << "pose " << pose.x_mm << "," << pose.y_mm << ","
-                                    << pose.heading_deg);
+    SCOPED_TRACE(::testing::Message()
+                 << "pose " << pose.x_mm << "," << pose.y_mm << "," << pose.heading_deg);
     const RenderOutput output = testLabRenderer().render(pose, Lighting{}, 0, true);
     const GroundTruth& truth = *output.truth;
 
@@ -132,8 +147,8 @@ TEST(LabRenderer, GroundTruthAgreesWithTheTapeColoursInTheImage) {
       EXPECT_NEAR(moments.m01 / moments.m00, truth.green.y, 2.0);
     }
 
-    const cv::Mat band = colorMask(output.image_bgr, map.yellow->color)
-                             .rowRange(240 - kYellowBandRows, 240);
+    const cv::Mat band =
+        colorMask(output.image_bgr, map.yellow->color).rowRange(240 - kYellowBandRows, 240);
     EXPECT_NEAR(cv::countNonZero(band), truth.yellow.pixels, 0.01 * truth.yellow.pixels + 2);
     if (truth.yellowSeen()) {
       const cv::Moments moments = cv::moments(band, true);
@@ -174,7 +189,8 @@ TEST(LabRenderer, AContextOSMesaRefusesThrowsInsteadOfCrashing) {
   } catch (const RenderError& error) {
     EXPECT_NE(std::string(error.what()).find("320x-240"), std::string::npos) << error.what();
   }
-  EXPECT_TRUE(testLabRenderer().render(facingGreen(1000.0), Lighting{}, 0, true).truth->greenSeen());
+  EXPECT_TRUE(
+      testLabRenderer().render(facingGreen(1000.0), Lighting{}, 0, true).truth->greenSeen());
   CameraModel no_fov;
   no_fov.vertical_fov_deg = 0.0;
   EXPECT_THROW(LabRenderer(testlab::testLab(), no_fov), std::invalid_argument);

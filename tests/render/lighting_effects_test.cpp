@@ -1,9 +1,9 @@
 // Each lighting effect must change the image, and do so the same way every time for the same seed
 // (and frame, for the noise).
 
-#include <string>
-
 #include <gtest/gtest.h>
+
+#include <string>
 
 #include "render_test_support.hpp"
 
@@ -74,7 +74,8 @@ TEST(LightingEffects, TheLampBrightensTheFloorInFrontOfTheStation) {
 }
 
 TEST(LightingEffects, ShadowsDarkenAndDependOnTheSeed) {
-  const Lighting shadows = parseLighting("shadow_count=8,shadow_darkness=0.7,shadow_size_mm=800", 1);
+  const Lighting shadows =
+      parseLighting("shadow_count=8,shadow_darkness=0.7,shadow_size_mm=800", 1);
   Lighting other_seed = shadows;
   other_seed.seed = 2;
   const cv::Mat image = renderWith(shadows);
@@ -110,8 +111,7 @@ TEST(LightingEffects, BlurSoftensEdges) {
 
 TEST(LightingEffects, EffectsLeaveTheGroundTruthAlone) {
   const GroundTruth plain = *testLabRenderer().render(kOnStrip, Lighting{}, 0, true).truth;
-  const GroundTruth lit =
-      *testLabRenderer().render(kOnStrip, randomLighting(8, 2), 0, true).truth;
+  const GroundTruth lit = *testLabRenderer().render(kOnStrip, randomLighting(8, 2), 0, true).truth;
   EXPECT_EQ(nlohmann::json(toJson(plain)), nlohmann::json(toJson(lit)));
 }
 

@@ -1,10 +1,10 @@
 #include "speedy/render/lighting.hpp"
 
-#include <stdexcept>
-#include <string>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <stdexcept>
+#include <string>
 
 namespace speedy::render {
 namespace {
@@ -55,27 +55,32 @@ TEST(Lighting, NominalAndRandomKeywords) {
 }
 
 TEST(Lighting, BadSpecsNameWhatIsWrong) {
-  EXPECT_THAT(errorOf([] { parseLighting("brightnes=1.2"); }), HasSubstr("unknown lighting key 'brightnes'"));
+  EXPECT_THAT(errorOf([] { parseLighting("brightnes=1.2"); }),
+              HasSubstr("unknown lighting key 'brightnes'"));
   EXPECT_THAT(errorOf([] { parseLighting("brightness=bright"); }), HasSubstr("brightness"));
-  EXPECT_THAT(errorOf([] { parseLighting("brightness=5"); }), HasSubstr("brightness = 5 is outside 0.3..2"));
+  EXPECT_THAT(errorOf([] { parseLighting("brightness=5"); }),
+              HasSubstr("brightness = 5 is outside 0.3..2"));
   EXPECT_THAT(errorOf([] { parseLighting("shadow_count=2.5"); }), HasSubstr("shadow_count"));
   EXPECT_THAT(errorOf([] { parseLighting("noise_sigma"); }), HasSubstr("expected key=value"));
   EXPECT_THAT(errorOf([] { parseLighting("random:x"); }), HasSubstr("random:x"));
-  EXPECT_THAT(errorOf([] { validate(Lighting{.spot_intensity = -1.0}); }), HasSubstr("spot_intensity"));
+  EXPECT_THAT(errorOf([] { validate(Lighting{.spot_intensity = -1.0}); }),
+              HasSubstr("spot_intensity"));
 }
 
 TEST(Lighting, JsonRoundTripsEveryField) {
   const Lighting lighting = randomLighting(5, 3);
   const nlohmann::json json = toJson(lighting);
-  for (const char* key : {"brightness", "spot_intensity", "spot_cone_deg", "shadow_count",
-                          "shadow_darkness", "shadow_size_mm", "temperature_shift", "noise_sigma",
-                          "blur_sigma_px", "seed"}) {
+  for (const char* key :
+       {"brightness", "spot_intensity", "spot_cone_deg", "shadow_count", "shadow_darkness",
+        "shadow_size_mm", "temperature_shift", "noise_sigma", "blur_sigma_px", "seed"}) {
     EXPECT_TRUE(json.contains(key)) << key;
   }
   EXPECT_EQ(json.size(), 10u);
   EXPECT_EQ(lightingFromJson(json), lighting);
   EXPECT_THAT(errorOf([] { lightingFromJson(nlohmann::json{{"glare", 1}}); }), HasSubstr("glare"));
-  EXPECT_THAT(errorOf([] { lightingFromJson(nlohmann::json{{"shadow_count", 1.5}}); }),
+  EXPECT_THAT(errorOf([] {
+                lightingFromJson(nlohmann::json{{"shadow_count", 1.5}});
+              }),
               HasSubstr("integer"));
 }
 

@@ -4,7 +4,6 @@
 
 #include <cstdint>
 #include <cstdlib>
-
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -22,8 +21,7 @@ inline LabRenderer& testLabRenderer() {
 // pure surface colour, as a no-effects render shows a horizontal surface).
 inline cv::Mat colorMask(const cv::Mat& image_bgr, world::RgbColor color, int tolerance = 2) {
   cv::Mat mask;
-  cv::inRange(image_bgr,
-              cv::Scalar(color.b - tolerance, color.g - tolerance, color.r - tolerance),
+  cv::inRange(image_bgr, cv::Scalar(color.b - tolerance, color.g - tolerance, color.r - tolerance),
               cv::Scalar(color.b + tolerance, color.g + tolerance, color.r + tolerance), mask);
   return mask;
 }

@@ -1,8 +1,8 @@
 #include "speedy/render/sim_camera.hpp"
 
-#include <stdexcept>
-
 #include <gtest/gtest.h>
+
+#include <stdexcept>
 
 #include "render_test_support.hpp"
 
@@ -15,7 +15,8 @@ using testlab::testLabRenderer;
 TEST(SimCamera, GrabsTheViewFromTheTruePoseStampedWithTheClock) {
   robot::Pose2D pose{testlab::kGreenCenterX, testlab::kGreenCenterY - 1000.0, 90.0};
   double now_s = 12.5;
-  SimCamera camera(testLabRenderer(), [&pose] { return pose; }, [&now_s] { return now_s; });
+  SimCamera camera(
+      testLabRenderer(), [&pose] { return pose; }, [&now_s] { return now_s; });
   EXPECT_EQ(camera.name(), "sim-camera");
 
   const robot::CameraFrame frame = camera.grab();
@@ -23,8 +24,8 @@ TEST(SimCamera, GrabsTheViewFromTheTruePoseStampedWithTheClock) {
   EXPECT_EQ(frame.captured_at_s, 12.5);
   EXPECT_EQ(frame.image_bgr.size(), cv::Size(robot::kImageWidthPx, robot::kImageHeightPx));
   EXPECT_EQ(frame.image_bgr.type(), CV_8UC3);
-  EXPECT_FALSE(differ(frame.image_bgr,
-                      testLabRenderer().render(pose, Lighting{}, 0, false).image_bgr));
+  EXPECT_FALSE(
+      differ(frame.image_bgr, testLabRenderer().render(pose, Lighting{}, 0, false).image_bgr));
 
   // The robot moves and time passes: the next frame follows both.
   pose.heading_deg = 100.0;
@@ -37,7 +38,8 @@ TEST(SimCamera, GrabsTheViewFromTheTruePoseStampedWithTheClock) {
 
 TEST(SimCamera, FramesKeepTheirOwnImages) {
   robot::Pose2D pose{testlab::kGreenCenterX, 1400.0, 90.0};
-  SimCamera camera(testLabRenderer(), [&pose] { return pose; }, [] { return 0.0; });
+  SimCamera camera(
+      testLabRenderer(), [&pose] { return pose; }, [] { return 0.0; });
   const robot::CameraFrame first = camera.grab();
   const cv::Mat copy = first.image_bgr.clone();
   pose.x_mm += 300.0;
@@ -47,23 +49,30 @@ TEST(SimCamera, FramesKeepTheirOwnImages) {
 
 TEST(SimCamera, NoiseChangesFromFrameToFrame) {
   const robot::Pose2D pose{testlab::kGreenCenterX, 1400.0, 90.0};
-  SimCamera camera(testLabRenderer(), [&pose] { return pose; }, [] { return 0.0; },
-                   parseLighting("noise_sigma=3", 1));
+  SimCamera camera(
+      testLabRenderer(), [&pose] { return pose; }, [] { return 0.0; },
+      parseLighting("noise_sigma=3", 1));
   EXPECT_TRUE(differ(camera.grab().image_bgr, camera.grab().image_bgr));
 }
 
 TEST(SimCamera, RejectsMissingFunctionsAndBadLighting) {
   EXPECT_THROW(SimCamera(testLabRenderer(), nullptr, [] { return 0.0; }), std::invalid_argument);
-  EXPECT_THROW(SimCamera(testLabRenderer(), [] { return robot::Pose2D{}; }, nullptr),
+  EXPECT_THROW(SimCamera(
+                   testLabRenderer(), [] { return robot::Pose2D{}; }, nullptr),
                std::invalid_argument);
-  EXPECT_THROW(SimCamera(testLabRenderer(), [] { return robot::Pose2D{}; }, [] { return 0.0; },
-                         Lighting{.noise_sigma = -1.0}),
+  EXPECT_THROW(SimCamera(
+                   testLabRenderer(), [] { return robot::Pose2D{}; }, [] { return 0.0; },
+                   Lighting{.noise_sigma = -1.0}),
                std::invalid_argument);
 }
 
 TEST(SimCamera, AFailedRenderIsAFrameWithAnErrorNotAnException) {
-  SimCamera camera(testLabRenderer(), [] { return robot::Pose2D{NAN, 0.0, 0.0}; },
-                   [] { return 1.0; });
+  SimCamera camera(
+      testLabRenderer(),
+      [] {
+        return robot::Pose2D{NAN, 0.0, 0.0};
+      },
+      [] { return 1.0; });
   const robot::CameraFrame frame = camera.grab();
   EXPECT_FALSE(frame.ok);
   EXPECT_NE(frame.error.find("finite"), std::string::npos) << frame.error;

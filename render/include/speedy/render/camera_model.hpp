@@ -2,21 +2,27 @@
 // Speedy's webcam: where it sits on the Pioneer, how it is tilted and what it sees. One place for
 // every camera number; the renderer, the ground truth and the tests all read them from here.
 //
-// Derivation of the defaults (SPEC section 2). Both floor distances are measured on the floor from
-// the point straight below the camera's optical centre, along the image's centre column:
-//   near edge of the view  d_near = 400 mm  (the report's "about 40 cm"),
-//   far edge of the view   d_far  = 1400 mm (the report's "maximum radius about 140 cm").
-// With the camera at height h = 400 mm, the bottom image row looks down at atan(h / d_near) = 45.000 deg
-// below the horizon and the top row at atan(h / d_far) = 15.945 deg. Hence
-//   vertical field of view = 45.000 - 15.945 = 29.055 deg,
-//   tilt of the optical axis below the horizon = (45.000 + 15.945) / 2 = 30.473 deg.
-// Square pixels on a 320x240 sensor then give a focal length of 120 / tan(14.527 deg) = 463.1 px and a
-// horizontal field of view of 2 atan(160 / 463.1) = 38.1 deg, a usual webcam lens. The whole view lies
-// below the horizon: nothing higher than the camera is ever seen.
+// Derivation of the defaults (SPEC section 2). The report's figure 12 gives two distances from the
+// webcam, "about 40 cm" to the near edge of the view and a "maximum radius of about 140 cm"; we
+// read both as straight-line distances from the lens to the floor, along the image's centre column.
+// With the lens at height h = 320 mm that puts the view on the floor from
+//   d_near = sqrt(400^2 - 320^2) = 240 mm  to  d_far = sqrt(1400^2 - 320^2) = 1362.9 mm
+// ahead of the point below the lens. (Read as floor distances from the lens instead, the near edge
+// would lie 620 mm ahead of the robot's centre: a robot resting on the end stops would no longer
+// see the strip, which runs only 300 mm past the contacts, and the original's KeepYellow, which
+// checks the stall only while the strip is in view, could never have docked. It did.) The bottom
+// image row then looks down at atan(h / d_near) = 53.130 deg below the horizon and the top row at
+// atan(h / d_far) = 13.213 deg. Hence
+//   vertical field of view = 53.130 - 13.213 = 39.917 deg,
+//   tilt of the optical axis below the horizon = (53.130 + 13.213) / 2 = 33.172 deg.
+// Square pixels on a 320x240 sensor give a focal length of 120 / tan(19.959 deg) = 330.4 px and a
+// horizontal field of view of 2 atan(160 / 330.4) = 51.7 deg, a usual webcam lens. The whole view
+// lies below the horizon: nothing higher than the camera is ever seen.
 //
 // The mount is on the front of the top plate, 220 mm ahead of the robot's centre (the Pioneer 1 is
-// 500 mm long), so the near edge of the view is 620 mm and the far edge 1620 mm ahead of the robot's
-// centre. The height is an assumption: the report shows the webcam above the front sonar ring.
+// 500 mm long), so the view on the floor runs from 460 mm to 1583 mm ahead of the robot's centre;
+// at the end stops of the default lab the bottom band looks at the strip 200..240 mm past the
+// contacts. The height is an assumption: the report shows the webcam above the front sonar ring.
 
 namespace speedy::render {
 
@@ -24,10 +30,10 @@ struct CameraModel {
   // Mount, in the robot frame (x forward from the robot's centre, y left), millimetres.
   double mount_x_mm = 220.0;
   double mount_y_mm = 0.0;
-  double mount_height_mm = 400.0;
+  double mount_height_mm = 320.0;
   // Angle of the optical axis below the horizontal (fixed on the robot, as in the report).
-  double tilt_down_deg = 30.4727;
-  double vertical_fov_deg = 29.0546;
+  double tilt_down_deg = 33.1715;
+  double vertical_fov_deg = 39.9171;
   // Image size. The vision conventions assume 320x240; other sizes exist only for experiments and
   // for provoking a context failure in tests.
   int width_px = 320;
@@ -39,9 +45,9 @@ struct CameraModel {
   // Focal length in pixels (same for x and y: square pixels, principal point at the image centre).
   double focalLengthPx() const;
   double horizontalFovDeg() const;
-  // Floor distance from the point below the camera to where the bottom / top image edge of the centre
-  // column meets the floor. farFloorDistanceMm() is +infinity when the top edge looks at or above the
-  // horizon.
+  // Floor distance from the point below the camera to where the bottom / top image edge of the
+  // centre column meets the floor. farFloorDistanceMm() is +infinity when the top edge looks at or
+  // above the horizon.
   double nearFloorDistanceMm() const;
   double farFloorDistanceMm() const;
 };

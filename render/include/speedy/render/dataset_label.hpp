@@ -10,9 +10,8 @@
 // true pose in the map frame.
 
 #include <cstdint>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "speedy/render/ground_truth.hpp"
 #include "speedy/render/lighting.hpp"

@@ -32,8 +32,8 @@ struct SampledPose {
 // near 20 %, far 15 %, partial 15 %, strip 25 %, distractor 10 %, free 15 %; a kind the map cannot
 // offer (no green tape, no strip, no distractors) becomes kFree. Every pose has the robot's
 // footprint clear of all solids and inside the map (world::robotFitsAt); a draw that does not fit
-// is redrawn, up to a bound, then replaced by a free pose. Throws std::runtime_error when not even a
-// free pose can be found (a map with no room for the robot).
+// is redrawn, up to a bound, then replaced by a free pose. Throws std::runtime_error when not even
+// a free pose can be found (a map with no room for the robot).
 SampledPose sampleDatasetPose(const world::LabMap& map, const CameraModel& camera,
                               std::uint64_t seed, std::uint64_t index);
 

@@ -1,15 +1,16 @@
 #pragma once
-// The true answer for one rendered frame, in the vision conventions of SPEC section 2, computed from
-// the geometry (an object-id render of the same view: which object each pixel shows), never from
-// colours. Pixel coordinates are OpenCV's: column 0..319 left to right, row 0..239 top to bottom,
-// a pixel's centre at its integer coordinates.
+// The true answer for one rendered frame, in the vision conventions of SPEC section 2, computed
+// from the geometry (an object-id render of the same view: which object each pixel shows), never
+// from colours. Pixel coordinates are OpenCV's: column 0..319 left to right, row 0..239 top to
+// bottom, a pixel's centre at its integer coordinates.
 
 #include <nlohmann/json.hpp>
 
 namespace speedy::render {
 
 inline constexpr int kNotSeen = 999;
-// Rows at the bottom of the image in which the yellow strip is looked for (SPEC section 2, assumed).
+// Rows at the bottom of the image in which the yellow strip is looked for (SPEC section 2,
+// assumed).
 inline constexpr int kYellowBandRows = 20;
 // The yellow observation's y: a constant with no meaning (SPEC section 2), the band's middle row.
 inline constexpr int kYellowConstantY = 230;

@@ -1,18 +1,17 @@
 #pragma once
 // The light in the lab and the webcam's image effects: what the report says broke its vision
-// (shadows hid the yellow strip, a lamp behind the station was kept on, other objects looked like the
-// landmarks). Every effect is off by default; what is left is the plain lab light: an ambient term
-// plus one directional light from above, scaled so that a horizontal surface shows exactly its own
-// colour (a vertical face is a little darker or brighter depending on which way it faces).
+// (shadows hid the yellow strip, a lamp behind the station was kept on, other objects looked like
+// the landmarks). Every effect is off by default; what is left is the plain lab light: an ambient
+// term plus one directional light from above, scaled so that a horizontal surface shows exactly its
+// own colour (a vertical face is a little darker or brighter depending on which way it faces).
 //
 // Randomness: shadow placement and the sensor noise come only from `seed` (and the frame index for
 // the noise), through robot::deriveSeed, so the same Lighting renders the same image bit for bit.
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
-
-#include <nlohmann/json.hpp>
 
 namespace speedy::render {
 

@@ -32,6 +32,9 @@ ProfileSettings settingsFor(Profile profile) {
   settings.approach_timeout_s = 60.0;
   settings.follow_timeout_s = 60.0;
   settings.max_retries = 5;
+  settings.search_limit_cycles = kImprovedSearchLimit;
+  settings.search_turns_towards_strip = true;
+  settings.pan_cycles = kImprovedPanCycles;
   return settings;
 }
 

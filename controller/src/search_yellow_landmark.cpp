@@ -11,6 +11,7 @@ SearchYellowLandmark::SearchYellowLandmark(DockingBoard& board)
 void SearchYellowLandmark::resetState() {
   flag_ = Flag::kRotation;
   counter_ = 0;
+  search_angle_deg_ = kSearchAngle;
 }
 
 DockingState SearchYellowLandmark::state() const {
@@ -24,12 +25,17 @@ std::optional<DesiredMotion> SearchYellowLandmark::fire(const DesiredMotion&,
   if (board_.avoid_front->isActive()) board_.avoid_front->deactivate();
 
   int yellow_x = context.observation(Landmark::kYellow).x;
-  if (yellow_x == kNotSeen) yellow_x = kYellowMax;
+  if (yellow_x == kNotSeen) {
+    yellow_x = kYellowMax;
+  } else if (board_.settings.search_turns_towards_strip && yellow_x != 0) {
+    // Turning left moves the image to the right: a strip on the left (x < 0) needs a left turn.
+    search_angle_deg_ = yellow_x < 0 ? -kSearchAngle : kSearchAngle;
+  }
 
   DesiredMotion desired;
   switch (flag_) {
     case Flag::kRotation:
-      if (++counter_ == kSearchLimit) {
+      if (++counter_ == board_.settings.search_limit_cycles) {
         counter_ = 0;
         flag_ = Flag::kRotation;
         board_.request = Landmark::kGreen;
@@ -47,7 +53,7 @@ std::optional<DesiredMotion> SearchYellowLandmark::fire(const DesiredMotion&,
         break;
       }
       desired.setVel(0.0);
-      desired.setDeltaHeading(kSearchAngle);
+      desired.setDeltaHeading(search_angle_deg_);
       break;
     case Flag::kStopBeforeKeep:
       if (++counter_ == kStopDuration) {

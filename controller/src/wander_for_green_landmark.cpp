@@ -47,7 +47,7 @@ std::optional<DesiredMotion> WanderForGreenLandmark::fire(const DesiredMotion&,
         board_.handOver(*this, *board_.go_to_green);
         return std::nullopt;
       }
-      if (++counter_ == kStopRotation) {
+      if (++counter_ == board_.settings.pan_cycles) {
         counter_ = 0;
         flag_ = Flag::kWander;
         board_.note(DockingEvent::kPanFinished);

@@ -152,10 +152,12 @@ TEST_P(DockingFlowTest, AlignmentWithinToleranceThenFiveStillCycles) {
   EXPECT_EQ(commandValue(h.last().commands, CommandKind::kVelocity), kKeepVelocity);
 }
 
-TEST_P(DockingFlowTest, AlignmentFailsAfterOneHundredCycles) {
+// Seed: the listing's 100 cycles (10 s, about 200 degrees); improved: a full turn and a margin.
+TEST_P(DockingFlowTest, AlignmentFailsAfterTheSearchLimit) {
+  const int limit = seed() ? kSearchLimit : kImprovedSearchLimit;
   reachSearchYellow();  // the hand-over cycle was the first search cycle
   h.vision.seeYellow(40);
-  for (int i = 2; i < kSearchLimit; ++i) {
+  for (int i = 2; i < limit; ++i) {
     ASSERT_EQ(h.cycle().state, DockingState::kSearchYellow) << "search cycle " << i;
   }
   const CycleRecord& failed = h.cycle();
@@ -184,7 +186,8 @@ TEST_P(DockingFlowTest, YellowLostAndRecovered) {
   EXPECT_EQ(commandValue(found.commands, CommandKind::kVelocity), kKeepVelocity);
 }
 
-TEST_P(DockingFlowTest, YellowLostForGoodPansEightySecondsWorthOfCycles) {
+// Seed: the listing's 80-cycle pan (about 160 degrees); improved: a full turn and some overlap.
+TEST_P(DockingFlowTest, YellowLostForGoodStartsTheRecoveryPan) {
   reachKeepYellow();
   h.vision.hide(Landmark::kYellow);
   h.vision.hide(Landmark::kGreen);
@@ -202,13 +205,19 @@ TEST_P(DockingFlowTest, YellowLostForGoodPansEightySecondsWorthOfCycles) {
     EXPECT_EQ(commandValue(h.last().commands, CommandKind::kVelocity), 0.0);
     turned_deg += robot::wrapDeg(h.robot.pose().heading_deg - last_heading_deg);
     last_heading_deg = h.robot.pose().heading_deg;
-    ASSERT_LT(pan_cycles, 200);
+    ASSERT_LT(pan_cycles, 400);
   }
-  EXPECT_EQ(pan_cycles, kStopRotation - 1) << "the 80th cycle ends the pan";
   EXPECT_TRUE(hasEvent(h.last(), DockingEvent::kPanFinished));
-  // +10 degrees every cycle at the 20 deg/s limit: about 160 degrees to the left in 8 s.
-  EXPECT_GT(turned_deg, 140.0);
-  EXPECT_LT(turned_deg, 170.0);
+  if (seed()) {
+    EXPECT_EQ(pan_cycles, kStopRotation - 1) << "the 80th cycle ends the pan";
+    // +10 degrees every cycle at the 20 deg/s limit: about 160 degrees to the left in 8 s.
+    EXPECT_GT(turned_deg, 140.0);
+    EXPECT_LT(turned_deg, 170.0);
+  } else {
+    EXPECT_EQ(pan_cycles, kImprovedPanCycles - 1);
+    EXPECT_GT(turned_deg, 360.0) << "the pan looks all around";
+    EXPECT_LT(turned_deg, 420.0);
+  }
   EXPECT_EQ(h.cycle().state, DockingState::kWander);
   EXPECT_EQ(commandValue(h.last().commands, CommandKind::kVelocity), kWanderVelocity);
 }

@@ -189,6 +189,9 @@ class SearchYellowLandmark : public DockingAction {
   DockingState state() const override;
   Flag flag() const { return flag_; }
   int counter() const { return counter_; }
+  // The delta heading (deg) each rotation cycle asks for: kSearchAngle, or its opposite after the
+  // strip was seen on the left when the profile turns towards the strip.
+  double searchAngleDeg() const { return search_angle_deg_; }
 
  protected:
   void resetState() override;
@@ -196,6 +199,7 @@ class SearchYellowLandmark : public DockingAction {
  private:
   Flag flag_ = Flag::kRotation;
   int counter_ = 0;
+  double search_angle_deg_ = kSearchAngle;
 };
 
 class KeepYellowLandmark : public DockingAction {

@@ -43,4 +43,15 @@ inline constexpr int kKeepFactor = 5;  // delta heading = -x / kKeepFactor
 inline constexpr int kYellowLost = 20;
 inline constexpr int kKeepVelocity = 80;
 
+// The improved profile's own constants (profiles.hpp, the difference table, says why).
+inline constexpr int kCyclesPerSecond = 10;  // the cycle is chained to 100 ms status packets
+// Cycles of a full turn on the spot at the absolute rotational limit: 360 / 20 * 10 = 180 (18 s).
+inline constexpr int kFullTurnCycles =
+    static_cast<int>(360.0 / kAbsoluteMaxRotVelDegS) * kCyclesPerSecond;
+// The alignment rotates a full turn and 40 cycles more (the turn starts from rest, and the strip
+// must cross the centre of the band, not just enter it) before it fails.
+inline constexpr int kImprovedSearchLimit = kFullTurnCycles + 40;
+// The recovery pan and the look-around pan: a full turn and 20 cycles of overlap.
+inline constexpr int kImprovedPanCycles = kFullTurnCycles + 20;
+
 }  // namespace speedy::controller

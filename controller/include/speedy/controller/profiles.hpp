@@ -43,6 +43,8 @@
 #include <string>
 #include <string_view>
 
+#include "speedy/controller/docking_constants.hpp"
+
 namespace speedy::controller {
 
 // A bound that never binds.
@@ -80,6 +82,12 @@ struct ProfileSettings {
   double approach_timeout_s = kUnbounded;
   double follow_timeout_s = kUnbounded;
   std::optional<int> max_retries;
+  // 10. Alignment: rotation cycles before it fails (the listing's SEARCH_LIMIT), and whether the
+  //     rotation turns towards the side the strip was last seen on (else always kSearchAngle).
+  int search_limit_cycles = kSearchLimit;
+  bool search_turns_towards_strip = false;
+  // 11. Cycles of the recovery pan (the listing's STOP_ROTATION).
+  int pan_cycles = kStopRotation;
   // The absolute maximum rotational velocity (the report's setAbsoluteMaxRotVel(20)).
   double max_rot_vel_deg_s = 20.0;
 };

@@ -59,6 +59,17 @@ void DockingBoard::failAttempt(DockingAction& from, bool pan) {
   }
   ++counters.retries;
   note(DockingEvent::kRetry);
+  search_since_s.reset();  // a new search begins
+  if (pan) pan_requested = true;
+  request = Landmark::kGreen;
+  handOver(from, *wander);
+}
+
+void DockingBoard::failApproach(DockingAction& from, bool pan) {
+  if (settings.approach_failure_is_retry) {
+    failAttempt(from, pan);
+    return;
+  }
   if (pan) pan_requested = true;
   request = Landmark::kGreen;
   handOver(from, *wander);

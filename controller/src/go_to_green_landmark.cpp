@@ -31,7 +31,7 @@ std::optional<DesiredMotion> GoToGreenLandmark::fire(const DesiredMotion&,
   beginVisit(context);
   if (timeInVisitS(context) > board_.settings.approach_timeout_s) {
     board_.note(DockingEvent::kPhaseTimeout);
-    board_.failAttempt(*this, true);
+    board_.failApproach(*this, true);
     return std::nullopt;
   }
 
@@ -60,7 +60,7 @@ std::optional<DesiredMotion> GoToGreenLandmark::fire(const DesiredMotion&,
           lost_counter_ = kGreenLost;
           board_.request = Landmark::kGreen;
           board_.note(DockingEvent::kGreenLostForGood);
-          board_.failAttempt(*this, board_.settings.pan_after_green_lost);
+          board_.failApproach(*this, board_.settings.pan_after_green_lost);
           return std::nullopt;
         }
         desired.setVel(lostSpeed(lost_counter_, kGreenLost, kGoVelocity));
@@ -82,6 +82,7 @@ std::optional<DesiredMotion> GoToGreenLandmark::fire(const DesiredMotion&,
         flag_ = Flag::kGo;
         board_.request = Landmark::kYellow;
         board_.note(DockingEvent::kNearDone);
+        board_.search_since_s.reset();  // the search is over: the attempt begins
         board_.handOver(*this, *board_.search_yellow);
         return std::nullopt;
       }

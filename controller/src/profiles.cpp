@@ -28,10 +28,11 @@ ProfileSettings settingsFor(Profile profile) {
   settings.reset_on_activation = true;
   settings.shared_vision_buffer = false;
   settings.literal_arithmetic = false;
-  settings.search_timeout_s = 300.0;
+  settings.search_timeout_s = kImprovedSearchTimeoutS;
   settings.approach_timeout_s = 60.0;
   settings.follow_timeout_s = 60.0;
-  settings.max_retries = 5;
+  settings.max_retries = kImprovedMaxRetries;
+  settings.approach_failure_is_retry = false;
   settings.search_limit_cycles = kImprovedSearchLimit;
   settings.search_turns_towards_strip = true;
   settings.pan_cycles = kImprovedPanCycles;

@@ -22,7 +22,9 @@ std::optional<DesiredMotion> WanderForGreenLandmark::fire(const DesiredMotion&,
   if (!board_.stall_recover->isActive()) board_.stall_recover->activate();
   if (!board_.avoid_front->isActive()) board_.avoid_front->activate();
 
-  if (timeInVisitS(context) > board_.settings.search_timeout_s) {
+  // The search bound covers its approaches that lost the green too, until the rectangle is reached.
+  if (!board_.search_since_s) board_.search_since_s = context.nowS();
+  if (context.nowS() - *board_.search_since_s > board_.settings.search_timeout_s) {
     board_.note(DockingEvent::kPhaseTimeout);
     board_.giveUp(*this, "no green landmark found within the search time limit");
     return std::nullopt;

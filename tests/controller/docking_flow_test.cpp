@@ -120,7 +120,8 @@ TEST_P(DockingFlowTest, GreenLostForGoodAfterTwentyCycles) {
   const CycleRecord& gone = h.cycle();
   EXPECT_TRUE(hasEvent(gone, DockingEvent::kGreenLostForGood));
   EXPECT_EQ(gone.state, DockingState::kWander);
-  EXPECT_EQ(gone.retries, 1);
+  // Improved: losing the green while approaching is part of the search, not a failed attempt.
+  EXPECT_EQ(gone.retries, seed() ? 1 : 0);
   // Seed: the code forgets the pan (quirk 3); improved pans.
   EXPECT_EQ(h.cycle().state, seed() ? DockingState::kWander : DockingState::kPanRotation);
 }

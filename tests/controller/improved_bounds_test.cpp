@@ -1,5 +1,5 @@
 // The improved profile's guarantees: stale vision stops the robot, "docked" needs evidence, every
-// phase is bounded and retries are capped.
+// phase is bounded and failed attempts are capped.
 
 #include <cmath>
 
@@ -25,6 +25,16 @@ void reachGoToGreen(Harness& h) {
   h.vision.see(Landmark::kGreen, 160, 100);
   h.cycle();
   ASSERT_EQ(h.last().state, DockingState::kGoToGreen);
+}
+
+// From GoToGreen's GO: the rectangle at the image bottom, the near cycles, the strip centred.
+void reachKeepYellowFromGo(Harness& h) {
+  h.vision.see(Landmark::kGreen, 160, 230);
+  ASSERT_TRUE(h.runUntil(
+      [](const CycleRecord& r) { return r.state == DockingState::kSearchYellow; }, 40));
+  h.vision.seeYellow(0);
+  ASSERT_TRUE(
+      h.runUntil([](const CycleRecord& r) { return r.state == DockingState::kKeepYellow; }, 10));
 }
 
 void reachKeepYellow(Harness& h) {
@@ -144,17 +154,26 @@ TEST(ImprovedBoundsTest, StallLongAfterTheStripWasLastCentredIsNotTheDock) {
   EXPECT_TRUE(hasEvent(stalled, DockingEvent::kStallNotDocked));
 }
 
-TEST(ImprovedBoundsTest, GivesUpAfterFiveRetries) {
+// One docking attempt that fails: reach the rectangle, align, follow, lose the strip for good.
+void failOneAttempt(Harness& h) {
+  h.vision.hide(Landmark::kYellow);
+  h.vision.see(Landmark::kGreen, 160, 100);
+  ASSERT_TRUE(h.runUntil([](const CycleRecord& r) { return r.state == DockingState::kGoToGreen; },
+                         400));
+  reachKeepYellowFromGo(h);
+  h.vision.hide(Landmark::kYellow);
+  h.vision.hide(Landmark::kGreen);
+  ASSERT_TRUE(h.runUntil(
+      [](const CycleRecord& r) { return hasEvent(r, DockingEvent::kYellowLostForGood); },
+      kYellowLost + 1));
+}
+
+TEST(ImprovedBoundsTest, GivesUpAfterTheMaximumNumberOfFailedAttempts) {
   Harness h(Profile::kImproved);
   h.run(2);
-  for (int attempt = 1; attempt <= 6; ++attempt) {
-    h.vision.see(Landmark::kGreen, 160, 100);
-    ASSERT_TRUE(h.runUntil(
-        [](const CycleRecord& r) { return r.state == DockingState::kGoToGreen; }, 100))
-        << "attempt " << attempt;
-    h.vision.hide(Landmark::kGreen);
-    h.run(kGreenLost);
-    if (attempt <= 5) {
+  for (int attempt = 1; attempt <= kImprovedMaxRetries + 1; ++attempt) {
+    failOneAttempt(h);
+    if (attempt <= kImprovedMaxRetries) {
       ASSERT_EQ(h.last().retries, attempt);
       ASSERT_FALSE(h.controller.finished());
     }
@@ -162,7 +181,7 @@ TEST(ImprovedBoundsTest, GivesUpAfterFiveRetries) {
   const CycleRecord& last = h.last();
   EXPECT_TRUE(last.gave_up);
   EXPECT_TRUE(hasEvent(last, DockingEvent::kGaveUp));
-  EXPECT_EQ(last.retries, 5);
+  EXPECT_EQ(last.retries, kImprovedMaxRetries);
   EXPECT_EQ(last.state, DockingState::kGaveUp);
   EXPECT_EQ(last.outcome, ControllerOutcome::kGaveUp);
   EXPECT_TRUE(last.vision_finish);
@@ -172,6 +191,24 @@ TEST(ImprovedBoundsTest, GivesUpAfterFiveRetries) {
   EXPECT_EQ(last.commands, stop);
   EXPECT_TRUE(h.controller.finished());
   EXPECT_TRUE(h.cycle().commands.empty());
+}
+
+TEST(ImprovedBoundsTest, LosingTheGreenWhileApproachingIsNotARetry) {
+  Harness h(Profile::kImproved);
+  h.run(2);
+  for (int approach = 1; approach <= kImprovedMaxRetries + 5; ++approach) {
+    h.vision.see(Landmark::kGreen, 160, 100);
+    ASSERT_TRUE(h.runUntil(
+        [](const CycleRecord& r) { return r.state == DockingState::kGoToGreen; }, 400))
+        << "approach " << approach;
+    h.vision.hide(Landmark::kGreen);
+    ASSERT_TRUE(h.runUntil(
+        [](const CycleRecord& r) { return hasEvent(r, DockingEvent::kGreenLostForGood); },
+        kGreenLost + 1));
+  }
+  EXPECT_EQ(h.last().retries, 0);
+  EXPECT_FALSE(h.controller.finished());
+  EXPECT_EQ(h.last().green_reacquisitions, 0);
 }
 
 TEST(ImprovedBoundsTest, SeedNeverGivesUp) {
@@ -190,11 +227,42 @@ TEST(ImprovedBoundsTest, SeedNeverGivesUp) {
 TEST(ImprovedBoundsTest, SearchGivesUpAfterItsTimeLimit) {
   Harness h(Profile::kImproved);
   const double limit_s = h.controller.settings().search_timeout_s;
-  ASSERT_DOUBLE_EQ(limit_s, 300.0);
-  ASSERT_TRUE(h.runUntil([](const CycleRecord& r) { return r.gave_up; }, 3100));
+  ASSERT_DOUBLE_EQ(limit_s, kImprovedSearchTimeoutS);
+  ASSERT_GT(limit_s, 600.0) << "longer than a batch trial: in trials the robot keeps looking";
+  ASSERT_TRUE(h.runUntil([](const CycleRecord& r) { return r.gave_up; },
+                         static_cast<int>(limit_s * kCyclesPerSecond) + 100));
   EXPECT_GT(h.last().time_s, limit_s);
   EXPECT_LT(h.last().time_s, limit_s + 0.25);
   EXPECT_TRUE(hasEvent(h.last(), DockingEvent::kPhaseTimeout));
+}
+
+TEST(ImprovedBoundsTest, TheSearchBoundCountsApproachesThatLostTheGreen) {
+  ProfileSettings settings = settingsFor(Profile::kImproved);
+  settings.search_timeout_s = 60.0;
+  Harness h(Profile::kImproved, settings);
+  // Seen for a moment every 10 s, lost each time: one search, not many.
+  bool gave_up = false;
+  for (int glimpse = 0; glimpse < 20 && !gave_up; ++glimpse) {
+    h.vision.see(Landmark::kGreen, 160, 100);
+    h.cycle();
+    h.vision.hide(Landmark::kGreen);
+    gave_up = h.runUntil([](const CycleRecord& r) { return r.gave_up; }, 99);
+  }
+  ASSERT_TRUE(gave_up);
+  EXPECT_GT(h.last().time_s, 60.0);
+  EXPECT_LT(h.last().time_s, 70.0);
+  EXPECT_EQ(h.last().retries, 0);
+}
+
+TEST(ImprovedBoundsTest, AFailedAttemptStartsANewSearch) {
+  ProfileSettings settings = settingsFor(Profile::kImproved);
+  settings.search_timeout_s = 60.0;
+  Harness h(Profile::kImproved, settings);
+  h.run(500);  // 50 s of searching
+  failOneAttempt(h);
+  const double new_search_s = h.last().time_s;
+  ASSERT_TRUE(h.runUntil([](const CycleRecord& r) { return r.gave_up; }, 1000));
+  EXPECT_NEAR(h.last().time_s - new_search_s, 60.0, 0.5);
 }
 
 TEST(ImprovedBoundsTest, ApproachIsBoundedInTime) {
@@ -206,7 +274,7 @@ TEST(ImprovedBoundsTest, ApproachIsBoundedInTime) {
       [](const CycleRecord& r) { return hasEvent(r, DockingEvent::kPhaseTimeout); }, 700));
   EXPECT_NEAR(h.last().time_s - entered_s, h.controller.settings().approach_timeout_s, 0.15);
   EXPECT_EQ(h.last().state, DockingState::kWander);
-  EXPECT_EQ(h.last().retries, 1);
+  EXPECT_EQ(h.last().retries, 0) << "an approach that failed is part of the search";
   h.vision.hide(Landmark::kGreen);
   EXPECT_EQ(h.cycle().state, DockingState::kPanRotation);
 }

@@ -302,7 +302,7 @@ TEST(ProfileTest, SeedSettingsAreTheListingsAndImprovedFixesEachQuirk) {
   EXPECT_FALSE(std::isfinite(seed.vision_freshness_limit_s));
   EXPECT_DOUBLE_EQ(improved.vision_freshness_limit_s, 0.5);
   EXPECT_FALSE(seed.max_retries.has_value());
-  EXPECT_EQ(improved.max_retries, 5);
+  EXPECT_EQ(improved.max_retries, kImprovedMaxRetries);
   EXPECT_DOUBLE_EQ(seed.max_rot_vel_deg_s, 20.0);
   EXPECT_DOUBLE_EQ(improved.max_rot_vel_deg_s, 20.0);
 }

@@ -112,8 +112,14 @@ struct DockingBoard {
   // `from` activates `to` and deactivates itself, as the listing's actions do.
   void handOver(DockingAction& from, DockingAction& to);
   // A failed attempt ends in `from`: back to the search (requesting the pan if `pan`), or, once the
-  // profile's max_retries returns have been made, give up.
+  // profile's max_retries returns have been made, give up. An attempt is what follows reaching the
+  // green rectangle (alignment, following, the stall at the end).
   void failAttempt(DockingAction& from, bool pan);
+  // The approach lost the green rectangle (or timed out): back to the search, still searching. A
+  // retry only when the profile's approach_failure_is_retry says so.
+  void failApproach(DockingAction& from, bool pan);
+  // The search began at this time (s) and has not reached the rectangle since (empty: not searching).
+  std::optional<double> search_since_s;
   void giveUp(DockingAction& from, std::string why);
 };
 

@@ -53,5 +53,11 @@ inline constexpr int kFullTurnCycles =
 inline constexpr int kImprovedSearchLimit = kFullTurnCycles + 40;
 // The recovery pan and the look-around pan: a full turn and 20 cycles of overlap.
 inline constexpr int kImprovedPanCycles = kFullTurnCycles + 20;
+// The search gives up after 20 minutes without reaching the rectangle: twice a batch trial's
+// 10-minute cap, so that in trials the robot keeps looking to the end.
+inline constexpr double kImprovedSearchTimeoutS = 1200.0;
+// Failed attempts (alignment failed, strip lost for good, a stall that is not the dock, following
+// timed out) before giving up: in 10 minutes of trial about a dozen attempts fit.
+inline constexpr int kImprovedMaxRetries = 10;
 
 }  // namespace speedy::controller

@@ -77,11 +77,15 @@ struct ProfileSettings {
   bool shared_vision_buffer = true;
   // 8. The listing's C arithmetic: truncating heading corrections, nothing commanded at y == 220.
   bool literal_arithmetic = true;
-  // 9. Phase bounds (s on the status clock) and retries; infinity / empty: unbounded.
+  // 9. Phase bounds (s on the status clock) and retries; infinity / empty: unbounded. The search
+  //    runs from the start (or a failed attempt) until the rectangle is reached, its approaches
+  //    that lost the green included. Losing the green during an approach counts as a retry only
+  //    with approach_failure_is_retry.
   double search_timeout_s = kUnbounded;
   double approach_timeout_s = kUnbounded;
   double follow_timeout_s = kUnbounded;
   std::optional<int> max_retries;
+  bool approach_failure_is_retry = true;
   // 10. Alignment: rotation cycles before it fails (the listing's SEARCH_LIMIT), and whether the
   //     rotation turns towards the side the strip was last seen on (else always kSearchAngle).
   int search_limit_cycles = kSearchLimit;

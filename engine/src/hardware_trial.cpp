@@ -9,6 +9,7 @@
 #include "speedy/hw/capture_camera.hpp"
 #include "speedy/hw/host_clock.hpp"
 #include "speedy/hw/robot_link.hpp"
+#include "speedy/hw/shutdown_signal.hpp"
 
 namespace speedy::engine {
 
@@ -54,6 +55,8 @@ void validate(const BackendSpec& spec) {
 
 TrialResult runHardwareTrial(const HardwareTrialConfig& config, const world::LabMap* map) {
   validate(config.backends);
+  // Ctrl-C or a kill then stops the robot, disables the motors and closes the connection.
+  hw::installShutdownHandlers();
   std::unique_ptr<hw::PioneerClient> robot = hw::connectPioneer(config.backends.robot);
 
   std::unique_ptr<robot::Camera> camera;

@@ -212,7 +212,18 @@ SceneMesh buildSceneMesh(const world::LabMap& map) {
       block.width_mm = block_width_mm;
       mesh.box(block, 0.0, kDockBaseHeightMm, kDockBaseColor, ObjectId::kDock);
     }
-    mesh.box(dock.contacts, kContactBottomMm, kContactTopMm, kContactColor, ObjectId::kDock);
+    // The two charging contacts (+ and -) sit either side of the strip, so neither hides it.
+    const double contact_gap_mm = std::min(kContactGapMm, dock.contacts.width_mm / 2.0);
+    const double pad_width_mm = (dock.contacts.width_mm - contact_gap_mm) / 2.0;
+    const double pad_across_rad = (dock.contacts.heading_deg + 90.0) * std::numbers::pi / 180.0;
+    for (const double side : {1.0, -1.0}) {
+      world::OrientedBox pad = dock.contacts;
+      const double offset_mm = side * (contact_gap_mm + pad_width_mm) / 2.0;
+      pad.center.x_mm += offset_mm * std::cos(pad_across_rad);
+      pad.center.y_mm += offset_mm * std::sin(pad_across_rad);
+      pad.width_mm = pad_width_mm;
+      mesh.box(pad, kContactBottomMm, kContactTopMm, kContactColor, ObjectId::kDock);
+    }
     mesh.endObject();
   }
   return scene;

@@ -45,6 +45,8 @@ inline constexpr double kGuideHeightMm = 60.0;
 inline constexpr double kDockBaseHeightMm = 250.0;
 inline constexpr double kContactBottomMm = 40.0;
 inline constexpr double kContactTopMm = 140.0;
+// Gap between the two contact pads, over the yellow strip.
+inline constexpr double kContactGapMm = 140.0;
 // Flat things on the floor sit a little above it (and above each other), so the depth test keeps
 // them in this order: floor < flat distractors < yellow strip < green rectangle.
 inline constexpr double kFlatDistractorZMm = 0.5;

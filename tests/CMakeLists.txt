@@ -15,3 +15,8 @@ set_tests_properties(engine.slurm_array_equals_single_run PROPERTIES SKIP_RETURN
 if(TARGET speedy_engine_tests)
   add_dependencies(speedy_engine_tests speedy)
 endif()
+
+# The whole system through the Pioneer protocol and the vision socket, against `speedy emulate`.
+add_test(NAME engine.emulator_dock_end_to_end
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/engine/emulator_dock_test.sh $<TARGET_FILE:speedy>)
+set_tests_properties(engine.emulator_dock_end_to_end PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)

@@ -6,15 +6,16 @@
 // LP_NUM_THREADS=0), so they mean "on one core" even on a loaded machine; the wall-clock rate of
 // the main measurement is printed beside it.
 
-#include <fmt/format.h>
 #include <time.h>
 
 #include <chrono>
 #include <iostream>
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "cli_util.hpp"
 #include "command_registry.hpp"

@@ -5,16 +5,16 @@
 // label line is appended and flushed only after that, so every line of labels.jsonl names a
 // complete image. `--resume` continues an interrupted set where its labels end.
 
-#include <fmt/format.h>
-
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
-#include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
 #include <string>
+
+#include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "cli_util.hpp"
 #include "command_registry.hpp"

@@ -4,10 +4,11 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
-#include <opencv2/imgcodecs.hpp>
 #include <optional>
 #include <stdexcept>
 #include <string>
+
+#include <opencv2/imgcodecs.hpp>
 
 #include "cli_util.hpp"
 #include "command_registry.hpp"

@@ -1,8 +1,8 @@
 #include "speedy/render/dataset_label.hpp"
 
-#include <fmt/format.h>
-
 #include <stdexcept>
+
+#include <fmt/format.h>
 
 namespace speedy::render {
 

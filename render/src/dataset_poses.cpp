@@ -1,12 +1,12 @@
 #include "speedy/render/dataset_poses.hpp"
 
-#include <fmt/format.h>
-
 #include <array>
 #include <cmath>
 #include <numbers>
 #include <random>
 #include <stdexcept>
+
+#include <fmt/format.h>
 
 #include "scene_mesh.hpp"
 #include "speedy/robot/random_stream.hpp"

@@ -2,8 +2,9 @@
 // The webcam's own effects, applied to the rendered image on the CPU: lens blur, then sensor noise.
 
 #include <cstdint>
-#include <opencv2/core/mat.hpp>
 #include <vector>
+
+#include <opencv2/core/mat.hpp>
 
 namespace speedy::render {
 

@@ -1,11 +1,5 @@
 #include "speedy/render/lab_renderer.hpp"
 
-#define GL_GLEXT_PROTOTYPES 1
-#include <GL/gl.h>
-#include <GL/glext.h>
-#include <GL/osmesa.h>
-#include <fmt/format.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -13,9 +7,16 @@
 #include <limits>
 #include <mutex>
 #include <numbers>
-#include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
+
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/gl.h>
+#include <GL/glext.h>
+#include <GL/osmesa.h>
+
+#include <fmt/format.h>
+#include <opencv2/imgproc.hpp>
 
 #include "floor_light_field.hpp"
 #include "image_effects.hpp"
@@ -29,7 +30,8 @@ constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 // The plain lab light: ambient plus one directional light from above and a little to one side.
 // The ambient term is chosen so that ambient + diffuse * cos = 1 for a horizontal surface, which
-// then shows exactly its own colour; vertical faces get 0.55 .. 0.85.
+// then shows exactly its own colour; vertical faces get 0.73 .. 0.86 depending on which way they
+// face.
 constexpr double kLightDirection[3] = {-0.35, -0.25, 0.90};  // towards the light, normalised below
 constexpr double kDiffuse = 0.30;
 

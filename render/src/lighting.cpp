@@ -1,12 +1,12 @@
 #include "speedy/render/lighting.hpp"
 
-#include <fmt/format.h>
-
 #include <charconv>
 #include <cmath>
 #include <random>
 #include <stdexcept>
 #include <variant>
+
+#include <fmt/format.h>
 
 #include "speedy/robot/random_stream.hpp"
 

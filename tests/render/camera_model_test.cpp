@@ -1,9 +1,9 @@
 #include "speedy/render/camera_model.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <limits>
+
+#include <gtest/gtest.h>
 
 namespace speedy::render {
 namespace {

@@ -1,9 +1,9 @@
 // The pose sampler and label format behind `speedy dataset`.
 
-#include <gtest/gtest.h>
-
 #include <map>
 #include <set>
+
+#include <gtest/gtest.h>
 
 #include "render_test_support.hpp"
 #include "speedy/render/dataset_label.hpp"

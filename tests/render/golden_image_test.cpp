@@ -6,12 +6,12 @@
 // To regenerate after an intended change (then look at the images before committing them):
 //   SPEEDY_REGENERATE_GOLDEN=1 build-render/tests/speedy_render_tests --gtest_filter='GoldenImage*'
 
-#include <gtest/gtest.h>
-
 #include <cstdlib>
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
 #include <string>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "render_test_support.hpp"
 

@@ -1,10 +1,10 @@
 #include "speedy/render/lab_renderer.hpp"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+
+#include <gtest/gtest.h>
 
 #include "render_test_support.hpp"
 

@@ -1,9 +1,9 @@
 // Each lighting effect must change the image, and do so the same way every time for the same seed
 // (and frame, for the noise).
 
-#include <gtest/gtest.h>
-
 #include <string>
+
+#include <gtest/gtest.h>
 
 #include "render_test_support.hpp"
 

@@ -1,10 +1,10 @@
 #include "speedy/render/lighting.hpp"
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
 #include <stdexcept>
 #include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 
 namespace speedy::render {
 namespace {

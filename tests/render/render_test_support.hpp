@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <cstdlib>
+
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 

@@ -1,8 +1,8 @@
 #include "speedy/render/sim_camera.hpp"
 
-#include <gtest/gtest.h>
-
 #include <stdexcept>
+
+#include <gtest/gtest.h>
 
 #include "render_test_support.hpp"
 

@@ -10,8 +10,9 @@
 // true pose in the map frame.
 
 #include <cstdint>
-#include <nlohmann/json.hpp>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "speedy/render/ground_truth.hpp"
 #include "speedy/render/lighting.hpp"

@@ -1,8 +1,11 @@
 #pragma once
 // Off-screen rendering of a lab as Speedy's webcam sees it: OSMesa (Mesa's llvmpipe on the CPU), no
-// window, no X server, no GPU. The scene (floor, tape, walls, boxes, docking station, distractors)
-// is uploaded once when the renderer is made; each frame is one draw of it from the camera pose,
-// read back straight into a cv::Mat, then the image effects of the Lighting.
+// window, no X server, no GPU. The scene (tape, walls, boxes, docking station, distractors) is
+// uploaded once into a vertex buffer when the renderer is made; each frame clears to the floor's
+// colour, draws the objects whose bounding circles meet the view in one call, multiplies the lamp's
+// pool and the shadow patches onto the floor as a decal, reads the frame back (the projection flips
+// it so that no copy is needed to put the image's top row first), then applies blur and sensor
+// noise. See lab_renderer.cpp for why each step is done that way.
 //
 // Threads: make one LabRenderer per thread and use it only from that thread. It owns one OSMesa
 // context, made current by each call (cheap when it already is). Before the first context of the
@@ -14,9 +17,10 @@
 
 #include <cstdint>
 #include <memory>
-#include <opencv2/core/mat.hpp>
 #include <optional>
 #include <stdexcept>
+
+#include <opencv2/core/mat.hpp>
 
 #include "speedy/render/camera_model.hpp"
 #include "speedy/render/ground_truth.hpp"

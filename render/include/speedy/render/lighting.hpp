@@ -9,9 +9,10 @@
 // the noise), through robot::deriveSeed, so the same Lighting renders the same image bit for bit.
 
 #include <cstdint>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
+
+#include <nlohmann/json.hpp>
 
 namespace speedy::render {
 

@@ -120,6 +120,21 @@ void include(FloorBounds& bounds, const world::OrientedBox& box) {
   }
 }
 
+// The two halves of `box` left when a gap `gap_mm` wide is cut out of its middle, across its
+// width (local y axis).
+std::array<world::OrientedBox, 2> splitAcross(const world::OrientedBox& box, double gap_mm) {
+  const double half_width_mm = (box.width_mm - gap_mm) / 2.0;
+  const double across_rad = (box.heading_deg + 90.0) * std::numbers::pi / 180.0;
+  std::array<world::OrientedBox, 2> halves = {box, box};
+  for (int side = 0; side < 2; ++side) {
+    const double offset_mm = (side == 0 ? 1.0 : -1.0) * (gap_mm + half_width_mm) / 2.0;
+    halves[side].center.x_mm += offset_mm * std::cos(across_rad);
+    halves[side].center.y_mm += offset_mm * std::sin(across_rad);
+    halves[side].width_mm = half_width_mm;
+  }
+  return halves;
+}
+
 }  // namespace
 
 FloorBounds labBounds(const world::LabMap& map) {
@@ -201,27 +216,13 @@ SceneMesh buildSceneMesh(const world::LabMap& map) {
     // contact pad: the yellow strip runs on under the station and the webcam of a docked robot
     // still sees it in its bottom band (the original docked on the strip being in view up to the
     // stall).
-    const double slot_width_mm = std::min(dock.contact_pad_width_mm, dock.base.width_mm);
-    const double block_width_mm = (dock.base.width_mm - slot_width_mm) / 2.0;
-    const double across_rad = (dock.base.heading_deg + 90.0) * std::numbers::pi / 180.0;
-    for (const double side : {1.0, -1.0}) {
-      world::OrientedBox block = dock.base;
-      const double offset_mm = side * (slot_width_mm + block_width_mm) / 2.0;
-      block.center.x_mm += offset_mm * std::cos(across_rad);
-      block.center.y_mm += offset_mm * std::sin(across_rad);
-      block.width_mm = block_width_mm;
+    for (const world::OrientedBox& block :
+         splitAcross(dock.base, std::min(dock.contact_pad_width_mm, dock.base.width_mm))) {
       mesh.box(block, 0.0, kDockBaseHeightMm, kDockBaseColor, ObjectId::kDock);
     }
     // The two charging contacts (+ and -) sit either side of the strip, so neither hides it.
-    const double contact_gap_mm = std::min(kContactGapMm, dock.contacts.width_mm / 2.0);
-    const double pad_width_mm = (dock.contacts.width_mm - contact_gap_mm) / 2.0;
-    const double pad_across_rad = (dock.contacts.heading_deg + 90.0) * std::numbers::pi / 180.0;
-    for (const double side : {1.0, -1.0}) {
-      world::OrientedBox pad = dock.contacts;
-      const double offset_mm = side * (contact_gap_mm + pad_width_mm) / 2.0;
-      pad.center.x_mm += offset_mm * std::cos(pad_across_rad);
-      pad.center.y_mm += offset_mm * std::sin(pad_across_rad);
-      pad.width_mm = pad_width_mm;
+    for (const world::OrientedBox& pad :
+         splitAcross(dock.contacts, std::min(kContactGapMm, dock.contacts.width_mm / 2.0))) {
       mesh.box(pad, kContactBottomMm, kContactTopMm, kContactColor, ObjectId::kDock);
     }
     mesh.endObject();

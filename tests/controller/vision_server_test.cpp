@@ -270,6 +270,10 @@ TEST_F(VisionServerTest, IdleClientsAreClosed) {
   const auto start = std::chrono::steady_clock::now();
   EXPECT_TRUE(closedByPeer(idle.fd, 2.0));
   EXPECT_GE(std::chrono::steady_clock::now() - start, std::chrono::milliseconds(150));
+  // The server counts the timeout just after closing the socket: give its thread a moment.
+  for (int k = 0; k < 200 && server_->stats().clients_timed_out == 0; ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
   EXPECT_EQ(server_->stats().clients_timed_out, 1u);
 }
 

@@ -17,20 +17,19 @@ constexpr int kFullWidthPx = robot::kImageWidthPx;
 constexpr int kFullHeightPx = robot::kImageHeightPx;
 constexpr int kHalfWidthPx = kFullWidthPx / 2;
 constexpr int kHalfHeightPx = kFullHeightPx / 2;
-constexpr int kThumbWidthPx = 40;
-constexpr int kThumbHeightPx = 30;
-// The colour tests' outputs are scaled by this before the 8-bit rounding of cv::transform, so the
-// margin is resolved to half a level.
-constexpr double kFormScale = 2.0;
+constexpr int kThumbWidthPx = 20;
+constexpr int kThumbHeightPx = 15;
 // A thumbnail pixel is "near-neutral" for the white balance when its saturation (0..255) is at most
-// this after the first balance, and it is not black.
-constexpr int kNeutralMaxSaturation = 64;
+// this (first pass unbalanced, second pass balanced by the first estimate), and it is not black.
+constexpr int kNeutralSaturation[] = {110, 48};
 constexpr int kNeutralMinValue = 12;
 // At least this share of the thumbnail must be near-neutral for the refined estimate to be used.
 constexpr double kNeutralMinShare = 0.2;
 // A green blob next to the landmark joins it as a piece cut off by an occluder when it holds at
 // least this share of the landmark's main blob.
 constexpr double kMinPieceShare = 0.15;
+// Floor distance given to pixels at or above the horizon.
+constexpr double kBeyondHorizonMm = 1e6;
 
 std::string describeMat(const cv::Mat& image) {
   return std::to_string(image.cols) + "x" + std::to_string(image.rows) + " with " +
@@ -79,11 +78,71 @@ BlobMoments blobMoments(const cv::Mat& mask, const std::vector<cv::Point>& conto
   return result;
 }
 
+// Approximate pixel area and centroid from the outline alone, for screening: the contour runs
+// through the boundary pixels' centres, so about perimeter / 2 + 1 pixels lie outside it.
+BlobMoments outlineMoments(const std::vector<cv::Point>& contour, const cv::Rect& box) {
+  const cv::Moments moments = cv::moments(contour);
+  BlobMoments result;
+  result.area_px = std::abs(moments.m00) + cv::arcLength(contour, true) / 2.0 + 1.0;
+  if (std::abs(moments.m00) > 1e-9) {
+    result.centroid_x = moments.m10 / moments.m00;
+    result.centroid_y = moments.m01 / moments.m00;
+  } else {
+    result.centroid_x = box.x + (box.width - 1) / 2.0;
+    result.centroid_y = box.y + (box.height - 1) / 2.0;
+  }
+  return result;
+}
+
+// Solidity: pixel area against the hull of the pixel centres, grown by the half pixel the contour
+// runs inside the blob's outline (about perimeter / 2 + 1 pixels).
+double solidity(const std::vector<cv::Point>& contour, double area_px, std::vector<cv::Point>& hull) {
+  cv::convexHull(contour, hull);
+  const double hull_area = cv::contourArea(hull) + cv::arcLength(hull, true) / 2.0 + 1.0;
+  return std::min(1.0, area_px / hull_area);
+}
+
+// The mask of pixels passing three colour tests at once. Each row of `tests` gives a linear form
+// on (b, g, r, 1) that must reach `margin_levels`. The forms are scaled so that a pass saturates at
+// 255 (and anything short of it stays below), then combined by the grey conversion, whose weights
+// sum to one: only a pixel passing all three keeps 255. Cheaper than cv::inRange on three channels.
+void colourMask(const cv::Mat& bgr, const cv::Matx34d& tests, double margin_levels,
+                cv::Mat& forms, cv::Mat& average, cv::Mat& mask) {
+  // Form f becomes 255 + kPassGain (f - margin): 255 (saturated) from the margin up, at most
+  // 255 - kPassGain one level short of it. The gain stays small enough for cv::transform's
+  // fixed-point path (coefficients below 32).
+  constexpr double kPassGain = 16.0;
+  cv::Matx34d scaled = tests * kPassGain;
+  for (int row = 0; row < 3; ++row) scaled(row, 3) += 255.0 - kPassGain * margin_levels;
+  cv::transform(bgr, forms, scaled);
+  cv::cvtColor(forms, average, cv::COLOR_BGR2GRAY);
+  cv::threshold(average, mask, 254.0, 255.0, cv::THRESH_BINARY);
+}
+
+cv::Rect toFullResolution(const cv::Rect& half_box) {
+  return {2 * half_box.x, 2 * half_box.y, 2 * half_box.width, 2 * half_box.height};
+}
+
 }  // namespace
 
 int yellowUnitsFromPixelX(double x_px) {
   const double units = std::round((x_px - 160.0) * 50.0 / 160.0);
   return static_cast<int>(std::clamp(units, -50.0, 50.0));
+}
+
+cv::Point2d imageToFloorMm(const FloorView& view, cv::Point2d image_px) {
+  // The ray through the pixel, in camera coordinates (x right, y down, z along the axis), then in
+  // (forward, left, up) from the camera; it meets the floor `camera_height_mm` below.
+  const double tilt = view.tilt_down_deg * CV_PI / 180.0;
+  const double x = (image_px.x - (kFullWidthPx - 1) / 2.0) / view.focal_length_px;
+  const double y = (image_px.y - (kFullHeightPx - 1) / 2.0) / view.focal_length_px;
+  const double down = y * std::cos(tilt) + std::sin(tilt);
+  const double forward = std::cos(tilt) - y * std::sin(tilt);
+  if (down <= forward * view.camera_height_mm / kBeyondHorizonMm) {
+    return {kBeyondHorizonMm, -x / std::max(forward, 1e-9) * kBeyondHorizonMm};
+  }
+  const double range = view.camera_height_mm / down;
+  return {range * forward, -range * x};
 }
 
 LandmarkDetector::LandmarkDetector(DetectorParams params)
@@ -95,6 +154,7 @@ LandmarkDetection LandmarkDetector::detect(const cv::Mat& image_bgr, double take
     throw std::invalid_argument("LandmarkDetector::detect needs a 320x240 8-bit BGR image, got " +
                                 describeMat(image_bgr));
   }
+  blobs_.clear();
   cv::resize(image_bgr, half_bgr_, cv::Size(kHalfWidthPx, kHalfHeightPx), 0, 0, cv::INTER_AREA);
   estimateWhiteBalance();
   LandmarkDetection detection;
@@ -106,54 +166,108 @@ LandmarkDetection LandmarkDetector::detect(const cv::Mat& image_bgr, double take
 void LandmarkDetector::estimateWhiteBalance() {
   cv::resize(half_bgr_, thumb_bgr_, cv::Size(kThumbWidthPx, kThumbHeightPx), 0, 0,
              cv::INTER_NEAREST);
+  // Grey world over the near-neutral pixels only, in two passes: first those of low saturation as
+  // they come (a colour-temperature shift leaves the grey floor below kNeutralSaturation[0]), then
+  // those that look neutral under the first estimate. Tape, distractors and a landmark filling much
+  // of the view never take part. Too few neutral pixels: grey world over the whole frame.
   cv::Scalar mean_bgr = cv::mean(thumb_bgr_);
-  gains_bgr_ = greyWorldGains(mean_bgr, params_.max_white_balance_gain);
-
-  // Refine on the pixels that look neutral after the first balance: the tape, distractors and a
-  // landmark filling much of the view would otherwise pull the estimate towards their colour.
-  const cv::Matx33d balance(gains_bgr_[0], 0, 0, 0, gains_bgr_[1], 0, 0, 0, gains_bgr_[2]);
-  cv::transform(thumb_bgr_, thumb_balanced_, balance);
-  cv::cvtColor(thumb_balanced_, thumb_hsv_, cv::COLOR_BGR2HSV);
-  cv::inRange(thumb_hsv_, cv::Scalar(0, 0, kNeutralMinValue),
-              cv::Scalar(180, kNeutralMaxSaturation, 255), thumb_neutral_);
-  const int neutral_count = cv::countNonZero(thumb_neutral_);
-  if (neutral_count >= kNeutralMinShare * kThumbWidthPx * kThumbHeightPx) {
+  gains_bgr_ = {1.0, 1.0, 1.0};
+  bool found_neutral = false;
+  for (const int max_saturation : kNeutralSaturation) {
+    const cv::Matx33d balance(gains_bgr_[0], 0, 0, 0, gains_bgr_[1], 0, 0, 0, gains_bgr_[2]);
+    cv::transform(thumb_bgr_, thumb_balanced_, balance);
+    cv::cvtColor(thumb_balanced_, thumb_hsv_, cv::COLOR_BGR2HSV);
+    cv::inRange(thumb_hsv_, cv::Scalar(0, 0, kNeutralMinValue),
+                cv::Scalar(180, max_saturation, 255), thumb_neutral_);
+    if (cv::countNonZero(thumb_neutral_) < kNeutralMinShare * kThumbWidthPx * kThumbHeightPx) {
+      break;
+    }
     mean_bgr = cv::mean(thumb_bgr_, thumb_neutral_);
+    gains_bgr_ = greyWorldGains(mean_bgr, params_.max_white_balance_gain);
+    found_neutral = true;
+  }
+  if (!found_neutral) {
+    mean_bgr = cv::mean(thumb_bgr_);
     gains_bgr_ = greyWorldGains(mean_bgr, params_.max_white_balance_gain);
   }
   mean_level_ = (mean_bgr[0] * gains_bgr_[0] + mean_bgr[1] * gains_bgr_[1] +
                  mean_bgr[2] * gains_bgr_[2]) / 3.0;
 }
 
+LandmarkDetector::Footprint LandmarkDetector::footprint(const std::vector<cv::Point>& contour,
+                                                        double scale, int row_offset) {
+  // Pixel centres of a mask scaled by 1/scale sit at scale * i + (scale - 1) / 2 in full resolution.
+  floor_points_.clear();
+  const double shift = (scale - 1.0) / 2.0;
+  for (const cv::Point& point : contour) {
+    const cv::Point2d floor = imageToFloorMm(
+        params_.floor_view, {scale * point.x + shift, scale * point.y + shift + row_offset});
+    // (A pixel beyond the horizon lands 1000 m away: such a blob fails every size check.)
+    floor_points_.emplace_back(static_cast<float>(floor.x), static_cast<float>(floor.y));
+  }
+  // On the convex hull: the width (smallest extent over all directions, rotating calipers: the
+  // extent across one of the hull's edges) and the diameter. Any part of a 420 x 180 rectangle is
+  // at most 180 wide and as long as its diagonal, however it is cut.
+  Footprint result;
+  result.area_mm2 = cv::contourArea(floor_points_);
+  cv::convexHull(floor_points_, floor_hull_);
+  const std::size_t n = floor_hull_.size();
+  if (n < 3) return result;
+  result.short_mm = 1e12;
+  for (std::size_t i = 0; i < n; ++i) {
+    const cv::Point2f edge = floor_hull_[(i + 1) % n] - floor_hull_[i];
+    const double length = std::hypot(edge.x, edge.y);
+    if (length < 1e-6) continue;
+    double extent = 0.0;
+    for (std::size_t j = 0; j < n; ++j) {
+      const cv::Point2f offset = floor_hull_[j] - floor_hull_[i];
+      extent = std::max(extent, std::abs(edge.cross(offset)) / length);
+      result.long_mm = std::max(result.long_mm, static_cast<double>(std::hypot(offset.x, offset.y)));
+    }
+    result.short_mm = std::min(result.short_mm, extent);
+  }
+  return result;
+}
+
 Observation LandmarkDetector::findGreen(double taken_at_s) {
-  // Three tests, each "form >= margin", on (b, g, r, 1) with the gains folded in:
-  //   q g' - r' , q g' - b' , g' - level.
-  const double s = kFormScale;
+  // Three tests on (b, g, r, 1) with the gains folded in, each to be passed by the margin:
+  //   q g' - r' , q g' - b' , g' - level (the last one shifted so that its margin is the level).
   const double q = params_.green_max_other_to_green;
   const double gb = gains_bgr_[0], gg = gains_bgr_[1], gr = gains_bgr_[2];
+  const double margin = params_.colour_margin_levels;
   const double level = params_.green_min_level_fraction * mean_level_;
-  const cv::Matx34d forms(0.0, s * q * gg, -s * gr, 0.0,
-                          -s * gb, s * q * gg, 0.0, 0.0,
-                          0.0, s * gg, 0.0, -s * level);
-  cv::transform(half_bgr_, green_forms_, forms);
-  const double lower = s * params_.colour_margin_levels;
-  cv::inRange(green_forms_, cv::Scalar(lower, lower, 1.0), cv::Scalar(255, 255, 255),
-              green_raw_mask_);
+  const cv::Matx34d tests(0.0, q * gg, -gr, 0.0,
+                          -gb, q * gg, 0.0, 0.0,
+                          0.0, gg, 0.0, margin - level);
+  // A 3x3 Gaussian first: sensor noise would otherwise break a large green object (a box face) into
+  // fragments small enough to pass for a partial landmark.
+  cv::GaussianBlur(half_bgr_, half_smooth_, cv::Size(3, 3), 0);
+  colourMask(half_smooth_, tests, margin, green_forms_, green_average_, green_raw_mask_);
   cv::morphologyEx(green_raw_mask_, green_mask_, cv::MORPH_OPEN, open_kernel_);
 
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(green_mask_, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
-  // Areas below are in half-resolution pixels; one is four full-resolution pixels.
-  const double min_border_area = params_.green_min_area_px / 4.0;
-  const double min_isolated_area = params_.green_min_isolated_area_px / 4.0;
+  // Areas in half-resolution pixels; one is four full-resolution pixels.
+  const double min_area = params_.green_min_area_px / 4.0;
+  const double slack_mm = params_.footprint_margin_mm;
+  const double rectangle_area_mm2 = params_.green_length_mm * params_.green_depth_mm;
+  const double max_long_mm =
+      std::hypot(params_.green_length_mm, params_.green_depth_mm) + slack_mm;
+  const double max_short_mm = params_.green_depth_mm + slack_mm;
+  const double max_area_mm2 =
+      (params_.green_length_mm + slack_mm) * (params_.green_depth_mm + slack_mm);
+  const double min_area_mm2 = params_.green_min_floor_share * rectangle_area_mm2;
+  const double min_isolated_area_mm2 = params_.green_min_isolated_floor_share * rectangle_area_mm2;
 
   // Every blob big enough to be a piece of the landmark, and whether it could be the landmark.
   struct Candidate {
     std::size_t contour_index = 0;
+    std::size_t report_index = 0;
     cv::Rect box;
     BlobMoments blob;
-    double required_area = 0.0;
     double solidity = 0.0;
+    bool oversize = false;  // larger on the floor than the rectangle: never a piece either
+    bool exact = false;     // `blob` from the pixels, not just the outline
     bool plausible = false;
   };
   std::vector<Candidate> candidates;
@@ -163,24 +277,59 @@ Observation LandmarkDetector::findGreen(double taken_at_s) {
     Candidate candidate;
     candidate.contour_index = index;
     candidate.box = cv::boundingRect(contour);
-    if (candidate.box.area() < min_border_area) continue;
-    candidate.blob = blobMoments(green_mask_, contour, candidate.box, blob_scratch_);
-    if (candidate.blob.area_px < min_border_area) continue;
+    if (candidate.box.area() < min_area) continue;
+    candidate.blob = outlineMoments(contour, candidate.box);
+    if (candidate.blob.area_px < min_area) continue;
+    candidate.solidity = solidity(contour, candidate.blob.area_px, hull);
+    const Footprint floor = footprint(contour, 2.0, 0);
+    BlobReport report{Landmark::kGreen, toFullResolution(candidate.box),
+                      static_cast<int>(4.0 * candidate.blob.area_px), floor.long_mm,
+                      floor.short_mm, floor.area_mm2, ""};
     const bool at_border = touchesBorder(candidate.box, kHalfWidthPx, kHalfHeightPx);
-    candidate.required_area = at_border ? min_border_area : min_isolated_area;
-    // Solidity on the pixel area against the hull of the pixel centres, grown by the half pixel
-    // the contour runs inside the blob's outline (about perimeter / 2 + 1 pixels).
-    cv::convexHull(contour, hull);
-    const double hull_area = cv::contourArea(hull) + cv::arcLength(hull, true) / 2.0 + 1.0;
-    candidate.solidity = std::min(1.0, candidate.blob.area_px / hull_area);
-    candidate.plausible = candidate.blob.area_px >= candidate.required_area &&
-                          candidate.solidity >= params_.green_min_solidity;
-    if (candidate.plausible && !at_border) {
-      const cv::Size2f fitted = cv::minAreaRect(contour).size;
-      const double thickness_px = 2.0 * (std::min(fitted.width, fitted.height) + 1.0);
-      candidate.plausible = thickness_px >= params_.green_min_isolated_thickness_px;
+    candidate.oversize = floor.long_mm > max_long_mm || floor.short_mm > max_short_mm ||
+                         floor.area_mm2 > max_area_mm2;
+    if (candidate.oversize) {
+      report.verdict = "larger on the floor than the rectangle";
+    } else if (candidate.solidity < params_.green_min_solidity) {
+      report.verdict = "not convex";
+    } else if (floor.area_mm2 < min_area_mm2) {
+      report.verdict = "too small on the floor";
+    } else if (!at_border && floor.area_mm2 < min_isolated_area_mm2) {
+      report.verdict = "too small on the floor for a whole rectangle";
+    } else {
+      // Only now the exact pixels: the outline says nothing about holes (a green ring).
+      candidate.blob = blobMoments(green_mask_, contour, candidate.box, blob_scratch_);
+      candidate.exact = true;
+      const double outline_area_px =
+          std::abs(cv::contourArea(contour)) + cv::arcLength(contour, true) / 2.0 + 1.0;
+      if (candidate.blob.area_px < params_.green_min_solidity * outline_area_px) {
+        report.verdict = "hollow";
+      } else {
+        candidate.plausible = true;
+      }
     }
+    candidate.report_index = blobs_.size();
+    blobs_.push_back(report);
     candidates.push_back(candidate);
+  }
+
+  // Blobs along the edge of a green object too large to be the rectangle are fragments of it
+  // (noise breaks up its outline), not the landmark.
+  for (auto& candidate : candidates) {
+    if (!candidate.plausible) continue;
+    const cv::Point2f centre(static_cast<float>(candidate.blob.centroid_x),
+                             static_cast<float>(candidate.blob.centroid_y));
+    const double reach_px = std::max(4, std::max(candidate.box.width, candidate.box.height));
+    for (const auto& other : candidates) {
+      if (!other.oversize) continue;
+      const double outside_px =
+          -cv::pointPolygonTest(contours[other.contour_index], centre, true);
+      if (outside_px <= reach_px) {
+        candidate.plausible = false;
+        blobs_[candidate.report_index].verdict = "fragment of a larger green object";
+        break;
+      }
+    }
   }
 
   // The landmark is the largest plausible blob...
@@ -191,10 +340,12 @@ Observation LandmarkDetector::findGreen(double taken_at_s) {
     }
   }
   if (main == nullptr) return Observation::notSeen(taken_at_s);
+  blobs_[main->report_index].verdict = "landmark";
   // ... together with the pieces an occluder cut off it: blobs that continue the main blob's
-  // rectangle (their centre lies within its minimum-area rectangle stretched to three times its length,
-  // at most a little wider), or sizeable blobs right next to it. Small things elsewhere nearby are
-  // more likely distractors. The reported centroid is that of all visible landmark pixels.
+  // rectangle (their centre lies within its minimum-area rectangle stretched to three times its
+  // length, at most a little wider), or sizeable blobs right next to it, as long as main blob and
+  // piece together still fit in the rectangle on the floor. Small things elsewhere nearby are more
+  // likely distractors. The reported centroid is that of all visible landmark pixels.
   const cv::RotatedRect fitted = cv::minAreaRect(contours[main->contour_index]);
   const bool width_is_long = fitted.size.width >= fitted.size.height;
   const double long_half = std::max(fitted.size.width, fitted.size.height) / 2.0;
@@ -206,6 +357,7 @@ Observation LandmarkDetector::findGreen(double taken_at_s) {
   const cv::Rect neighbourhood(main->box.x - grow_px, main->box.y - grow_px,
                                main->box.width + 2 * grow_px, main->box.height + 2 * grow_px);
   auto isPiece = [&](const Candidate& candidate) {
+    if (candidate.oversize) return false;
     const cv::Point2d offset(candidate.blob.centroid_x - fitted.center.x,
                              candidate.blob.centroid_y - fitted.center.y);
     const double along = std::abs(offset.dot(long_axis));
@@ -213,58 +365,125 @@ Observation LandmarkDetector::findGreen(double taken_at_s) {
     const bool continues_it = along <= 3.0 * long_half && across <= 1.25 * short_half + 1.0;
     const bool big_neighbour = !(candidate.box & neighbourhood).empty() &&
                                candidate.blob.area_px >= kMinPieceShare * main->blob.area_px;
-    return continues_it || big_neighbour;
+    if (!continues_it && !big_neighbour) return false;
+    // Together they must still fit in the rectangle on the floor.
+    std::vector<cv::Point> both = contours[main->contour_index];
+    const auto& piece = contours[candidate.contour_index];
+    both.insert(both.end(), piece.begin(), piece.end());
+    const Footprint together = footprint(both, 2.0, 0);
+    return together.long_mm <= max_long_mm && together.short_mm <= max_short_mm;
   };
+  // Exact pixel moments (holes excluded) for what is reported.
   double area = 0.0, sum_x = 0.0, sum_y = 0.0;
   for (const auto& candidate : candidates) {
-    if (&candidate != main && !isPiece(candidate)) continue;
-    area += candidate.blob.area_px;
-    sum_x += candidate.blob.area_px * candidate.blob.centroid_x;
-    sum_y += candidate.blob.area_px * candidate.blob.centroid_y;
+    if (&candidate != main) {
+      if (!isPiece(candidate)) continue;
+      blobs_[candidate.report_index].verdict = "piece";
+    }
+    const BlobMoments exact = candidate.exact
+                                  ? candidate.blob
+                                  : blobMoments(green_mask_, contours[candidate.contour_index],
+                                                candidate.box, blob_scratch_);
+    area += exact.area_px;
+    sum_x += exact.area_px * exact.centroid_x;
+    sum_y += exact.area_px * exact.centroid_y;
   }
+  if (area <= 0.0) return Observation::notSeen(taken_at_s);
   Observation green;
   green.taken_at_s = taken_at_s;
   green.x = static_cast<int>(std::lround(2.0 * sum_x / area + 0.5));
   green.y = static_cast<int>(std::lround(2.0 * sum_y / area + 0.5));
   green.pixel_count = static_cast<int>(std::lround(4.0 * area));
-  // Confidence grows with size up to twice the required area, scaled by how convex it is.
-  green.confidence =
-      std::min(1.0, main->blob.area_px / (2.0 * main->required_area)) * main->solidity;
+  // Confidence grows with size up to 400 full-resolution pixels, scaled by how convex it is.
+  green.confidence = std::min(1.0, main->blob.area_px / 100.0) * main->solidity;
   return green;
 }
 
+bool LandmarkDetector::touchesGreenAbove(const cv::Rect& full_box) const {
+  // The half-resolution rows just above the blob, over its columns, in the green mask.
+  constexpr int kRowsAbove = 3;
+  const int top = std::max(0, full_box.y / 2 - kRowsAbove);
+  const cv::Rect above(full_box.x / 2, top, std::max(1, full_box.width / 2),
+                       std::max(1, full_box.y / 2 - top + 1));
+  const cv::Rect inside = above & cv::Rect(0, 0, green_mask_.cols, green_mask_.rows);
+  return !inside.empty() && cv::countNonZero(green_mask_(inside)) > 0;
+}
+
 Observation LandmarkDetector::findYellow(const cv::Mat& image_bgr, double taken_at_s) {
-  // Three tests on the full-resolution bottom band, on (b, g, r, 1) with the gains folded in:
+  // Three tests on (b, g, r, 1) with the gains folded in, each to be passed by the margin:
   //   p (r' + g') / 2 - b' , g' - a r' , r' - c g'.
-  const double s = kFormScale;
   const double p = params_.yellow_max_blue_to_red_green;
   const double a = params_.yellow_min_green_to_red;
   const double c = params_.yellow_min_red_to_green;
   const double gb = gains_bgr_[0], gg = gains_bgr_[1], gr = gains_bgr_[2];
-  const cv::Matx34d forms(-s * gb, s * p * gg / 2.0, s * p * gr / 2.0, 0.0,
-                          0.0, s * gg, -s * a * gr, 0.0,
-                          0.0, -s * c * gg, s * gr, 0.0);
-  const cv::Mat band = image_bgr.rowRange(kFullHeightPx - kBottomBandRows, kFullHeightPx);
-  cv::transform(band, yellow_forms_, forms);
-  const double lower = s * params_.colour_margin_levels;
-  cv::inRange(yellow_forms_, cv::Scalar(lower, lower, lower), cv::Scalar(255, 255, 255),
-              yellow_raw_mask_);
-  cv::morphologyEx(yellow_raw_mask_, yellow_mask_, cv::MORPH_OPEN, open_kernel_);
+  const double margin = params_.colour_margin_levels;
+  const cv::Matx34d tests(-gb, p * gg / 2.0, p * gr / 2.0, 0.0,
+                          0.0, gg, -a * gr, 0.0,
+                          0.0, -c * gg, gr, 0.0);
 
+  // The band at full resolution, for the midpoint.
+  const int band_top = kFullHeightPx - kBottomBandRows;
+  colourMask(image_bgr.rowRange(band_top, kFullHeightPx), tests, margin, yellow_forms_,
+             yellow_average_, yellow_raw_mask_);
+  cv::morphologyEx(yellow_raw_mask_, yellow_mask_, cv::MORPH_OPEN, open_kernel_);
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(yellow_mask_, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  if (contours.empty()) return Observation::notSeen(taken_at_s);
+
+  // The rows above it at half resolution, for the strip's shape on the floor.
+  const int context_rows = std::clamp(params_.yellow_context_rows, kBottomBandRows, kFullHeightPx);
+  const int context_top = kFullHeightPx - context_rows;
+  colourMask(half_bgr_.rowRange(context_top / 2, kHalfHeightPx), tests, margin, context_forms_,
+             context_average_, context_raw_mask_);
+  cv::morphologyEx(context_raw_mask_, context_mask_, cv::MORPH_OPEN, open_kernel_);
+  std::vector<std::vector<cv::Point>> context_contours;
+  cv::findContours(context_mask_, context_contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+
   const int min_rows = static_cast<int>(
       std::ceil(params_.yellow_min_band_rows_fraction * kBottomBandRows));
   Observation best = Observation::notSeen(taken_at_s);
   double best_area = 0.0;
+  std::size_t best_report = 0;
   for (const auto& contour : contours) {
     const cv::Rect box = cv::boundingRect(contour);
-    if (box.height < min_rows || box.width < params_.yellow_min_width_px ||
-        box.width > params_.yellow_max_width_px) {
-      continue;
-    }
+    if (box.height < min_rows || box.width < params_.yellow_min_width_px) continue;
     const BlobMoments blob = blobMoments(yellow_mask_, contour, box, blob_scratch_);
-    if (blob.area_px < params_.yellow_min_area_px || blob.area_px <= best_area) continue;
+    if (blob.area_px < params_.yellow_min_area_px) continue;
+    BlobReport report{Landmark::kYellow, box + cv::Point(0, band_top),
+                      static_cast<int>(blob.area_px), 0.0, 0.0, 0.0, ""};
+    // The context blob this band blob belongs to: the one containing the band blob's centroid
+    // (or its nearest edge when the opening split them).
+    const cv::Point2f probe(
+        static_cast<float>((blob.centroid_x - 0.5) / 2.0),
+        static_cast<float>((blob.centroid_y + band_top - context_top - 0.5) / 2.0));
+    const std::vector<cv::Point>* context = nullptr;
+    double nearest = 1e9;
+    for (const auto& candidate : context_contours) {
+      const double distance = -cv::pointPolygonTest(candidate, probe, true);
+      if (distance < nearest) {
+        nearest = distance;
+        context = &candidate;
+      }
+    }
+    if (context == nullptr || nearest > 2.0) {
+      report.verdict = "no shape above the band";
+    } else {
+      const Footprint floor = footprint(*context, 2.0, context_top);
+      report.floor_long_mm = floor.long_mm;
+      report.floor_short_mm = floor.short_mm;
+      report.floor_area_mm2 = floor.area_mm2;
+      if (floor.short_mm > params_.yellow_max_floor_width_mm) {
+        report.verdict = "wider on the floor than the tape";
+      } else if (floor.short_mm < params_.yellow_min_floor_width_mm &&
+                 !touchesGreenAbove(box + cv::Point(0, band_top))) {
+        report.verdict = "thinner on the floor than the tape";
+      }
+    }
+    blobs_.push_back(report);
+    if (*report.verdict != '\0') continue;
+    blobs_.back().verdict = "strip, smaller than another";
+    if (blob.area_px <= best_area) continue;
+    best_report = blobs_.size() - 1;
     best_area = blob.area_px;
     best.x = yellowUnitsFromPixelX(blob.centroid_x);
     best.y = kYellowReportedY;
@@ -273,6 +492,7 @@ Observation LandmarkDetector::findYellow(const cv::Mat& image_bgr, double taken_
     best.confidence = std::min(1.0, blob.area_px / static_cast<double>(box.area())) *
                       std::min(1.0, box.height / static_cast<double>(kBottomBandRows));
   }
+  if (best.seen()) blobs_[best_report].verdict = "landmark";
   return best;
 }
 

@@ -1,5 +1,6 @@
 #include "speedy/controller/vision/synthetic_scene.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <numbers>
@@ -148,7 +149,8 @@ cv::Point2d FloorCamera::project(double forward_cm, double left_cm) const {
   const double x = -left_cm;
   const double y = -forward_cm * std::sin(tilt) + height_cm * std::cos(tilt);
   const double z = forward_cm * std::cos(tilt) + height_cm * std::sin(tilt);
-  return {kWidthPx / 2.0 + focal_px * x / z, kHeightPx / 2.0 + focal_px * y / z};
+  // Principal point at the image centre, pixel centres at integer coordinates (as the renderer).
+  return {(kWidthPx - 1) / 2.0 + focal_px * x / z, (kHeightPx - 1) / 2.0 + focal_px * y / z};
 }
 
 FloorRect yellowStripTowardsRobot(const FloorRect& green, double length_cm, double width_cm) {
@@ -247,7 +249,17 @@ SyntheticScene randomSyntheticScene(std::uint64_t seed, std::uint64_t index) {
     strip.width_cm = 5.0;
     scene.yellow = strip;
   }
-  // Small coloured things on the floor, some of the landmarks' own colours.
+  // Small coloured things on the floor, some of the landmarks' own colours, lying apart from the
+  // tape (as in the lab, where they stand away from the dock).
+  std::vector<cv::Rect2d> tape_boxes;
+  for (const auto& tape : {scene.green, scene.yellow}) {
+    if (!tape) continue;
+    std::vector<cv::Point2f> corners;
+    for (const auto& corner : projectedCorners(*tape, FloorCamera{})) corners.emplace_back(corner);
+    if (corners.size() < 3) continue;
+    const cv::Rect2d box = cv::boundingRect(corners);
+    tape_boxes.emplace_back(box.x - 12.0, box.y - 12.0, box.width + 24.0, box.height + 24.0);
+  }
   const std::array<cv::Scalar, 5> colours{kSyntheticGreenBgr, kSyntheticYellowBgr,
                                           cv::Scalar(40, 40, 200), cv::Scalar(200, 80, 40),
                                           cv::Scalar(70, 150, 60)};
@@ -255,7 +267,15 @@ SyntheticScene randomSyntheticScene(std::uint64_t seed, std::uint64_t index) {
   for (int k = 0; k < distractor_count; ++k) {
     ImageShape shape;
     shape.kind = static_cast<ImageShape::Kind>(static_cast<int>(uniform(0.0, 2.99)));
-    shape.centre_px = {uniform(20.0, 300.0), uniform(20.0, 200.0)};
+    // Up to ten draws for a place off the tape; the last draw stands if none is.
+    for (int attempt = 0; attempt < 10; ++attempt) {
+      shape.centre_px = {uniform(20.0, 300.0), uniform(20.0, 200.0)};
+      const bool on_tape = std::any_of(tape_boxes.begin(), tape_boxes.end(),
+                                       [&shape](const cv::Rect2d& box) {
+                                         return box.contains(shape.centre_px);
+                                       });
+      if (!on_tape) break;
+    }
     const double size = uniform(4.0, 18.0);
     shape.size_px = {size, size * uniform(0.6, 1.4)};
     shape.angle_deg = uniform(0.0, 180.0);

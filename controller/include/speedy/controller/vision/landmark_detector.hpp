@@ -9,20 +9,32 @@
 // How (all OpenCV operations, no per-pixel loops):
 //   1. The frame is averaged down to 160x120 (the green search works there; the bottom band is kept
 //      at full resolution for the yellow midpoint).
-//   2. The illuminant is estimated by a grey world over the near-neutral pixels of a 40x30 thumbnail,
-//      so a colour-temperature shift or a tinted lamp is undone before any colour test.
+//   2. The illuminant is estimated by a grey world over the near-neutral pixels of a 20x15 thumbnail
+//      (the floor, not the tape), so a colour-temperature shift or a tinted lamp is undone before
+//      any colour test.
 //   3. Each pixel is classified by homogeneous linear tests on the white-balanced channels (for
 //      green: red and blue both below a fraction of green). A test of that form does not change when
 //      the whole pixel is scaled, so the classification survives brightness changes; a margin in
 //      8-bit levels keeps sensor noise on the grey floor out. The white balance is folded into the
-//      coefficients of one cv::transform.
-//   4. A morphological opening removes speckle; contours give candidate blobs.
-//   5. Size and shape checks reject distractors: a green blob that does not touch the image border
-//      must be as large as a whole landmark ever looks (it cannot be a partial view), every green
-//      blob must be convex-ish (a rectangle on the floor stays convex in perspective and when clipped
-//      by the image border), and a yellow blob must cross the band with a tape-like width.
+//      coefficients of one cv::transform, whose saturating output a second transform and a
+//      threshold turn into the mask.
+//   4. A 3x3 mean before the green tests and a morphological opening after them remove speckle;
+//      contours give candidate blobs.
+//   5. Size and shape checks reject distractors, most of them on the blob's floor footprint (its
+//      outline mapped onto the floor through the camera geometry, FloorView): the visible part of
+//      the green rectangle must fit in 42 x 18 cm, and a blob that touches no image border (so is
+//      not cut by it) must cover a fair share of that; a rectangle stays convex in perspective and
+//      when cut by the border; green fragments along the edge of a larger green object belong to
+//      it; the yellow strip must cross into the bottom band and be about as wide on the floor as
+//      the tape. Anything standing up (a green box) maps onto the floor far larger than it is and
+//      fails -- except the lowest few centimetres of a box face at the far edge of the view, which
+//      look like the rectangle's far part; those are this detector's remaining false positives.
+//   6. Pieces an occluder cut off the rectangle are joined to it when together they still fit.
+
+#include <vector>
 
 #include <opencv2/core/mat.hpp>
+#include <opencv2/core/types.hpp>
 
 #include "speedy/controller/observation.hpp"
 
@@ -36,6 +48,21 @@ inline constexpr int kYellowReportedY = 230;
 // round((x_px - 160) * 50 / 160), clamped to -50..50. x_px is a column in 0..320.
 int yellowUnitsFromPixelX(double x_px);
 
+// Where the camera looks at the floor, for the footprint checks: a pinhole camera with its principal
+// point at the image centre, `camera_height_mm` above the floor, its axis `tilt_down_deg` below the
+// horizontal. The defaults are the rendered camera's (render/camera_model.hpp), which SPEC section
+// 2's 40..140 cm view determines; a real camera needs its own.
+struct FloorView {
+  double camera_height_mm = 400.0;
+  double tilt_down_deg = 30.4727;
+  double focal_length_px = 463.1;
+};
+
+// The floor point (forward_mm, left_mm from the point below the camera) seen at a full-resolution
+// pixel (x right, y down, pixel centres at integers). A pixel at or above the horizon gives a point
+// 1000 m away.
+cv::Point2d imageToFloorMm(const FloorView& view, cv::Point2d image_px);
+
 struct DetectorParams {
   // --- Colour tests, on white-balanced channels (ratios are brightness-invariant) ---
   // Green: red and blue each at most this fraction of green.
@@ -44,36 +71,62 @@ struct DetectorParams {
   double green_min_level_fraction = 0.12;
   // Yellow: blue at most this fraction of mean(red, green).
   double yellow_max_blue_to_red_green = 0.6;
-  // Yellow: green at least this fraction of red (not orange), red at least this fraction of green
-  // (not yellow-green).
-  double yellow_min_green_to_red = 0.55;
+  // Yellow: green at least this fraction of red (not orange: the tape has 0.87, orange things
+  // about 0.6), red at least this fraction of green (not yellow-green).
+  double yellow_min_green_to_red = 0.7;
   double yellow_min_red_to_green = 0.6;
   // Every colour test must be passed by this many 8-bit levels (keeps floor noise out).
   double colour_margin_levels = 4.0;
 
   // --- White balance ---
-  // Gains are clamped to [1/max, max] so a frame filled by one colour cannot be "balanced" to grey.
-  double max_white_balance_gain = 2.0;
+  // Gains are clamped to [1/max, max]: enough to undo a colour-temperature shift, not enough to
+  // "balance" a frame filled by one coloured object to grey.
+  double max_white_balance_gain = 1.45;
 
-  // --- Green size and shape (areas in full-resolution pixels) ---
-  // Smallest blob taken for a partial view of the landmark cut by the image border.
+  // --- Floor geometry and the landmarks' real sizes (SPEC section 1, maps/lab.map) ---
+  FloorView floor_view;
+  double green_length_mm = 420.0;  // across the approach line
+  double green_depth_mm = 180.0;
+  // A green blob's floor footprint may exceed the rectangle by this much (pixel quantisation at
+  // 1.4 m, blur, the half-resolution mask): its width at most depth + margin, its diameter at most
+  // the diagonal + margin, its area at most (length + margin) x (depth + margin).
+  double footprint_margin_mm = 30.0;
+  // The yellow strip's footprint above the band at most this wide (the tape is 50 mm; a mat or a
+  // box is wider), and at least this wide unless it runs into green (a thin line along the image's
+  // lower edge is an edge of something else; the strip's stub under the rectangle is not).
+  double yellow_max_floor_width_mm = 65.0;
+  double yellow_min_floor_width_mm = 12.0;
+
+  // --- Green size and shape ---
+  // Smallest blob (full-resolution pixels) taken for a piece of the landmark, and its smallest
+  // floor area as a share of the rectangle's (a sliver at the image border).
   int green_min_area_px = 48;
-  // Smallest blob taken when it touches no border: then it is the whole landmark (or a partly
-  // hidden one), and the landmark never looks smaller than this within the camera's 1.4 m.
-  int green_min_isolated_area_px = 700;
-  // ... and at least this thick (the shorter side of its minimum-area rectangle): the rectangle's
-  // 18 cm depth never shrinks below it, so long thin things (cables, box edges) are refused.
-  int green_min_isolated_thickness_px = 10;
+  double green_min_floor_share = 0.025;
+  // A blob touching no image border is the whole landmark or a partly hidden one: its floor area
+  // must be at least this share of the rectangle's.
+  double green_min_isolated_floor_share = 0.25;
   // Area / convex-hull area; a floor rectangle stays convex in perspective and under clipping.
   double green_min_solidity = 0.8;
 
   // --- Yellow in the bottom band (full-resolution pixels) ---
-  int yellow_min_width_px = 8;
-  int yellow_max_width_px = 170;
-  // The strip must cross at least this fraction of the band's rows (a blob sitting in a corner of
-  // the band is not the strip).
+  int yellow_min_width_px = 4;
+  // The strip must cross at least this fraction of the band's rows.
   double yellow_min_band_rows_fraction = 0.3;
   int yellow_min_area_px = 120;
+  // The strip's shape is judged on the bottom `yellow_context_rows` rows (about 16 cm of floor):
+  // there its floor footprint must be no wider than the tape (a yellow mat or box is).
+  int yellow_context_rows = 80;
+};
+
+// Why a blob was or was not taken, for tools and tests (LandmarkDetector::lastBlobs()).
+struct BlobReport {
+  Landmark landmark = Landmark::kGreen;
+  cv::Rect box_px;  // full-resolution image pixels
+  int area_px = 0;
+  double floor_long_mm = 0.0;   // its floor footprint's diameter
+  double floor_short_mm = 0.0;  // and width (smallest extent over all directions)
+  double floor_area_mm2 = 0.0;
+  const char* verdict = "";  // "landmark", "piece", or the first check it failed
 };
 
 struct LandmarkDetection {
@@ -97,20 +150,34 @@ class LandmarkDetector {
   const cv::Mat& lastYellowBandMask() const { return yellow_mask_; }
   // The white-balance gains (B, G, R) applied to the last frame.
   cv::Vec3d lastWhiteBalanceGains() const { return gains_bgr_; }
+  // Every blob of the last frame big enough to be considered, with its verdict.
+  const std::vector<BlobReport>& lastBlobs() const { return blobs_; }
 
  private:
+  struct Footprint {
+    double long_mm = 0.0, short_mm = 0.0, area_mm2 = 0.0;
+  };
   void estimateWhiteBalance();
   Observation findGreen(double taken_at_s);
   Observation findYellow(const cv::Mat& image_bgr, double taken_at_s);
+  // The floor footprint of a contour given in pixels of an image scaled by 1/`scale` from full
+  // resolution, its top-left at full-resolution row `row_offset`.
+  Footprint footprint(const std::vector<cv::Point>& contour, double scale, int row_offset);
+  // True when the green mask shows green right above `full_box` (full-resolution pixels): a strip
+  // stub ending at the rectangle's near edge.
+  bool touchesGreenAbove(const cv::Rect& full_box) const;
 
   DetectorParams params_;
   cv::Vec3d gains_bgr_{1.0, 1.0, 1.0};
   double mean_level_ = 0.0;
   // Buffers reused across frames.
-  cv::Mat half_bgr_, thumb_bgr_, thumb_balanced_, thumb_hsv_, thumb_neutral_;
-  cv::Mat green_forms_, green_raw_mask_, green_mask_, blob_scratch_;
-  cv::Mat yellow_forms_, yellow_raw_mask_, yellow_mask_;
+  cv::Mat half_bgr_, half_smooth_, thumb_bgr_, thumb_balanced_, thumb_hsv_, thumb_neutral_;
+  cv::Mat green_forms_, green_average_, green_raw_mask_, green_mask_, blob_scratch_;
+  cv::Mat yellow_forms_, yellow_average_, yellow_raw_mask_, yellow_mask_;
+  cv::Mat context_forms_, context_average_, context_raw_mask_, context_mask_;
   cv::Mat open_kernel_;
+  std::vector<BlobReport> blobs_;
+  std::vector<cv::Point2f> floor_points_, floor_hull_;
 };
 
 }  // namespace speedy::controller::vision

@@ -1,0 +1,196 @@
+// `speedy bench vision [--json]`: landmark detection time per 320x240 frame on one core (target
+// <= 0.15 ms) over a set of representative frames, and the vision server's request round trip on
+// loopback through the real client (target p99 <= 1 ms).
+//
+// Frames: the images of a labelled set with --data DIR (e.g. `speedy dataset` output), else
+// synthetic scenes (controller/vision/synthetic_scene.hpp: landmarks near, far, partial and absent,
+// distractors, random lighting).
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "command_registry.hpp"
+#include "speedy/controller/vision/landmark_detector.hpp"
+#include "speedy/controller/vision/synthetic_scene.hpp"
+#include "speedy/controller/vision/vision_client.hpp"
+#include "speedy/controller/vision/vision_evaluation.hpp"
+#include "speedy/controller/vision/vision_server.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace speedy::controller;
+using namespace speedy::controller::vision;
+using Clock = std::chrono::steady_clock;
+
+struct BenchOptions {
+  bool json = false;
+  std::string data_dir;
+  int frames = 200;
+  double min_seconds = 2.0;
+  int requests = 5000;
+};
+
+double msSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+std::vector<cv::Mat> loadFrames(const BenchOptions& options, std::string& source) {
+  std::vector<cv::Mat> frames;
+  if (!options.data_dir.empty()) {
+    const fs::path images = fs::path(options.data_dir) / "images";
+    if (!fs::is_directory(images)) {
+      throw std::runtime_error("--data: no folder '" + images.string() + "'");
+    }
+    std::vector<fs::path> files;
+    for (const auto& entry : fs::directory_iterator(images)) {
+      if (entry.path().extension() == ".png") files.push_back(entry.path());
+    }
+    std::sort(files.begin(), files.end());
+    for (const auto& file : files) {
+      if (static_cast<int>(frames.size()) >= options.frames) break;
+      cv::Mat image = cv::imread(file.string(), cv::IMREAD_COLOR);
+      if (image.empty()) throw std::runtime_error("cannot read image '" + file.string() + "'");
+      frames.push_back(image);
+    }
+    if (frames.empty()) throw std::runtime_error("--data: no .png images in " + images.string());
+    source = "images of " + options.data_dir;
+  } else {
+    for (int k = 0; k < options.frames; ++k) {
+      frames.push_back(
+          renderSyntheticScene(randomSyntheticScene(1, static_cast<std::uint64_t>(k))).image_bgr);
+    }
+    source = "synthetic scenes";
+  }
+  return frames;
+}
+
+// Serves the benchmark frames in turn, as a camera would.
+class FrameListCamera : public speedy::robot::Camera {
+ public:
+  explicit FrameListCamera(const std::vector<cv::Mat>& frames) : frames_(frames) {}
+  speedy::robot::CameraFrame grab() override {
+    std::lock_guard lock(mutex_);
+    speedy::robot::CameraFrame frame;
+    frame.ok = true;
+    frame.image_bgr = frames_[next_ % frames_.size()];
+    frame.captured_at_s = static_cast<double>(next_) / 30.0;
+    ++next_;
+    return frame;
+  }
+  std::string name() const override { return "bench-frames"; }
+
+ private:
+  const std::vector<cv::Mat>& frames_;
+  std::mutex mutex_;
+  std::size_t next_ = 0;
+};
+
+int runBenchVision(const BenchOptions& options) {
+  std::string source;
+  const std::vector<cv::Mat> frames = loadFrames(options, source);
+  cv::setNumThreads(1);
+
+  // Detection: whole passes over the frame set until min_seconds have gone by.
+  LandmarkDetector detector;
+  for (const cv::Mat& frame : frames) detector.detect(frame, 0.0);  // warm-up
+  std::vector<double> frame_ms;
+  const auto bench_start = Clock::now();
+  std::size_t passes = 0;
+  double best_pass_ms_per_frame = 1e9;
+  while (passes == 0 || msSince(bench_start) < 1000.0 * options.min_seconds) {
+    const auto pass_start = Clock::now();
+    for (const cv::Mat& frame : frames) {
+      const auto start = Clock::now();
+      detector.detect(frame, 0.0);
+      frame_ms.push_back(msSince(start));
+    }
+    best_pass_ms_per_frame =
+        std::min(best_pass_ms_per_frame, msSince(pass_start) / static_cast<double>(frames.size()));
+    ++passes;
+  }
+  const double total_ms = msSince(bench_start);
+  const double detect_ms = total_ms / static_cast<double>(frame_ms.size());
+  const Percentiles per_frame = percentiles(frame_ms);
+
+  // Round trip: the real server and client over loopback, alternating green and yellow.
+  FrameListCamera camera(frames);
+  VisionServerConfig server_config;
+  server_config.port = 0;
+  VisionServer server(camera, server_config);
+  const int port = server.start();
+  VisionClientConfig client_config;
+  client_config.port = port;
+  client_config.request_deadline_s = 0.5;
+  VisionClient client(client_config);
+  for (int k = 0; k < 100; ++k) client.request(k % 2 == 0 ? Landmark::kGreen : Landmark::kYellow);
+  std::vector<double> roundtrip_ms;
+  for (int k = 0; k < options.requests; ++k) {
+    const auto start = Clock::now();
+    client.request(k % 2 == 0 ? Landmark::kGreen : Landmark::kYellow);
+    roundtrip_ms.push_back(msSince(start));
+  }
+  const VisionClientStats client_stats = client.stats();
+  server.stop();
+  const Percentiles roundtrip = percentiles(roundtrip_ms);
+  const std::size_t failed = client_stats.timeouts + client_stats.malformed;
+
+  if (options.json) {
+    const nlohmann::json out = {{"detect_ms", detect_ms},
+                                {"detect_best_pass_ms", best_pass_ms_per_frame},
+                                {"detect_p50_ms", per_frame.p50},
+                                {"detect_p95_ms", per_frame.p95},
+                                {"detect_max_ms", per_frame.max},
+                                {"frames", frames.size()},
+                                {"detections", frame_ms.size()},
+                                {"frame_source", source},
+                                {"roundtrip_p50_ms", roundtrip.p50},
+                                {"roundtrip_p99_ms", roundtrip.p99},
+                                {"roundtrip_max_ms", roundtrip.max},
+                                {"requests", roundtrip_ms.size()},
+                                {"failed_requests", failed},
+                                {"detect_target_ms", 0.15},
+                                {"roundtrip_p99_target_ms", 1.0}};
+    std::printf("%s\n", out.dump().c_str());
+  } else {
+    std::printf("bench vision: %zu frames (%s), one thread\n", frames.size(), source.c_str());
+    std::printf("  detect      %.4f ms per frame (mean of %zu; best pass %.4f; P50 %.4f P95 %.4f "
+                "max %.3f)   target <= 0.15 ms\n",
+                detect_ms, frame_ms.size(), best_pass_ms_per_frame, per_frame.p50, per_frame.p95,
+                per_frame.max);
+    std::printf("  round trip  P50 %.3f ms  P99 %.3f ms  max %.3f ms over %zu requests (%zu "
+                "failed)   target P99 <= 1 ms\n",
+                roundtrip.p50, roundtrip.p99, roundtrip.max, roundtrip_ms.size(), failed);
+  }
+  return 0;
+}
+
+const speedy::cli::CommandRegistration kRegistration{"bench", [](CLI::App& parent, int& exit_code) {
+  auto* command = parent.add_subcommand(
+      "vision", "Landmark detection time per frame and vision server round trip");
+  auto options = std::make_shared<BenchOptions>();
+  command->add_flag("--json", options->json, "Print one JSON object");
+  command->add_option("--data", options->data_dir,
+                      "Take the frames from DIR/images (a speedy dataset) instead of synthetic "
+                      "scenes");
+  command->add_option("--frames", options->frames, "Frames in the set (default 200)")
+      ->check(CLI::Range(1, 100000));
+  command->add_option("--seconds", options->min_seconds, "Detect for at least this long (2)")
+      ->check(CLI::PositiveNumber);
+  command->add_option("--requests", options->requests, "Round trips to time (default 5000)")
+      ->check(CLI::Range(1, 10000000));
+  command->callback([options, &exit_code] { exit_code = runBenchVision(*options); });
+}};
+
+}  // namespace

@@ -1,0 +1,236 @@
+// `speedy vision-eval --data DIR [--json]`: runs the landmark detector on every image of a labelled
+// set (`speedy dataset` output: DIR/labels.jsonl and the images it names) and scores it against the
+// ground truth: detection rates, false positives, centroid error percentiles (definitions in
+// controller/vision/vision_evaluation.hpp).
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "command_registry.hpp"
+#include "speedy/controller/vision/landmark_detector.hpp"
+#include "speedy/controller/vision/vision_evaluation.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using speedy::controller::Observation;
+using namespace speedy::controller::vision;
+
+struct EvalOptions {
+  std::string data_dir;
+  bool json = false;
+  double min_green_visible = 0.05;
+  int min_yellow_pixels = 100;
+  int show_misses = 0;
+};
+
+struct LabelLine {
+  std::string file;
+  ImageTruth truth;
+};
+
+// One labels.jsonl line; throws std::invalid_argument naming the key that is missing or wrong.
+LabelLine parseLabel(const std::string& text) {
+  const nlohmann::json json = nlohmann::json::parse(text);
+  auto need = [](const nlohmann::json& object, const char* key, const char* where) {
+    if (!object.is_object() || !object.contains(key)) {
+      throw std::invalid_argument(fmt::format("missing \"{}\"{}", key, where));
+    }
+    return object.at(key);
+  };
+  LabelLine label;
+  label.file = need(json, "file", "").get<std::string>();
+  const nlohmann::json truth = need(json, "truth", "");
+  const nlohmann::json green = need(truth, "green", " in \"truth\"");
+  const nlohmann::json yellow = need(truth, "yellow", " in \"truth\"");
+  label.truth.green.x = need(green, "x", " in \"truth.green\"").get<int>();
+  label.truth.green.y = need(green, "y", " in \"truth.green\"").get<int>();
+  label.truth.green.pixel_count = need(green, "pixels", " in \"truth.green\"").get<int>();
+  label.truth.green_visible_fraction =
+      need(green, "visible_fraction", " in \"truth.green\"").get<double>();
+  label.truth.yellow.x = need(yellow, "x", " in \"truth.yellow\"").get<int>();
+  label.truth.yellow.y = need(yellow, "y", " in \"truth.yellow\"").get<int>();
+  label.truth.yellow_pixels = need(yellow, "pixels", " in \"truth.yellow\"").get<int>();
+  label.truth.yellow.pixel_count = label.truth.yellow_pixels;
+  label.truth.distractor_pixels = truth.value("distractor_pixels", 0);
+  return label;
+}
+
+struct Miss {
+  std::string what;
+  double badness = 0.0;
+};
+
+int runVisionEval(const EvalOptions& options) {
+  const fs::path dir(options.data_dir);
+  if (!fs::is_directory(dir)) {
+    throw std::runtime_error("--data: '" + options.data_dir + "' is not a folder");
+  }
+  const fs::path labels_path = dir / "labels.jsonl";
+  std::ifstream labels(labels_path);
+  if (!labels) throw std::runtime_error(labels_path.string() + ": cannot open (no labels?)");
+
+  cv::setNumThreads(1);  // detection is measured as it runs in a trial: one core
+  LandmarkDetector detector;
+  VisionScorer scorer(options.min_green_visible, options.min_yellow_pixels);
+  std::vector<Miss> misses;
+  double detect_s = 0.0;
+  std::string text;
+  int line_number = 0;
+  while (std::getline(labels, text)) {
+    ++line_number;
+    if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::string where = labels_path.string() + ":" + std::to_string(line_number);
+    LabelLine label;
+    try {
+      label = parseLabel(text);
+    } catch (const std::exception& error) {
+      throw std::runtime_error(where + ": malformed label: " + error.what());
+    }
+    const fs::path image_path = dir / label.file;
+    const cv::Mat image = cv::imread(image_path.string(), cv::IMREAD_COLOR);
+    if (image.empty()) {
+      throw std::runtime_error(where + ": cannot read image '" + image_path.string() + "'");
+    }
+    const auto start = std::chrono::steady_clock::now();
+    LandmarkDetection detection;
+    try {
+      detection = detector.detect(image, 0.0);
+    } catch (const std::invalid_argument& error) {
+      throw std::runtime_error(where + ": " + error.what());
+    }
+    detect_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    scorer.add(label.truth, detection);
+
+    if (options.show_misses > 0) {
+      const ImageTruth& truth = label.truth;
+      auto describe = [](const Observation& o) { return fmt::format("({} {})", o.x, o.y); };
+      if (truth.green.seen() && truth.green_visible_fraction >= options.min_green_visible) {
+        const double error = detection.green.seen()
+                                 ? std::hypot(detection.green.x - truth.green.x,
+                                              detection.green.y - truth.green.y)
+                                 : 1e6;
+        if (error > 3.0) {
+          misses.push_back({fmt::format("{}: green truth {} visible {:.2f} found {}", label.file,
+                                        describe(truth.green), truth.green_visible_fraction,
+                                        describe(detection.green)),
+                            error});
+        }
+      }
+      if (truth.yellow.seen() && truth.yellow_pixels >= options.min_yellow_pixels) {
+        const double error =
+            detection.yellow.seen() ? std::abs(detection.yellow.x - truth.yellow.x) : 1e6;
+        if (error > 2.0) {
+          misses.push_back({fmt::format("{}: yellow truth {} pixels {} found {}", label.file,
+                                        describe(truth.yellow), truth.yellow_pixels,
+                                        describe(detection.yellow)),
+                            error});
+        }
+      }
+      if (!truth.green.seen() && detection.green.seen()) {
+        misses.push_back({fmt::format("{}: green false positive at {} (distractor pixels {})",
+                                      label.file, describe(detection.green),
+                                      truth.distractor_pixels),
+                          1e7});
+      }
+      if (!truth.yellow.seen() && detection.yellow.seen()) {
+        misses.push_back({fmt::format("{}: yellow false positive at {} (distractor pixels {})",
+                                      label.file, describe(detection.yellow),
+                                      truth.distractor_pixels),
+                          1e7});
+      }
+    }
+  }
+  const VisionScore score = scorer.score();
+  if (score.images == 0) throw std::runtime_error(labels_path.string() + ": no labels");
+  const double detect_ms = 1000.0 * detect_s / static_cast<double>(score.images);
+
+  if (options.json) {
+    const nlohmann::json out = {
+        {"images", score.images},
+        {"green_positives", score.green_positives},
+        {"green_recall", score.green_recall},
+        {"green_p50_px", score.green_error_px.p50},
+        {"green_p95_px", score.green_error_px.p95},
+        {"green_max_px", score.green_error_px.max},
+        {"yellow_positives", score.yellow_positives},
+        {"yellow_recall", score.yellow_recall},
+        {"yellow_p50", score.yellow_error_units.p50},
+        {"yellow_p95", score.yellow_error_units.p95},
+        {"yellow_max", score.yellow_error_units.max},
+        {"empty_images", score.empty_images},
+        {"empty_images_with_distractors", score.empty_with_distractors},
+        {"false_positives", score.false_positives},
+        {"false_positive_rate", score.false_positive_rate},
+        {"green_false_positive_rate", score.green_false_positive_rate},
+        {"yellow_false_positive_rate", score.yellow_false_positive_rate},
+        {"min_green_visible", options.min_green_visible},
+        {"min_yellow_pixels", options.min_yellow_pixels},
+        {"detect_ms_mean", detect_ms}};
+    std::printf("%s\n", out.dump().c_str());
+  } else {
+    std::printf("vision-eval: %zu images in %s\n", score.images, options.data_dir.c_str());
+    std::printf("  green   recall %6.2f %% (%zu of %zu with >= %.0f %% visible)   error px    "
+                "P50 %.2f  P95 %.2f  max %.2f\n",
+                100.0 * score.green_recall, score.green_detected, score.green_positives,
+                100.0 * options.min_green_visible, score.green_error_px.p50,
+                score.green_error_px.p95, score.green_error_px.max);
+    std::printf("  yellow  recall %6.2f %% (%zu of %zu with >= %d band pixels)   error units "
+                "P50 %.0f  P95 %.0f  max %.0f\n",
+                100.0 * score.yellow_recall, score.yellow_detected, score.yellow_positives,
+                options.min_yellow_pixels, score.yellow_error_units.p50,
+                score.yellow_error_units.p95, score.yellow_error_units.max);
+    std::printf("  false positives %.2f %% (%zu of %zu images with no landmark in view, %zu of "
+                "them showing distractors)\n",
+                100.0 * score.false_positive_rate, score.false_positives, score.empty_images,
+                score.empty_with_distractors);
+    std::printf("  reported while not in view: green %.2f %% (%zu of %zu), yellow %.2f %% (%zu of "
+                "%zu)\n",
+                100.0 * score.green_false_positive_rate, score.green_false, score.green_absent,
+                100.0 * score.yellow_false_positive_rate, score.yellow_false, score.yellow_absent);
+    std::printf("  detection %.4f ms per frame (mean, one thread, image decoding excluded)\n",
+                detect_ms);
+  }
+  if (options.show_misses > 0) {
+    std::stable_sort(misses.begin(), misses.end(),
+                     [](const Miss& a, const Miss& b) { return a.badness > b.badness; });
+    const auto shown = std::min<std::size_t>(misses.size(), options.show_misses);
+    std::fprintf(stderr, "%zu misses or large errors; the worst %zu:\n", misses.size(), shown);
+    for (std::size_t k = 0; k < shown; ++k) std::fprintf(stderr, "  %s\n", misses[k].what.c_str());
+  }
+  return 0;
+}
+
+const speedy::cli::CommandRegistration kRegistration{"", [](CLI::App& parent, int& exit_code) {
+  auto* command = parent.add_subcommand(
+      "vision-eval", "Score the landmark detector on a labelled image set (speedy dataset)");
+  auto options = std::make_shared<EvalOptions>();
+  command->add_option("--data", options->data_dir, "Folder with labels.jsonl and its images")
+      ->required();
+  command->add_flag("--json", options->json, "Print one JSON object");
+  command->add_option("--min-visible", options->min_green_visible,
+                      "Green counts for recall from this visible share (default 0.05)")
+      ->check(CLI::Range(0.0, 1.0));
+  command->add_option("--min-yellow-pixels", options->min_yellow_pixels,
+                      "Yellow counts for recall from this many band pixels (default 100)")
+      ->check(CLI::NonNegativeNumber);
+  command->add_option("--show-misses", options->show_misses,
+                      "List up to N misses, large errors and false positives on stderr")
+      ->check(CLI::NonNegativeNumber);
+  command->callback([options, &exit_code] { exit_code = runVisionEval(*options); });
+}};
+
+}  // namespace

@@ -2,9 +2,10 @@
 // <= 0.15 ms) over a set of representative frames, and the vision server's request round trip on
 // loopback through the real client (target p99 <= 1 ms).
 //
-// Frames: the images of a labelled set with --data DIR (e.g. `speedy dataset` output), else
-// synthetic scenes (controller/vision/synthetic_scene.hpp: landmarks near, far, partial and absent,
-// distractors, random lighting).
+// Frames: by default rendered views of the lab (the poses and random lighting of `speedy dataset`:
+// landmarks near, far, partial and absent, distractors); the images of a labelled set with
+// --data DIR; or synthetic scenes with --synthetic (controller/vision/synthetic_scene.hpp), which
+// is also the fallback when OSMesa cannot render here.
 
 #include <algorithm>
 #include <chrono>
@@ -20,12 +21,17 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "cli_util.hpp"
 #include "command_registry.hpp"
 #include "speedy/controller/vision/landmark_detector.hpp"
 #include "speedy/controller/vision/synthetic_scene.hpp"
 #include "speedy/controller/vision/vision_client.hpp"
 #include "speedy/controller/vision/vision_evaluation.hpp"
 #include "speedy/controller/vision/vision_server.hpp"
+#include "speedy/render/dataset_poses.hpp"
+#include "speedy/render/lab_renderer.hpp"
+#include "speedy/render/lighting.hpp"
+#include "speedy/world/map_loader.hpp"
 
 namespace {
 
@@ -37,6 +43,8 @@ using Clock = std::chrono::steady_clock;
 struct BenchOptions {
   bool json = false;
   std::string data_dir;
+  std::string map_path;
+  bool synthetic = false;
   int frames = 200;
   double min_seconds = 2.0;
   int requests = 5000;
@@ -66,13 +74,33 @@ std::vector<cv::Mat> loadFrames(const BenchOptions& options, std::string& source
     }
     if (frames.empty()) throw std::runtime_error("--data: no .png images in " + images.string());
     source = "images of " + options.data_dir;
-  } else {
-    for (int k = 0; k < options.frames; ++k) {
-      frames.push_back(
-          renderSyntheticScene(randomSyntheticScene(1, static_cast<std::uint64_t>(k))).image_bgr);
-    }
-    source = "synthetic scenes";
+    return frames;
   }
+  if (!options.synthetic) {
+    try {
+      const speedy::world::LabMap map = speedy::world::loadMap(options.map_path);
+      speedy::render::LabRenderer renderer(map);
+      for (int k = 0; k < options.frames; ++k) {
+        const auto index = static_cast<std::uint64_t>(k);
+        const auto pose = speedy::render::sampleDatasetPose(map, renderer.camera(), 1, index);
+        frames.push_back(renderer
+                             .render(pose.pose, speedy::render::randomLighting(1, index), index,
+                                     false)
+                             .image_bgr);
+      }
+      source = "rendered views of " + options.map_path + ", random lighting";
+      return frames;
+    } catch (const speedy::render::RenderError& error) {
+      std::fprintf(stderr, "bench vision: cannot render (%s); using synthetic scenes\n",
+                   error.what());
+      frames.clear();
+    }
+  }
+  for (int k = 0; k < options.frames; ++k) {
+    frames.push_back(
+        renderSyntheticScene(randomSyntheticScene(1, static_cast<std::uint64_t>(k))).image_bgr);
+  }
+  source = "synthetic scenes";
   return frames;
 }
 
@@ -180,10 +208,13 @@ const speedy::cli::CommandRegistration kRegistration{"bench", [](CLI::App& paren
   auto* command = parent.add_subcommand(
       "vision", "Landmark detection time per frame and vision server round trip");
   auto options = std::make_shared<BenchOptions>();
+  options->map_path = speedy::cli::defaultMapPath().string();
   command->add_flag("--json", options->json, "Print one JSON object");
   command->add_option("--data", options->data_dir,
-                      "Take the frames from DIR/images (a speedy dataset) instead of synthetic "
-                      "scenes");
+                      "Take the frames from DIR/images (a speedy dataset) instead of rendering");
+  command->add_option("--map", options->map_path, "Map to render the frames in (maps/lab.map)");
+  command->add_flag("--synthetic", options->synthetic,
+                    "Synthetic scenes instead of rendered frames");
   command->add_option("--frames", options->frames, "Frames in the set (default 200)")
       ->check(CLI::Range(1, 100000));
   command->add_option("--seconds", options->min_seconds, "Detect for at least this long (2)")

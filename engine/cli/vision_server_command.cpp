@@ -42,8 +42,8 @@ int runVisionServer(const ServerOptions& options) {
   VisionServer server(*camera, config);
   speedy::hw::installShutdownHandlers();
   const int port = server.start();
-  spdlog::info("vision server on {}:{}, camera {} ({}), {} frames/s at most{}",
-               options.bind_address, port, options.camera, camera->name(), options.fps,
+  spdlog::info("vision server on {}:{}, camera {}, {} frames/s at most{}", options.bind_address,
+               port, camera->name(), options.fps,
                options.exit_on_finish ? ", exits on finish" : "");
 
   while (!speedy::hw::shutdownRequested()) {

@@ -26,6 +26,7 @@
 namespace {
 
 namespace fs = std::filesystem;
+using speedy::controller::Landmark;
 using speedy::controller::Observation;
 using namespace speedy::controller::vision;
 
@@ -118,15 +119,29 @@ int runVisionEval(const EvalOptions& options) {
     if (options.show_misses > 0) {
       const ImageTruth& truth = label.truth;
       auto describe = [](const Observation& o) { return fmt::format("({} {})", o.x, o.y); };
+      // Every blob the detector weighed, with its floor footprint and verdict: why it erred.
+      auto blobs = [&detector](Landmark landmark) {
+        std::string text;
+        for (const BlobReport& blob : detector.lastBlobs()) {
+          if (blob.landmark != landmark) continue;
+          text += fmt::format("\n      blob at ({},{}) {}x{} px, {} px, floor {:.0f}x{:.0f} mm "
+                              "{:.0f} cm2: {}",
+                              blob.box_px.x, blob.box_px.y, blob.box_px.width, blob.box_px.height,
+                              blob.area_px, blob.floor_long_mm, blob.floor_short_mm,
+                              blob.floor_area_mm2 / 100.0, blob.verdict);
+        }
+        return text;
+      };
       if (truth.green.seen() && truth.green_visible_fraction >= options.min_green_visible) {
         const double error = detection.green.seen()
                                  ? std::hypot(detection.green.x - truth.green.x,
                                               detection.green.y - truth.green.y)
                                  : 1e6;
         if (error > 3.0) {
-          misses.push_back({fmt::format("{}: green truth {} visible {:.2f} found {}", label.file,
-                                        describe(truth.green), truth.green_visible_fraction,
-                                        describe(detection.green)),
+          misses.push_back({fmt::format("{}: green truth {} visible {:.2f} found {}{}",
+                                        label.file, describe(truth.green),
+                                        truth.green_visible_fraction, describe(detection.green),
+                                        blobs(Landmark::kGreen)),
                             error});
         }
       }
@@ -141,15 +156,15 @@ int runVisionEval(const EvalOptions& options) {
         }
       }
       if (!truth.green.seen() && detection.green.seen()) {
-        misses.push_back({fmt::format("{}: green false positive at {} (distractor pixels {})",
+        misses.push_back({fmt::format("{}: green false positive at {} (distractor pixels {}){}",
                                       label.file, describe(detection.green),
-                                      truth.distractor_pixels),
+                                      truth.distractor_pixels, blobs(Landmark::kGreen)),
                           1e7});
       }
       if (!truth.yellow.seen() && detection.yellow.seen()) {
-        misses.push_back({fmt::format("{}: yellow false positive at {} (distractor pixels {})",
+        misses.push_back({fmt::format("{}: yellow false positive at {} (distractor pixels {}){}",
                                       label.file, describe(detection.yellow),
-                                      truth.distractor_pixels),
+                                      truth.distractor_pixels, blobs(Landmark::kYellow)),
                           1e7});
       }
     }

@@ -97,12 +97,12 @@ TEST(LandmarkDetector, GreenToTheLeftHasASmallerX) {
 }
 
 TEST(LandmarkDetector, NearGreenIsLowInTheImage) {
-  const LandmarkDetection near = detectScene(landmarksAhead(45.0));
+  const LandmarkDetection near = detectScene(landmarksAhead(30.0));
   ASSERT_TRUE(near.green.seen());
-  EXPECT_GT(near.green.y, 200);  // the navigation's "close to the rectangle" (y > 220) is near
-  const LandmarkDetection far = detectScene(landmarksAhead(135.0));
+  EXPECT_GT(near.green.y, 190);  // the navigation's "close to the rectangle" is y > 220
+  const LandmarkDetection far = detectScene(landmarksAhead(125.0));
   ASSERT_TRUE(far.green.seen());
-  EXPECT_LT(far.green.y, 40);
+  EXPECT_LT(far.green.y, 20);
 }
 
 TEST(LandmarkDetector, TapeCutByEachImageBorder) {
@@ -110,11 +110,11 @@ TEST(LandmarkDetector, TapeCutByEachImageBorder) {
     const char* where;
     double forward_cm, left_cm, yaw_deg;
   };
-  const std::vector<Case> cases = {{"left border", 80.0, 33.0, 0.0},
-                                   {"right border", 80.0, -33.0, 0.0},
-                                   {"top border", 142.0, 0.0, 0.0},
-                                   {"bottom border", 38.0, 0.0, 0.0},
-                                   {"bottom-left corner", 42.0, 22.0, 30.0}};
+  const std::vector<Case> cases = {{"left border", 80.0, 38.0, 0.0},
+                                   {"right border", 80.0, -42.0, 0.0},
+                                   {"top border", 138.0, 0.0, 0.0},
+                                   {"bottom border", 20.0, 0.0, 0.0},
+                                   {"bottom-left corner", 28.0, 22.0, 30.0}};
   for (const Case& c : cases) {
     SyntheticFrame frame;
     const LandmarkDetection detection =
@@ -240,7 +240,7 @@ TEST(LandmarkDetector, YellowInAShadowIsStillFound) {
 TEST(LandmarkDetector, YellowOffCentreMapsToUnits) {
   SyntheticScene scene;
   FloorRect strip;  // a strip under the camera, running ahead, 6 cm to the left
-  strip.centre_forward_cm = 60.0;
+  strip.centre_forward_cm = 35.0;
   strip.centre_left_cm = 6.0;
   strip.length_cm = 60.0;
   strip.width_cm = 5.0;

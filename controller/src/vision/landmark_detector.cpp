@@ -145,6 +145,12 @@ cv::Point2d imageToFloorMm(const FloorView& view, cv::Point2d image_px) {
   return {range * forward, -range * x};
 }
 
+double floorMmPerPixelRow(const FloorView& view, cv::Point2d image_px) {
+  const cv::Point2d here = imageToFloorMm(view, image_px);
+  const cv::Point2d below = imageToFloorMm(view, {image_px.x, image_px.y + 1.0});
+  return std::hypot(here.x - below.x, here.y - below.y);
+}
+
 LandmarkDetector::LandmarkDetector(DetectorParams params)
     : params_(params), open_kernel_(cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3))) {}
 
@@ -249,13 +255,21 @@ Observation LandmarkDetector::findGreen(double taken_at_s) {
   cv::findContours(green_mask_, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
   // Areas in half-resolution pixels; one is four full-resolution pixels.
   const double min_area = params_.green_min_area_px / 4.0;
-  const double slack_mm = params_.footprint_margin_mm;
   const double rectangle_area_mm2 = params_.green_length_mm * params_.green_depth_mm;
-  const double max_long_mm =
-      std::hypot(params_.green_length_mm, params_.green_depth_mm) + slack_mm;
-  const double max_short_mm = params_.green_depth_mm + slack_mm;
-  const double max_area_mm2 =
-      (params_.green_length_mm + slack_mm) * (params_.green_depth_mm + slack_mm);
+  // The largest footprint a piece of the rectangle may show with its far edge at full-resolution
+  // row `top_row_px`: the margin grows with the floor a pixel covers there (far away, one pixel of
+  // blur or quantisation is a few centimetres of floor).
+  struct Limits {
+    double long_mm, short_mm, area_mm2;
+  };
+  const auto limitsAt = [this](double column_px, double top_row_px) {
+    const double slack_mm = params_.footprint_margin_mm +
+                            params_.footprint_margin_px *
+                                floorMmPerPixelRow(params_.floor_view, {column_px, top_row_px});
+    return Limits{std::hypot(params_.green_length_mm, params_.green_depth_mm) + slack_mm,
+                  params_.green_depth_mm + slack_mm,
+                  (params_.green_length_mm + slack_mm) * (params_.green_depth_mm + slack_mm)};
+  };
   const double min_area_mm2 = params_.green_min_floor_share * rectangle_area_mm2;
   const double min_isolated_area_mm2 = params_.green_min_isolated_floor_share * rectangle_area_mm2;
 
@@ -266,6 +280,7 @@ Observation LandmarkDetector::findGreen(double taken_at_s) {
     cv::Rect box;
     BlobMoments blob;
     double solidity = 0.0;
+    Limits limits{};
     bool oversize = false;  // larger on the floor than the rectangle: never a piece either
     bool exact = false;     // `blob` from the pixels, not just the outline
     bool plausible = false;
@@ -286,8 +301,11 @@ Observation LandmarkDetector::findGreen(double taken_at_s) {
                       static_cast<int>(4.0 * candidate.blob.area_px), floor.long_mm,
                       floor.short_mm, floor.area_mm2, ""};
     const bool at_border = touchesBorder(candidate.box, kHalfWidthPx, kHalfHeightPx);
-    candidate.oversize = floor.long_mm > max_long_mm || floor.short_mm > max_short_mm ||
-                         floor.area_mm2 > max_area_mm2;
+    candidate.limits = limitsAt(2.0 * (candidate.box.x + candidate.box.width / 2.0),
+                                2.0 * candidate.box.y);
+    candidate.oversize = floor.long_mm > candidate.limits.long_mm ||
+                         floor.short_mm > candidate.limits.short_mm ||
+                         floor.area_mm2 > candidate.limits.area_mm2;
     if (candidate.oversize) {
       report.verdict = "larger on the floor than the rectangle";
     } else if (candidate.solidity < params_.green_min_solidity) {
@@ -371,7 +389,9 @@ Observation LandmarkDetector::findGreen(double taken_at_s) {
     const auto& piece = contours[candidate.contour_index];
     both.insert(both.end(), piece.begin(), piece.end());
     const Footprint together = footprint(both, 2.0, 0);
-    return together.long_mm <= max_long_mm && together.short_mm <= max_short_mm;
+    const cv::Rect joined = main->box | candidate.box;
+    const Limits limits = limitsAt(2.0 * (joined.x + joined.width / 2.0), 2.0 * joined.y);
+    return together.long_mm <= limits.long_mm && together.short_mm <= limits.short_mm;
   };
   // Exact pixel moments (holes excluded) for what is reported.
   double area = 0.0, sum_x = 0.0, sum_y = 0.0;

@@ -234,15 +234,15 @@ SyntheticScene randomSyntheticScene(std::uint64_t seed, std::uint64_t index) {
   if (kind < 0.7) {
     // The green rectangle somewhere ahead, its strip running towards the robot.
     FloorRect green;
-    green.centre_forward_cm = uniform(45.0, 150.0);
-    green.centre_left_cm = uniform(-50.0, 50.0);
+    green.centre_forward_cm = uniform(30.0, 140.0);
+    green.centre_left_cm = uniform(-45.0, 45.0);
     green.yaw_deg = uniform(-60.0, 60.0);
     scene.green = green;
     scene.yellow = yellowStripTowardsRobot(green);
   } else if (kind < 0.85) {
     // On the strip, the rectangle behind or beyond the view.
     FloorRect strip;
-    strip.centre_forward_cm = uniform(30.0, 60.0);
+    strip.centre_forward_cm = uniform(20.0, 45.0);
     strip.centre_left_cm = uniform(-10.0, 10.0);
     strip.yaw_deg = uniform(-30.0, 30.0);
     strip.length_cm = 60.0;

@@ -50,18 +50,23 @@ int yellowUnitsFromPixelX(double x_px);
 
 // Where the camera looks at the floor, for the footprint checks: a pinhole camera with its principal
 // point at the image centre, `camera_height_mm` above the floor, its axis `tilt_down_deg` below the
-// horizontal. The defaults are the rendered camera's (render/camera_model.hpp), which SPEC section
-// 2's 40..140 cm view determines; a real camera needs its own.
+// horizontal. The defaults are the rendered camera's (render/camera_model.hpp: the lens 320 mm high,
+// the view 40..140 cm from the lens, SPEC section 2); keep them equal, and give a real camera its
+// own.
 struct FloorView {
-  double camera_height_mm = 400.0;
-  double tilt_down_deg = 30.4727;
-  double focal_length_px = 463.1;
+  double camera_height_mm = 320.0;
+  double tilt_down_deg = 33.1715;
+  double focal_length_px = 330.44;  // 120 / tan(39.9171 deg / 2)
 };
 
 // The floor point (forward_mm, left_mm from the point below the camera) seen at a full-resolution
 // pixel (x right, y down, pixel centres at integers). A pixel at or above the horizon gives a point
 // 1000 m away.
 cv::Point2d imageToFloorMm(const FloorView& view, cv::Point2d image_px);
+
+// The floor distance (mm) between the points seen at `image_px` and one row below it: what one
+// pixel of the image spans on the floor there, along the view.
+double floorMmPerPixelRow(const FloorView& view, cv::Point2d image_px);
 
 struct DetectorParams {
   // --- Colour tests, on white-balanced channels (ratios are brightness-invariant) ---
@@ -91,6 +96,9 @@ struct DetectorParams {
   // 1.4 m, blur, the half-resolution mask): its width at most depth + margin, its diameter at most
   // the diagonal + margin, its area at most (length + margin) x (depth + margin).
   double footprint_margin_mm = 30.0;
+  // ... plus this many full-resolution pixels' worth of floor at the blob's far edge: far away a
+  // pixel spans about 2 cm of floor, and blur and the half-resolution mask add about a pixel.
+  double footprint_margin_px = 1.0;
   // The yellow strip's footprint above the band at most this wide (the tape is 50 mm; a mat or a
   // box is wider), and at least this wide unless it runs into green (a thin line along the image's
   // lower edge is an edge of something else; the strip's stub under the rectangle is not).

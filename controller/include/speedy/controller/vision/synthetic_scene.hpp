@@ -1,7 +1,7 @@
 #pragma once
 // Synthetic webcam frames with exact ground truth, for the detector's tests and the vision benchmark
 // where no rendered set is at hand: a mottled grey floor seen through a pinhole camera tilted down at
-// it (the view spans about 40..140 cm ahead, SPEC section 2), the green rectangle and the yellow strip
+// it (the view spans 40..140 cm from the lens, SPEC section 2), the green rectangle and the yellow strip
 // drawn as floor polygons in perspective, coloured distractor shapes and grey occluders drawn in the
 // image, then lighting effects. The truth comes from the drawn tape masks, not from colour tests.
 //
@@ -20,12 +20,12 @@ namespace speedy::controller::vision {
 
 // Pinhole camera above the floor, looking ahead and down. Floor points are (forward_cm, left_cm)
 // from the point on the floor under the camera.
-// The defaults are the rendered camera's (render/camera_model.hpp): 40 cm high, tilted 30.47 deg,
-// 463.1 px focal length, so the view spans 40..140 cm ahead.
+// The defaults are the rendered camera's (render/camera_model.hpp): 32 cm high, tilted 33.17 deg,
+// 330.4 px focal length, so the view spans 24..136 cm ahead of the point below the lens.
 struct FloorCamera {
-  double height_cm = 40.0;
-  double tilt_down_deg = 30.4727;
-  double focal_px = 463.1;
+  double height_cm = 32.0;
+  double tilt_down_deg = 33.1715;
+  double focal_px = 330.44;
 
   // Image position (x right, y down, 320x240) of a floor point. Points closer than about -35 cm
   // (behind the camera plane) have no image; callers keep their scenes ahead of the robot.

@@ -36,13 +36,14 @@ Throughput measure(const world::LabMap& map, const BenchTrialOptions& options, i
   engine::TrialLimits limits;
   limits.max_time_s = options.max_time_s;
   std::unique_ptr<engine::SimTrialRunner> runner;
+  const world::ReachableFloor floor = world::reachableFromHome(map);
   Throughput throughput;
   const auto start = std::chrono::steady_clock::now();
   throughput.peak_rss_mb = engine::runInWorkers(
       indices, {jobs}, [&] { runner = std::make_unique<engine::SimTrialRunner>(map); },
       [&](std::uint64_t index) {
         const engine::SimTrialConfig config = engine::batchTrialConfig(
-            map, 7, index, controller::Profile::kImproved, engine::LightingMode::kNominal, limits);
+            map, floor, 7, index, controller::Profile::kImproved, engine::LightingMode::kNominal, limits);
         return engine::toJson(runner->run(config));
       },
       [&](const nlohmann::json& record) {

@@ -136,7 +136,7 @@ int runDock(const DockOptions& options) {
   config.lighting = engine::parseLightingMode(options.lighting);
   config.limits.max_time_s = options.max_time_s;
   if (options.start == "random") {
-    config.start = engine::sampleStartPose(map, options.seed, 0);
+    config.start = engine::sampleStartPose(map, world::reachableFromHome(map), options.seed, 0);
   } else if (!options.start.empty()) {
     config.start = parsePose(options.start, "--start");
   }

@@ -152,10 +152,11 @@ BatchReport runBatch(const BatchConfig& config, const ProgressFn& progress) {
   std::unique_ptr<SimTrialRunner> runner;  // made in each worker, never in the parent
   BatchReport report;
   std::size_t finished = all.size() - pending.size();
+  const world::ReachableFloor floor = world::reachableFromHome(map);
   const WorkerInitFn init = [&] { runner = std::make_unique<SimTrialRunner>(map); };
   const WorkerTaskFn task = [&](std::uint64_t index) {
     const SimTrialConfig trial =
-        batchTrialConfig(map, config.seed, index, config.profile, config.lighting, config.limits);
+        batchTrialConfig(map, floor, config.seed, index, config.profile, config.lighting, config.limits);
     nlohmann::json record = toJson(runner->run(trial));
     record["index"] = index;
     record["trial_seed"] = trial.seed;

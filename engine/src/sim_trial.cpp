@@ -48,14 +48,17 @@ std::string toString(LightingMode mode) {
   return mode == LightingMode::kNominal ? "nominal" : "random";
 }
 
-robot::Pose2D sampleStartPose(const world::LabMap& map, std::uint64_t seed, std::uint64_t index) {
+robot::Pose2D sampleStartPose(const world::LabMap& map, const world::ReachableFloor& floor,
+                              std::uint64_t seed, std::uint64_t index) {
   std::mt19937_64 random = robot::makeRandomStream(seed, "start-pose", index);
   std::uniform_real_distribution<double> x_mm(map.min_pos.x_mm, map.max_pos.x_mm);
   std::uniform_real_distribution<double> y_mm(map.min_pos.y_mm, map.max_pos.y_mm);
   std::uniform_real_distribution<double> heading_deg(-180.0, 180.0);
   for (int draw = 0; draw < kMaxStartPoseDraws; ++draw) {
     const robot::Pose2D pose{x_mm(random), y_mm(random), heading_deg(random)};
-    if (world::robotFitsAt(map, pose, kStartMarginMm)) return pose;
+    if (floor.contains({pose.x_mm, pose.y_mm}) && world::robotFitsAt(map, pose, kStartMarginMm)) {
+      return pose;
+    }
   }
   throw std::invalid_argument(map.source + ": no free floor found for a start pose");
 }
@@ -105,11 +108,12 @@ TrialResult SimTrialRunner::run(const SimTrialConfig& config) {
   return runDockingLoop(base, vision, controller, &*map_.dock, truth, options);
 }
 
-SimTrialConfig batchTrialConfig(const world::LabMap& map, std::uint64_t seed, std::uint64_t index,
+SimTrialConfig batchTrialConfig(const world::LabMap& map, const world::ReachableFloor& floor,
+                                std::uint64_t seed, std::uint64_t index,
                                 controller::Profile profile, LightingMode lighting,
                                 const TrialLimits& limits) {
   SimTrialConfig config;
-  config.start = sampleStartPose(map, seed, index);
+  config.start = sampleStartPose(map, floor, seed, index);
   config.seed = robot::deriveSeed(seed, "trial", index);
   config.profile = profile;
   config.lighting = lighting;

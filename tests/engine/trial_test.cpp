@@ -6,6 +6,7 @@
 
 #include "speedy/engine/batch.hpp"
 #include "speedy/world/map_loader.hpp"
+#include "speedy/world/reachable_floor.hpp"
 
 namespace speedy::engine {
 namespace {
@@ -40,7 +41,8 @@ TEST(SimTrial, FacingTheGreenRectangleOneMetreAwayDocksInBothProfiles) {
 TEST(SimTrial, TheSameTrialTwiceGivesIdenticalRecordsApartFromWallClock) {
   const world::LabMap& map = labRunner().map();
   const SimTrialConfig config =
-      batchTrialConfig(map, 5, 2, controller::Profile::kImproved, LightingMode::kRandom, {60.0, 60.0});
+      batchTrialConfig(map, world::reachableFromHome(map), 5, 2, controller::Profile::kImproved,
+                       LightingMode::kRandom, {60.0, 60.0});
   const nlohmann::json first = withoutWallClock(toJson(labRunner().run(config)));
   const nlohmann::json second = withoutWallClock(toJson(labRunner().run(config)));
   EXPECT_EQ(first, second);
@@ -63,14 +65,28 @@ TEST(SimTrial, AStallAgainstAWallWhileFollowingYellowIsNotDocked) {
 
 TEST(SimTrial, StartPosesAreOnFreeFloorAndDependOnlyOnSeedAndIndex) {
   const world::LabMap& map = labRunner().map();
+  const world::ReachableFloor floor = world::reachableFromHome(map);
   for (std::uint64_t index = 0; index < 50; ++index) {
-    const robot::Pose2D pose = sampleStartPose(map, 9, index);
+    const robot::Pose2D pose = sampleStartPose(map, floor, 9, index);
     EXPECT_TRUE(world::robotFitsAt(map, pose, kStartMarginMm));
-    const robot::Pose2D again = sampleStartPose(map, 9, index);
+    const robot::Pose2D again = sampleStartPose(map, floor, 9, index);
     EXPECT_EQ(pose.x_mm, again.x_mm);
     EXPECT_EQ(pose.heading_deg, again.heading_deg);
   }
-  EXPECT_NE(sampleStartPose(map, 9, 0).x_mm, sampleStartPose(map, 10, 0).x_mm);
+  EXPECT_NE(sampleStartPose(map, floor, 9, 0).x_mm, sampleStartPose(map, floor, 10, 0).x_mm);
+}
+
+TEST(SimTrial, StartPosesAreInsideTheRoom) {
+  // lab.map's bounds reach 750 mm south of the room (the door's recess): free floor outside the
+  // walls, where the robot would never see the landmark.
+  const world::LabMap& map = labRunner().map();
+  const world::ReachableFloor floor = world::reachableFromHome(map);
+  for (std::uint64_t index = 0; index < 500; ++index) {
+    const robot::Pose2D pose = sampleStartPose(map, floor, 3, index);
+    const bool in_room = pose.y_mm > 0.0 || (pose.x_mm > 6000.0 && pose.x_mm < 6900.0);
+    EXPECT_TRUE(in_room) << "trial " << index << " starts outside the room at (" << pose.x_mm
+                         << ", " << pose.y_mm << ")";
+  }
 }
 
 TEST(DockError, MeasuresFromTheDockedPose) {

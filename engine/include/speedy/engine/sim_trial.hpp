@@ -12,6 +12,7 @@
 #include "speedy/engine/trial.hpp"
 #include "speedy/render/lighting.hpp"
 #include "speedy/world/lab_map.hpp"
+#include "speedy/world/reachable_floor.hpp"
 #include "speedy/world/sim_world.hpp"
 
 namespace speedy::render {
@@ -36,10 +37,12 @@ struct SimTrialConfig {
   std::optional<std::filesystem::path> video_path;
 };
 
-// Draws a start pose uniformly over the free floor (the robot's footprint clear of everything by
-// kStartMarginMm), with a uniform heading, from (seed, index) only.
+// Draws a start pose uniformly over the free floor inside the room (`floor`, usually
+// world::reachableFromHome(map); the robot's footprint clear of everything by kStartMarginMm), with
+// a uniform heading, from (seed, index) only.
 inline constexpr double kStartMarginMm = 50.0;
-robot::Pose2D sampleStartPose(const world::LabMap& map, std::uint64_t seed, std::uint64_t index);
+robot::Pose2D sampleStartPose(const world::LabMap& map, const world::ReachableFloor& floor,
+                              std::uint64_t seed, std::uint64_t index);
 
 // Holds what a worker keeps between trials on one map: the map and its render context (created
 // once: an OSMesa context per process).
@@ -62,7 +65,8 @@ class SimTrialRunner {
 
 // The batch's trial `index` with `seed`: its start pose, lighting and simulation seed all derive
 // from (seed, index), so a record never depends on which worker ran it.
-SimTrialConfig batchTrialConfig(const world::LabMap& map, std::uint64_t seed, std::uint64_t index,
+SimTrialConfig batchTrialConfig(const world::LabMap& map, const world::ReachableFloor& floor,
+                                std::uint64_t seed, std::uint64_t index,
                                 controller::Profile profile, LightingMode lighting,
                                 const TrialLimits& limits);
 

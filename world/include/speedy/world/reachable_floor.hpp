@@ -1,0 +1,39 @@
+#pragma once
+// The floor the robot can drive to from inside the room. A map's bounds often hold floor outside
+// its walls (lab.map's bounds reach 750 mm south of the room for the door's recess), where the robot
+// fits but could never have come from; start poses are drawn from this floor only.
+
+#include <cstddef>
+#include <vector>
+
+#include "speedy/world/lab_map.hpp"
+
+namespace speedy::world {
+
+class ReachableFloor {
+ public:
+  // Flood-fills a grid of `cell_mm` cells over the map's bounds from the cells of `seeds`: a cell
+  // joins when the robot fits at its centre (robotFitsAt, no margin, heading 0 or 90 deg) and it
+  // touches a joined cell on a side. Throws std::invalid_argument when the map has no bounds, a
+  // seed lies outside them, or there are no seeds.
+  ReachableFloor(const LabMap& map, const std::vector<Point2>& seeds, double cell_mm = 100.0);
+
+  // True when `point` lies in a reachable cell.
+  bool contains(Point2 point) const;
+  std::size_t reachableCellCount() const { return reachable_cells_; }
+  double cellMm() const { return cell_mm_; }
+
+ private:
+  Point2 origin_;
+  double cell_mm_;
+  int columns_ = 0, rows_ = 0;
+  std::vector<char> reachable_;  // row-major, rows along y
+  std::size_t reachable_cells_ = 0;
+};
+
+// The floor reachable from the map's RobotHome and from the green rectangle's centre (the robot
+// must get there to dock), whichever the map has. Throws std::invalid_argument naming the map when
+// it has neither, or no bounds.
+ReachableFloor reachableFromHome(const LabMap& map);
+
+}  // namespace speedy::world

@@ -1,6 +1,9 @@
+#include <algorithm>
+#include <cmath>
 #include <utility>
 
 #include "speedy/controller/docking_actions.hpp"
+#include "speedy/controller/vision/landmark_detector.hpp"
 
 namespace speedy::controller {
 
@@ -43,6 +46,8 @@ std::string toString(DockingEvent event) {
     case DockingEvent::kPhaseTimeout: return "phase timed out";
     case DockingEvent::kRetry: return "retry";
     case DockingEvent::kGaveUp: return "gave up";
+    case DockingEvent::kTurnAwayStarted: return "turn-away started";
+    case DockingEvent::kFalseGreenIgnored: return "green ignored where approaches lost it";
   }
   return "unknown";
 }
@@ -66,6 +71,7 @@ void DockingBoard::failAttempt(DockingAction& from, bool pan) {
 }
 
 void DockingBoard::failApproach(DockingAction& from, bool pan) {
+  if (settings.false_green_strikes > 0) strikeLostGreen(now_s);
   if (settings.approach_failure_is_retry) {
     failAttempt(from, pan);
     return;
@@ -73,6 +79,51 @@ void DockingBoard::failApproach(DockingAction& from, bool pan) {
   if (pan) pan_requested = true;
   request = Landmark::kGreen;
   handOver(from, *wander);
+}
+
+void DockingBoard::strikeLostGreen(double now_s) {
+  if (!last_green_mm) return;
+  auto place = std::find_if(lost_green_places.begin(), lost_green_places.end(),
+                            [&](const LostGreenPlace& p) {
+                              return cv::norm(p.where_mm - *last_green_mm) <=
+                                     settings.false_green_radius_mm;
+                            });
+  if (place == lost_green_places.end()) {
+    lost_green_places.push_back({*last_green_mm, 0, now_s});
+    place = std::prev(lost_green_places.end());
+  }
+  ++place->strikes;
+  place->last_s = now_s;
+  last_green_mm.reset();
+}
+
+void DockingBoard::clearLostGreen() {
+  if (!last_green_mm) return;
+  std::erase_if(lost_green_places, [&](const LostGreenPlace& p) {
+    return cv::norm(p.where_mm - *last_green_mm) <= settings.false_green_radius_mm;
+  });
+}
+
+bool DockingBoard::isFalseGreen(cv::Point2d where_mm, double now_s) const {
+  return std::any_of(lost_green_places.begin(), lost_green_places.end(),
+                     [&](const LostGreenPlace& p) {
+                       return p.strikes >= settings.false_green_strikes &&
+                              now_s - p.last_s <= settings.false_green_memory_s &&
+                              cv::norm(p.where_mm - where_mm) <= settings.false_green_radius_mm;
+                     });
+}
+
+std::optional<cv::Point2d> greenFloorPointMm(const Observation& green,
+                                             const robot::Pose2D& odometry) {
+  if (green.x == kNotSeen && green.y == kNotSeen) return std::nullopt;
+  const vision::FloorView view;
+  const cv::Point2d floor = vision::imageToFloorMm(view, {static_cast<double>(green.x),
+                                                          static_cast<double>(green.y)});
+  const double forward_mm = floor.x + view.lens_ahead_of_centre_mm;
+  const double heading_rad = odometry.heading_deg * CV_PI / 180.0;
+  return cv::Point2d(
+      odometry.x_mm + std::cos(heading_rad) * forward_mm - std::sin(heading_rad) * floor.y,
+      odometry.y_mm + std::sin(heading_rad) * forward_mm + std::cos(heading_rad) * floor.y);
 }
 
 void DockingBoard::giveUp(DockingAction& from, std::string why) {

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "speedy/controller/docking_constants.hpp"
+#include "speedy/robot/random_stream.hpp"
 
 namespace speedy::controller {
 
@@ -53,6 +54,7 @@ DockingController::DockingController(ControllerConfig config)
   board_.go_to_green = &go_to_green_;
   board_.search_yellow = &search_yellow_;
   board_.keep_yellow = &keep_yellow_;
+  board_.random = robot::makeRandomStream(config_.random_seed, "controller");
 
   if (std::isfinite(board_.settings.vision_freshness_limit_s)) {
     resolver_.addAction(stale_vision_guard_, kStaleVisionGuardPriority);
@@ -122,6 +124,7 @@ CycleRecord DockingController::step(const robot::RobotStatus& status, VisionSour
   last_fired_s_ = status.time_s;
   record.fired = true;
   board_.cycle = record.cycle;
+  board_.now_s = status.time_s;
   board_.events.clear();
 
   // The vision request of this cycle: the landmark the current state asked for.

@@ -37,6 +37,9 @@ std::optional<DesiredMotion> GoToGreenLandmark::fire(const DesiredMotion&,
 
   const Observation green = context.observation(Landmark::kGreen);
   const bool lost = green.x == kNotSeen && green.y == kNotSeen;
+  if (!lost && board_.settings.false_green_strikes > 0) {
+    board_.last_green_mm = greenFloorPointMm(green, context.status.odometry);
+  }
   DesiredMotion desired;
   switch (flag_) {
     case Flag::kGo:
@@ -83,6 +86,7 @@ std::optional<DesiredMotion> GoToGreenLandmark::fire(const DesiredMotion&,
         board_.request = Landmark::kYellow;
         board_.note(DockingEvent::kNearDone);
         board_.search_since_s.reset();  // the search is over: the attempt begins
+        board_.clearLostGreen();
         board_.handOver(*this, *board_.search_yellow);
         return std::nullopt;
       }

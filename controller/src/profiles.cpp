@@ -36,6 +36,12 @@ ProfileSettings settingsFor(Profile profile) {
   settings.search_limit_cycles = kImprovedSearchLimit;
   settings.search_turns_towards_strip = true;
   settings.pan_cycles = kImprovedPanCycles;
+  settings.wander_velocity_mm_s = kImprovedWanderVelocity;
+  settings.turn_away_min_deg = kImprovedTurnAwayMinDeg;
+  settings.turn_away_max_deg = kImprovedTurnAwayMaxDeg;
+  settings.false_green_strikes = kImprovedFalseGreenStrikes;
+  settings.false_green_radius_mm = kImprovedFalseGreenRadiusMm;
+  settings.false_green_memory_s = kImprovedFalseGreenMemoryS;
   return settings;
 }
 

@@ -1,5 +1,10 @@
+#include <algorithm>
+#include <cmath>
+#include <random>
+
 #include "speedy/controller/docking_actions.hpp"
 #include "speedy/controller/docking_constants.hpp"
+#include "speedy/robot/firmware_motion_model.hpp"
 
 namespace speedy::controller {
 
@@ -9,47 +14,77 @@ WanderForGreenLandmark::WanderForGreenLandmark(DockingBoard& board)
 void WanderForGreenLandmark::resetState() {
   flag_ = Flag::kWander;
   counter_ = 0;
+  higher_turn_sign_ = 0;
+  ignoring_false_green_ = false;
 }
 
 DockingState WanderForGreenLandmark::state() const {
   return flag_ == Flag::kPanRotation ? DockingState::kPanRotation : DockingState::kWander;
 }
 
-std::optional<DesiredMotion> WanderForGreenLandmark::fire(const DesiredMotion&,
+std::optional<DesiredMotion> WanderForGreenLandmark::handOverToApproach() {
+  counter_ = 0;
+  board_.request = Landmark::kGreen;
+  flag_ = Flag::kWander;
+  board_.note(DockingEvent::kGreenFound);
+  board_.handOver(*this, *board_.go_to_green);
+  return std::nullopt;
+}
+
+std::optional<DesiredMotion> WanderForGreenLandmark::fire(const DesiredMotion& current_desired,
                                                           const CycleContext& context) {
   beginVisit(context);
+  const ProfileSettings& settings = board_.settings;
   // The search switches both helpers on (they fire from the next cycle: they rank higher).
   if (!board_.stall_recover->isActive()) board_.stall_recover->activate();
   if (!board_.avoid_front->isActive()) board_.avoid_front->activate();
 
   // The search bound covers its approaches that lost the green too, until the rectangle is reached.
   if (!board_.search_since_s) board_.search_since_s = context.nowS();
-  if (context.nowS() - *board_.search_since_s > board_.settings.search_timeout_s) {
+  if (context.nowS() - *board_.search_since_s > settings.search_timeout_s) {
     board_.note(DockingEvent::kPhaseTimeout);
     board_.giveUp(*this, "no green landmark found within the search time limit");
     return std::nullopt;
   }
 
+  const robot::Pose2D& odometry = context.status.odometry;
+
   const Observation green = context.observation(Landmark::kGreen);
-  const bool seen = green.x != kNotSeen || green.y != kNotSeen;
+  const bool in_view = green.x != kNotSeen || green.y != kNotSeen;
+  const bool ignored = in_view && settings.false_green_strikes > 0 &&
+                       board_.isFalseGreen(*greenFloorPointMm(green, odometry), context.nowS());
+  if (ignored && !ignoring_false_green_) board_.note(DockingEvent::kFalseGreenIgnored);
+  ignoring_false_green_ = ignored;
+  const bool seen = in_view && !ignored;
   if (board_.pan_requested) {
     if (flag_ != Flag::kPanRotation) board_.note(DockingEvent::kPanStarted);
     flag_ = Flag::kPanRotation;
+  }
+
+  // A turn of a higher priority that has just ended starts the turn-away, onwards the way it
+  // turned (never back towards the obstacle).
+  if (settings.turn_away_max_deg > 0.0 && flag_ != Flag::kPanRotation) {
+    const DesiredChannel& higher_turn = current_desired.deltaHeading();
+    if (higher_turn.isSet() && higher_turn.value() != 0.0) {
+      higher_turn_sign_ = higher_turn.value() > 0.0 ? 1 : -1;
+    } else if (higher_turn_sign_ != 0) {
+      std::uniform_real_distribution<double> more_deg(settings.turn_away_min_deg,
+                                                      settings.turn_away_max_deg);
+      turn_away_target_deg_ =
+          robot::wrapDeg(odometry.heading_deg + higher_turn_sign_ * more_deg(board_.random));
+      higher_turn_sign_ = 0;
+      flag_ = Flag::kTurnAway;
+      counter_ = 0;
+      board_.note(DockingEvent::kTurnAwayStarted);
+    }
   }
 
   DesiredMotion desired;
   switch (flag_) {
     case Flag::kPanRotation:
       board_.pan_requested = false;
-      if (seen) {
-        counter_ = 0;
-        board_.request = Landmark::kGreen;
-        flag_ = Flag::kWander;
-        board_.note(DockingEvent::kGreenFound);
-        board_.handOver(*this, *board_.go_to_green);
-        return std::nullopt;
-      }
-      if (++counter_ == board_.settings.pan_cycles) {
+      if (seen) return handOverToApproach();
+      if (++counter_ == settings.pan_cycles) {
         counter_ = 0;
         flag_ = Flag::kWander;
         board_.note(DockingEvent::kPanFinished);
@@ -58,16 +93,21 @@ std::optional<DesiredMotion> WanderForGreenLandmark::fire(const DesiredMotion&,
       desired.setVel(0.0);
       desired.setDeltaHeading(kWanderAngle);
       break;
-    case Flag::kWander:
-      if (seen) {
-        counter_ = 0;
-        board_.request = Landmark::kGreen;
-        flag_ = Flag::kWander;
-        board_.note(DockingEvent::kGreenFound);
-        board_.handOver(*this, *board_.go_to_green);
-        return std::nullopt;
+    case Flag::kTurnAway: {
+      if (seen) return handOverToApproach();
+      const double remaining_deg = robot::wrapDeg(turn_away_target_deg_ - odometry.heading_deg);
+      if (std::abs(remaining_deg) > kTurnAwayDoneDeg && ++counter_ <= kTurnAwayMaxCycles) {
+        desired.setVel(0.0);
+        desired.setDeltaHeading(std::clamp(remaining_deg, -1.0 * kWanderAngle, 1.0 * kWanderAngle));
+        break;
       }
-      desired.setVel(kWanderVelocity);
+      counter_ = 0;
+      flag_ = Flag::kWander;
+      [[fallthrough]];
+    }
+    case Flag::kWander:
+      if (seen) return handOverToApproach();
+      desired.setVel(settings.wander_velocity_mm_s);
       desired.setDeltaHeading(0.0);
       break;
   }

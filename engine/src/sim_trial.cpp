@@ -96,6 +96,7 @@ TrialResult SimTrialRunner::run(const SimTrialConfig& config) {
   controller::vision::CameraVision vision(camera, {}, [&world] { return world.timeS(); });
   controller::ControllerConfig controller_config;
   controller_config.profile = config.profile;
+  controller_config.random_seed = robot::deriveSeed(config.seed, "controller");
   controller::DockingController controller(controller_config);
 
   LoopOptions options;

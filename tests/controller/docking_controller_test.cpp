@@ -118,18 +118,18 @@ TEST(DockingControllerTest, RecordsTellWhatFiredAndWhatWasSent) {
   ASSERT_EQ(first.firings.size(), 4u);
   EXPECT_EQ(first.firings[3].priority, kWanderForGreenLandmarkPriority);
   ASSERT_TRUE(first.firings[3].desired.has_value());
-  EXPECT_DOUBLE_EQ(first.firings[3].desired->vel().value(), kWanderVelocity);
+  EXPECT_DOUBLE_EQ(first.firings[3].desired->vel().value(), kImprovedWanderVelocity);
   const std::vector<MotionCommand> commands = {
-      MotionCommand::maxVelocity(400.0), MotionCommand::velocity(120.0),
+      MotionCommand::maxVelocity(400.0), MotionCommand::velocity(kImprovedWanderVelocity),
       MotionCommand::maxRotVelocity(20.0), MotionCommand::rotVelocity(0.0)};
   EXPECT_EQ(first.commands, commands);
-  EXPECT_DOUBLE_EQ(first.commanded_vel_mm_s, 120.0);
+  EXPECT_DOUBLE_EQ(first.commanded_vel_mm_s, kImprovedWanderVelocity);
   EXPECT_EQ(first.observations.size(), 1u);
   EXPECT_TRUE(first.observation_fresh);
 
   const CycleRecord& second = h.cycle();
   EXPECT_EQ(second.cycle, 1u);
-  const std::vector<MotionCommand> steady = {MotionCommand::velocity(120.0),
+  const std::vector<MotionCommand> steady = {MotionCommand::velocity(kImprovedWanderVelocity),
                                              MotionCommand::rotVelocity(0.0)};
   EXPECT_EQ(second.commands, steady);
 

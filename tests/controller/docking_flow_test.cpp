@@ -54,7 +54,7 @@ TEST_P(DockingFlowTest, StartsWanderingWithStallRecoverAndAvoidFront) {
   EXPECT_TRUE(fired(first, "StallRecover"));
   EXPECT_TRUE(fired(first, "AvoidFront"));
   EXPECT_TRUE(fired(first, "WanderForGreenLandmark"));
-  EXPECT_EQ(commandValue(first.commands, CommandKind::kVelocity), kWanderVelocity);
+  EXPECT_EQ(commandValue(first.commands, CommandKind::kVelocity), settingsFor(GetParam()).wander_velocity_mm_s);
   EXPECT_EQ(commandValue(first.commands, CommandKind::kSetMaxRotVelocity), 20.0);
   EXPECT_EQ(commandValue(first.commands, CommandKind::kRotVelocity), 0.0);
 }
@@ -220,7 +220,7 @@ TEST_P(DockingFlowTest, YellowLostForGoodStartsTheRecoveryPan) {
     EXPECT_LT(turned_deg, 420.0);
   }
   EXPECT_EQ(h.cycle().state, DockingState::kWander);
-  EXPECT_EQ(commandValue(h.last().commands, CommandKind::kVelocity), kWanderVelocity);
+  EXPECT_EQ(commandValue(h.last().commands, CommandKind::kVelocity), settingsFor(GetParam()).wander_velocity_mm_s);
 }
 
 TEST_P(DockingFlowTest, GreenSeenDuringThePanEndsIt) {

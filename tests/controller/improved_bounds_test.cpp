@@ -87,7 +87,7 @@ TEST(ImprovedBoundsTest, FrozenVisionSlowsAndStopsWithinTheFreshnessLimit) {
 TEST(ImprovedBoundsTest, VanishedVisionSlowsAndStopsWhileWandering) {
   Harness h(Profile::kImproved);
   h.run(5);
-  ASSERT_EQ(vel(h.last()), kWanderVelocity);
+  ASSERT_EQ(vel(h.last()), kImprovedWanderVelocity);
   h.vision.vanish();
   expectSlowAndStop(h, h.robot.nowS());
   EXPECT_EQ(h.last().state, DockingState::kWander);
@@ -115,7 +115,7 @@ TEST(ImprovedBoundsTest, FreshVisionAgainLetsTheRobotGoOn) {
   h.run(10);
   ASSERT_EQ(vel(h.last()), 0.0);
   h.vision.reappear();
-  EXPECT_EQ(vel(h.cycle()), kWanderVelocity);
+  EXPECT_EQ(vel(h.cycle()), kImprovedWanderVelocity);
   EXPECT_TRUE(h.last().observation_fresh);
 }
 

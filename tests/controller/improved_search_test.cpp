@@ -1,13 +1,18 @@
 // The improved profile's search behaviours: the alignment looks all around (and turns towards the
-// strip once it has seen it), the recovery pan is a full turn. A scripted robot turns on the spot
-// and a scripted strip is seen in the bottom band only when the robot faces it.
+// strip once it has seen it), the recovery pan is a full turn, the wander turns away after an
+// avoidance and ignores green where approaches keep losing it. A scripted robot turns on the spot
+// and drives; scripted landmarks are seen only when the robot faces them.
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
+#include <optional>
 
 #include <gtest/gtest.h>
 
 #include "controller_test_support.hpp"
 #include "speedy/controller/docking_constants.hpp"
+#include "speedy/controller/vision/landmark_detector.hpp"
 
 namespace speedy::controller {
 namespace {
@@ -15,6 +20,7 @@ namespace {
 using robot::CommandKind;
 using testing::commandValue;
 using testing::Harness;
+using testing::fired;
 using testing::hasEvent;
 
 // Half the band's horizontal view: the strip is in the band within this many degrees of straight
@@ -127,6 +133,141 @@ TEST(ImprovedSearchTest, TheStripLostAgainKeepsTheLastDirection) {
     ASSERT_EQ(record.state, DockingState::kSearchYellow);
     EXPECT_GT(robot::wrapDeg(commandValue(record.commands, CommandKind::kHeading).value() - heading_deg),
               0.0);
+  }
+}
+
+// Where the rendered camera (vision::FloorView) sees the floor point `floor_mm` from `pose`; empty
+// when it is out of the 320x240 image. The inverse of vision::imageToFloorMm.
+std::optional<cv::Point> imagePointOf(cv::Point2d floor_mm, const robot::Pose2D& pose) {
+  const vision::FloorView view;
+  const double heading_rad = pose.heading_deg * CV_PI / 180.0;
+  const cv::Point2d offset = floor_mm - cv::Point2d(pose.x_mm, pose.y_mm);
+  const double forward_mm =
+      std::cos(heading_rad) * offset.x + std::sin(heading_rad) * offset.y - view.lens_ahead_of_centre_mm;
+  const double left_mm = -std::sin(heading_rad) * offset.x + std::cos(heading_rad) * offset.y;
+  const double tilt = view.tilt_down_deg * CV_PI / 180.0;
+  const double depth = forward_mm * std::cos(tilt) + view.camera_height_mm * std::sin(tilt);
+  if (depth <= 0.0) return std::nullopt;
+  const double y = (-forward_mm * std::sin(tilt) + view.camera_height_mm * std::cos(tilt)) / depth;
+  const double x = -left_mm / depth;
+  const cv::Point image(static_cast<int>(std::lround(159.5 + view.focal_length_px * x)),
+                        static_cast<int>(std::lround(119.5 + view.focal_length_px * y)));
+  if (image.x < 0 || image.x >= 320 || image.y < 0 || image.y >= 240) return std::nullopt;
+  return image;
+}
+
+TEST(ImprovedSearchTest, ImagePointOfInvertsTheDetectorsFloorView) {
+  const robot::Pose2D pose{100.0, -50.0, 30.0};
+  const cv::Point2d floor(900.0, 400.0);
+  const std::optional<cv::Point> image = imagePointOf(floor, pose);
+  ASSERT_TRUE(image.has_value());
+  Observation green;
+  green.x = image->x;
+  green.y = image->y;
+  const std::optional<cv::Point2d> back = greenFloorPointMm(green, pose);
+  ASSERT_TRUE(back.has_value());
+  EXPECT_LT(cv::norm(*back - floor), 15.0) << back->x << ", " << back->y;
+}
+
+// A green thing at `place_mm`, shown whenever the camera has it in view except for
+// `vanish_cycles` after each approach begins (as the green storage box vanishes: up close it is
+// larger than the rectangle), cycled until `done` or for `cycles`. Returns how many approaches began.
+int approachesOfAVanishingGreen(Harness& h, cv::Point2d place_mm, int cycles,
+                                const std::function<bool(const CycleRecord&)>& done = nullptr) {
+  constexpr int kVanishCycles = kGreenLost + 5;
+  int approaches = 0;
+  int hidden_for = 0;
+  for (int i = 0; i < cycles; ++i) {
+    const std::optional<cv::Point> image = imagePointOf(place_mm, h.robot.pose());
+    if (image && hidden_for == 0) {
+      h.vision.see(Landmark::kGreen, image->x, image->y);
+    } else {
+      h.vision.hide(Landmark::kGreen);
+    }
+    hidden_for = std::max(0, hidden_for - 1);
+    const CycleRecord& record = h.cycle();
+    if (hasEvent(record, DockingEvent::kGreenFound)) {
+      ++approaches;
+      hidden_for = kVanishCycles;
+    }
+    if (done && done(record)) break;
+  }
+  return approaches;
+}
+
+constexpr int kThreeMinutesCycles = 1800;
+
+TEST(ImprovedSearchTest, AGreenThatVanishesTwiceAtOnePlaceIsIgnoredThere) {
+  const cv::Point2d box_mm(1500.0, 0.0);  // ahead of the robot's start, at the edge of the view
+  Harness h(Profile::kImproved);
+  EXPECT_EQ(approachesOfAVanishingGreen(h, box_mm, kThreeMinutesCycles), kImprovedFalseGreenStrikes);
+  int ignored = 0;
+  for (const CycleRecord& record : h.records) {
+    ignored += hasEvent(record, DockingEvent::kFalseGreenIgnored);
+  }
+  EXPECT_GT(ignored, 0);
+
+  // The seed robot, given the improved pan after a loss so that it looks back the same way,
+  // goes back to it again and again.
+  ProfileSettings with_pan = settingsFor(Profile::kSeed);
+  with_pan.pan_after_green_lost = true;
+  Harness seed(Profile::kSeed, with_pan);
+  EXPECT_GT(approachesOfAVanishingGreen(seed, box_mm, kThreeMinutesCycles),
+            kImprovedFalseGreenStrikes);
+}
+
+TEST(ImprovedSearchTest, GreenElsewhereIsStillApproached) {
+  const cv::Point2d box_mm(1500.0, 0.0);
+  Harness h(Profile::kImproved);
+  approachesOfAVanishingGreen(h, box_mm, kThreeMinutesCycles, [](const CycleRecord& r) {
+    return hasEvent(r, DockingEvent::kFalseGreenIgnored);
+  });
+  ASSERT_TRUE(hasEvent(h.last(), DockingEvent::kFalseGreenIgnored));
+  // Turn with the pan until the box is well behind, then show a green 1.2 m ahead: 2 m or more
+  // from the box.
+  auto facing_away = [&] {
+    const robot::Pose2D& pose = h.robot.pose();
+    const double to_box_deg =
+        std::atan2(box_mm.y - pose.y_mm, box_mm.x - pose.x_mm) * 180.0 / CV_PI;
+    return std::abs(robot::wrapDeg(to_box_deg - pose.heading_deg)) > 150.0;
+  };
+  for (int i = 0; i < 400 && !facing_away(); ++i) {
+    h.vision.hide(Landmark::kGreen);
+    h.cycle();
+  }
+  ASSERT_TRUE(facing_away());
+  const robot::Pose2D pose = h.robot.pose();
+  const double heading_rad = pose.heading_deg * CV_PI / 180.0;
+  const cv::Point2d elsewhere(pose.x_mm + 1200.0 * std::cos(heading_rad),
+                              pose.y_mm + 1200.0 * std::sin(heading_rad));
+  ASSERT_GT(cv::norm(elsewhere - box_mm), kImprovedFalseGreenRadiusMm + 1000.0);
+  EXPECT_EQ(approachesOfAVanishingGreen(h, elsewhere, 20), 1);
+}
+
+TEST(ImprovedSearchTest, AfterAnAvoidanceTheWanderTurnsOnTheSameWay) {
+  for (const Profile profile : {Profile::kSeed, Profile::kImproved}) {
+    Harness h(profile);
+    h.run(3);
+    h.robot.sonar_range_mm.fill(350.0);  // a wall ahead and on both sides
+    ASSERT_TRUE(h.runUntil([](const CycleRecord& r) { return fired(r, "AvoidFront"); }, 20));
+    const double before_deg = h.robot.pose().heading_deg;
+    h.run(5);
+    const double avoid_sign = robot::wrapDeg(h.robot.pose().heading_deg - before_deg) > 0 ? 1 : -1;
+    h.robot.sonar_range_mm.fill(robot::kNoEcho);
+    bool turned_away = false;
+    for (int i = 0; i < 30 && !turned_away; ++i) {
+      turned_away = hasEvent(h.cycle(), DockingEvent::kTurnAwayStarted);
+    }
+    if (profile == Profile::kSeed) {
+      EXPECT_FALSE(turned_away) << "the listing drives straight on";
+      continue;
+    }
+    ASSERT_TRUE(turned_away);
+    const double from_deg = h.robot.pose().heading_deg;
+    h.run(20);
+    const double turned_deg = robot::wrapDeg(h.robot.pose().heading_deg - from_deg);
+    EXPECT_GE(turned_deg * avoid_sign, 0.0) << "never back towards the obstacle";
+    EXPECT_LE(std::abs(turned_deg), kImprovedTurnAwayMaxDeg + kTurnAwayDoneDeg);
   }
 }
 

@@ -23,8 +23,11 @@
 
 #include <cstdint>
 #include <optional>
+#include <random>
 #include <string>
 #include <vector>
+
+#include <opencv2/core/types.hpp>
 
 #include "speedy/controller/action.hpp"
 #include "speedy/controller/observation.hpp"
@@ -72,6 +75,8 @@ enum class DockingEvent {
   kPhaseTimeout,
   kRetry,
   kGaveUp,
+  kTurnAwayStarted,    // improved: the random turn after an avoidance
+  kFalseGreenIgnored,  // improved: the search saw green where approaches keep losing it
 };
 std::string toString(DockingEvent event);
 
@@ -105,8 +110,12 @@ struct DockingBoard {
   // The age (s) of this cycle's reading of `request` (StaleVisionGuard looks at it).
   double request_age_s = kUnbounded;
   std::uint64_t cycle = 0;  // the controller cycle being fired
+  double now_s = 0.0;       // its status time
   DockingCounters counters;
   std::vector<DockingEvent> events;  // this cycle's
+  // The controller's own random stream (the improved wander's turn-aways), seeded from
+  // ControllerConfig::random_seed.
+  std::mt19937_64 random;
 
   void note(DockingEvent event) { events.push_back(event); }
   // `from` activates `to` and deactivates itself, as the listing's actions do.
@@ -121,7 +130,28 @@ struct DockingBoard {
   // The search began at this time (s) and has not reached the rectangle since (empty: not searching).
   std::optional<double> search_since_s;
   void giveUp(DockingAction& from, std::string why);
+
+  // Improved (profiles.hpp, 13): the places where approaches lost the green (odometry frame, mm).
+  struct LostGreenPlace {
+    cv::Point2d where_mm;
+    int strikes = 0;
+    double last_s = 0.0;
+  };
+  std::vector<LostGreenPlace> lost_green_places;
+  // Where the approach last saw the green (odometry frame): set by GoToGreenLandmark.
+  std::optional<cv::Point2d> last_green_mm;
+  // The approach lost the green at last_green_mm (a strike for the place there).
+  void strikeLostGreen(double now_s);
+  // The approach reached the rectangle at last_green_mm: no distractor there.
+  void clearLostGreen();
+  // True when green seen at `where_mm` is to be ignored.
+  bool isFalseGreen(cv::Point2d where_mm, double now_s) const;
 };
+
+// The floor point (odometry frame, mm) of a green sighting, from the robot's odometry pose and the
+// rendered camera's geometry (vision::FloorView); empty when not seen.
+std::optional<cv::Point2d> greenFloorPointMm(const Observation& green,
+                                             const robot::Pose2D& odometry);
 
 // Common base: remembers when the action was entered and, when the profile says so, starts each
 // visit from a clean state.
@@ -146,9 +176,11 @@ class DockingAction : public Action {
   double entered_s_ = 0.0;
 };
 
+// The improved profile adds (profiles.hpp, 12, 13) the turn-away, reported as the wander state, and
+// ignores green where approaches keep losing it.
 class WanderForGreenLandmark : public DockingAction {
  public:
-  enum class Flag { kPanRotation, kWander };
+  enum class Flag { kPanRotation, kWander, kTurnAway };
   explicit WanderForGreenLandmark(DockingBoard& board);
   std::optional<DesiredMotion> fire(const DesiredMotion& current_desired,
                                     const CycleContext& context) override;
@@ -160,8 +192,13 @@ class WanderForGreenLandmark : public DockingAction {
   void resetState() override;
 
  private:
+  std::optional<DesiredMotion> handOverToApproach();
+
   Flag flag_ = Flag::kWander;
   int counter_ = 0;
+  int higher_turn_sign_ = 0;  // +1 (left) / -1 while a higher priority turns the robot, else 0
+  double turn_away_target_deg_ = 0.0;
+  bool ignoring_false_green_ = false;
 };
 
 class GoToGreenLandmark : public DockingAction {

@@ -59,5 +59,21 @@ inline constexpr double kImprovedSearchTimeoutS = 1200.0;
 // Failed attempts (alignment failed, strip lost for good, a stall that is not the dock, following
 // timed out) before giving up: in 10 minutes of trial about a dozen attempts fit.
 inline constexpr int kImprovedMaxRetries = 10;
+// Wandering at 350 mm/s (the Pioneer 1's limit is 400): in 100 ms cycles the robot moves 35 mm
+// while the camera sees 1.1 m of floor ahead.
+inline constexpr double kImprovedWanderVelocity = 350.0;
+// After an avoidance, turn on by 0..90 degrees more.
+inline constexpr double kImprovedTurnAwayMinDeg = 0.0;
+inline constexpr double kImprovedTurnAwayMaxDeg = 90.0;
+// A turn-away ends within this many degrees of its heading, or after this many cycles (held back
+// by a higher priority).
+inline constexpr double kTurnAwayDoneDeg = 3.0;
+// A green that two approaches lost at about the same place is a distractor (the green storage box:
+// seen far off, rejected as too large up close) for 3 minutes. The radius covers where a box face,
+// taken for floor, appears from different directions (up to half a metre beyond the box).
+inline constexpr int kImprovedFalseGreenStrikes = 2;
+inline constexpr double kImprovedFalseGreenRadiusMm = 800.0;
+inline constexpr double kImprovedFalseGreenMemoryS = 180.0;
+inline constexpr int kTurnAwayMaxCycles = 100;
 
 }  // namespace speedy::controller

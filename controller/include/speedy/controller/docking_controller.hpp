@@ -55,6 +55,9 @@ struct ControllerConfig {
   double cycle_time_s = 0.1;
   StallRecoverParams stall_recover;
   AvoidFrontParams avoid_front;
+  // Seeds the controller's random stream (the improved wander's turn-aways): the same seed and
+  // inputs give the same commands.
+  std::uint64_t random_seed = 1;
 
   ProfileSettings effectiveSettings() const { return settings.value_or(settingsFor(profile)); }
 };

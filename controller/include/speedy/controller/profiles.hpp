@@ -31,12 +31,19 @@
 // | 9 | search_timeout_s            | unbounded                               | 300 s of searching: give up               | Every phase bounded in time (as Nav2's docking server bounds its phases). |
 // |   | approach_timeout_s          | unbounded                               | 60 s reaching the green: retry            | The camera sees 1.4 m ahead: at 100 mm/s the approach takes ~15 s. |
 // |   | follow_timeout_s            | unbounded                               | 60 s following the strip: retry           | The strip is 138 cm long: at 80 mm/s ~17 s (a one-side stall on a guide can hold it forever). |
-// |   | max_retries                 | unbounded                               | 5 returns to the search, then give up     | A bounded number of retries, then the `gave_up` outcome. |
+// |   | max_retries                 | unbounded                               | 10 failed attempts, then give up          | A bounded number of retries, then the `gave_up` outcome. Searching |
+// |   |                             |                                         | (search: 1200 s; approaches lost: no retry)| is bounded at twice a batch trial's 10 minutes. |
+// |10 | search_limit_cycles         | 100 cycles of alignment rotation        | a full turn + 40 cycles, turning towards  | 100 cycles at 20 deg/s turn 200 deg at most: a robot reaching the rectangle |
+// |   | search_turns_towards_strip  | always -10 deg a cycle                  | the side the strip was last seen on       | from the far side never saw the strip. |
+// |11 | pan_cycles                  | 80 (160 deg)                            | a full turn + 20 cycles                   | The recovery pan should look all around. |
+// |12 | wander_velocity_mm_s        | 120 mm/s                                | 350 mm/s (Pioneer 1 max 400)              | Batch trials: at 120 mm/s the search took most of the 10 minutes; the camera's 1.5 m range |
+// |   | turn_away_min/max_deg       | none: leaves walls at AvoidFront's 15   | after an avoidance, 0..90 deg more        | and 10 Hz vision leave time to stop. Turn-aways stop wall-following loops. |
+// |13 | false_green_strikes/...     | a green box is approached forever       | 2 approaches lost at one place (800 mm):  | The green storage box, cut by the image's top border, has the tape's floor footprint; up |
+// |   |                             |                                         | green there is ignored for 180 s          | close it is too large and is lost. Measured: 93 % -> 98.5 % docked (200 trials). |
 //
-// Unchanged in both: priorities, the report's constants, the 100-cycle alignment limit and the
-// 80-cycle pan, which helpers each state switches on and off, the 20 deg/s rotational limit, the
-// ARIA resolver and the StallRecover / AvoidFront algorithms. The alignment failing still returns to
-// the search without a pan, as in the listing.
+// Unchanged in both: priorities, the report's constants, which helpers each state switches on and
+// off, the 20 deg/s rotational limit, the ARIA resolver and the StallRecover / AvoidFront
+// algorithms. The alignment failing still returns to the search without a pan, as in the listing.
 
 #include <limits>
 #include <optional>
@@ -92,6 +99,19 @@ struct ProfileSettings {
   bool search_turns_towards_strip = false;
   // 11. Cycles of the recovery pan (the listing's STOP_ROTATION).
   int pan_cycles = kStopRotation;
+  // 12. Wandering: its speed; when a turn of a higher priority (AvoidFront, StallRecover) ends, a
+  //     turn-away on by a random turn_away_min..max_deg the same way (max 0: none), so that the
+  //     robot leaves a wall at a new angle instead of sliding along it.
+  double wander_velocity_mm_s = kWanderVelocity;
+  double turn_away_min_deg = 0.0;
+  double turn_away_max_deg = 0.0;
+  // 13. A place (odometry frame) where false_green_strikes approaches lost the green (0: never
+  //     judged) holds a distractor, not the rectangle: for false_green_memory_s after the last loss
+  //     the search ignores green seen within false_green_radius_mm of it. Reaching the rectangle
+  //     there clears the place.
+  int false_green_strikes = 0;
+  double false_green_radius_mm = 0.0;
+  double false_green_memory_s = 0.0;
   // The absolute maximum rotational velocity (the report's setAbsoluteMaxRotVel(20)).
   double max_rot_vel_deg_s = 20.0;
 };

@@ -57,6 +57,7 @@ struct FloorView {
   double camera_height_mm = 320.0;
   double tilt_down_deg = 33.1715;
   double focal_length_px = 330.44;  // 120 / tan(39.9171 deg / 2)
+  double lens_ahead_of_centre_mm = 220.0;  // the point below the lens, ahead of the robot's centre
 };
 
 // The floor point (forward_mm, left_mm from the point below the camera) seen at a full-resolution

@@ -155,6 +155,7 @@ CycleRecord DockingController::step(const robot::RobotStatus& status, VisionSour
         return use.fresh ? use.observation : Observation::notSeen(use.observation.taken_at_s);
       }};
 
+  if (settings.seek_unseen_floor) board_.coverage.observe(status, config_.robot);
   Resolution resolution = resolver_.resolve(context);
   for (const ActionFiring& firing : resolution.firings) record.active_actions.push_back(firing.name);
   record.firings = std::move(resolution.firings);

@@ -42,6 +42,7 @@ ProfileSettings settingsFor(Profile profile) {
   settings.false_green_strikes = kImprovedFalseGreenStrikes;
   settings.false_green_radius_mm = kImprovedFalseGreenRadiusMm;
   settings.false_green_memory_s = kImprovedFalseGreenMemoryS;
+  settings.seek_unseen_floor = true;
   return settings;
 }
 

@@ -4,6 +4,7 @@
 
 #include "speedy/controller/docking_actions.hpp"
 #include "speedy/controller/docking_constants.hpp"
+#include "speedy/controller/sonar_view.hpp"
 #include "speedy/robot/firmware_motion_model.hpp"
 
 namespace speedy::controller {
@@ -16,6 +17,16 @@ void WanderForGreenLandmark::resetState() {
   counter_ = 0;
   higher_turn_sign_ = 0;
   ignoring_false_green_ = false;
+  last_odometry_.reset();
+  course_mm_ = 0.0;
+}
+
+void WanderForGreenLandmark::startTurnTo(double course_deg) {
+  turn_away_target_deg_ = course_deg;
+  flag_ = Flag::kTurnAway;
+  counter_ = 0;
+  course_mm_ = 0.0;
+  board_.note(DockingEvent::kTurnAwayStarted);
 }
 
 DockingState WanderForGreenLandmark::state() const {
@@ -48,6 +59,21 @@ std::optional<DesiredMotion> WanderForGreenLandmark::fire(const DesiredMotion& c
   }
 
   const robot::Pose2D& odometry = context.status.odometry;
+  if (last_odometry_ && flag_ == Flag::kWander) {
+    course_mm_ += std::hypot(odometry.x_mm - last_odometry_->x_mm,
+                             odometry.y_mm - last_odometry_->y_mm);
+  }
+  last_odometry_ = odometry;
+  // A course (turn in deg from the heading) the sonar sees clear for kCourseClearMm. Courses
+  // behind the sonar ring are never taken: turning round to one that is blocked made the robot
+  // swing back and forth between an obstacle and its avoidance.
+  const auto clear_course = [&](double turn_deg) {
+    if (std::abs(turn_deg) > 90.0) return false;
+    const PolarReading closest =
+        closestSonarReading(context.status, context.robot, turn_deg - kCourseClearHalfAngleDeg,
+                            turn_deg + kCourseClearHalfAngleDeg);
+    return !closest.found || closest.range_mm - context.robot.radius_mm > kCourseClearMm;
+  };
 
   const Observation green = context.observation(Landmark::kGreen);
   const bool in_view = green.x != kNotSeen || green.y != kNotSeen;
@@ -59,6 +85,17 @@ std::optional<DesiredMotion> WanderForGreenLandmark::fire(const DesiredMotion& c
   if (board_.pan_requested) {
     if (flag_ != Flag::kPanRotation) board_.note(DockingEvent::kPanStarted);
     flag_ = Flag::kPanRotation;
+  } else if (settings.seek_unseen_floor && flag_ == Flag::kWander &&
+             course_mm_ >= kCourseReviewEveryMm) {
+    // Now and then: is there much more unseen floor another way?
+    course_mm_ = 0.0;
+    const std::optional<double> best_deg =
+        board_.coverage.bestCourseDeg(odometry, board_.random, clear_course);
+    if (best_deg && board_.coverage.unseenAlong(odometry, *best_deg) >=
+                        board_.coverage.unseenAlong(odometry, odometry.heading_deg) +
+                            kCourseReviewMarginCells) {
+      startTurnTo(*best_deg);
+    }
   }
 
   // A turn of a higher priority that has just ended starts the turn-away, onwards the way it
@@ -68,14 +105,23 @@ std::optional<DesiredMotion> WanderForGreenLandmark::fire(const DesiredMotion& c
     if (higher_turn.isSet() && higher_turn.value() != 0.0) {
       higher_turn_sign_ = higher_turn.value() > 0.0 ? 1 : -1;
     } else if (higher_turn_sign_ != 0) {
-      std::uniform_real_distribution<double> more_deg(settings.turn_away_min_deg,
-                                                      settings.turn_away_max_deg);
-      turn_away_target_deg_ =
-          robot::wrapDeg(odometry.heading_deg + higher_turn_sign_ * more_deg(board_.random));
+      const int away_sign = higher_turn_sign_;
       higher_turn_sign_ = 0;
-      flag_ = Flag::kTurnAway;
-      counter_ = 0;
-      board_.note(DockingEvent::kTurnAwayStarted);
+      const std::optional<double> best_deg =
+          settings.seek_unseen_floor
+              ? board_.coverage.bestCourseDeg(odometry, board_.random,
+                                              [&](double turn_deg) {
+                                                return turn_deg * away_sign >= 0.0 &&
+                                                       clear_course(turn_deg);
+                                              })
+              : std::nullopt;
+      if (best_deg) {
+        startTurnTo(*best_deg);
+      } else {
+        std::uniform_real_distribution<double> more_deg(settings.turn_away_min_deg,
+                                                        settings.turn_away_max_deg);
+        startTurnTo(robot::wrapDeg(odometry.heading_deg + away_sign * more_deg(board_.random)));
+      }
     }
   }
 

@@ -30,6 +30,7 @@
 #include <opencv2/core/types.hpp>
 
 #include "speedy/controller/action.hpp"
+#include "speedy/controller/coverage_map.hpp"
 #include "speedy/controller/observation.hpp"
 #include "speedy/controller/profiles.hpp"
 
@@ -116,6 +117,8 @@ struct DockingBoard {
   // The controller's own random stream (the improved wander's turn-aways), seeded from
   // ControllerConfig::random_seed.
   std::mt19937_64 random;
+  // Improved (seek_unseen_floor): what the search has seen, fed by the controller every cycle.
+  CoverageMap coverage;
 
   void note(DockingEvent event) { events.push_back(event); }
   // `from` activates `to` and deactivates itself, as the listing's actions do.
@@ -193,12 +196,15 @@ class WanderForGreenLandmark : public DockingAction {
 
  private:
   std::optional<DesiredMotion> handOverToApproach();
+  void startTurnTo(double course_deg);
 
   Flag flag_ = Flag::kWander;
   int counter_ = 0;
   int higher_turn_sign_ = 0;  // +1 (left) / -1 while a higher priority turns the robot, else 0
   double turn_away_target_deg_ = 0.0;
   bool ignoring_false_green_ = false;
+  std::optional<robot::Pose2D> last_odometry_;
+  double course_mm_ = 0.0;  // wandered since the course was last chosen
 };
 
 class GoToGreenLandmark : public DockingAction {

@@ -74,6 +74,14 @@ inline constexpr double kTurnAwayDoneDeg = 3.0;
 inline constexpr int kImprovedFalseGreenStrikes = 2;
 inline constexpr double kImprovedFalseGreenRadiusMm = 800.0;
 inline constexpr double kImprovedFalseGreenMemoryS = 180.0;
+// Seeking unseen floor: the course is reviewed every metre of wander and changed when another
+// course would bring at least 4 more unseen cells (of 0.5 m) into view. A new course must be clear
+// by sonar: no echo within 25 degrees of it closer than 800 mm (twice AvoidFront's distance)
+// beyond the robot's radius.
+inline constexpr double kCourseReviewEveryMm = 1000.0;
+inline constexpr int kCourseReviewMarginCells = 4;
+inline constexpr double kCourseClearMm = 800.0;
+inline constexpr double kCourseClearHalfAngleDeg = 25.0;
 inline constexpr int kTurnAwayMaxCycles = 100;
 
 }  // namespace speedy::controller

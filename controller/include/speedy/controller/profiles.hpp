@@ -40,6 +40,9 @@
 // |   | turn_away_min/max_deg       | none: leaves walls at AvoidFront's 15   | after an avoidance, 0..90 deg more        | and 10 Hz vision leave time to stop. Turn-aways stop wall-following loops. |
 // |13 | false_green_strikes/...     | a green box is approached forever       | 2 approaches lost at one place (800 mm):  | The green storage box, cut by the image's top border, has the tape's floor footprint; up |
 // |   |                             |                                         | green there is ignored for 180 s          | close it is too large and is lost. Measured: 93 % -> 98.5 % docked (200 trials). |
+// |14 | seek_unseen_floor           | no memory: a random walk                | a coverage map in odometry: turn-aways    | Random walks kept the robot in one part of the room for minutes. Measured on the first |
+// |   |                             |                                         | and a review every metre head for floor   | 400 trials of seed 2026: 98.0 % -> 99.8 % docked, median time to dock 96 s -> 68 s. |
+// |   |                             |                                         | not yet seen, clear by sonar              | |
 //
 // Unchanged in both: priorities, the report's constants, which helpers each state switches on and
 // off, the 20 deg/s rotational limit, the ARIA resolver and the StallRecover / AvoidFront
@@ -112,6 +115,10 @@ struct ProfileSettings {
   int false_green_strikes = 0;
   double false_green_radius_mm = 0.0;
   double false_green_memory_s = 0.0;
+  // 14. The wander remembers (coverage_map.hpp, odometry frame) the floor the camera has seen and
+  //     the sonar's obstacles; a turn-away heads for unseen floor, and every kCourseReviewEveryMm of
+  //     wander the course changes when another brings kCourseReviewMarginCells more unseen cells.
+  bool seek_unseen_floor = false;
   // The absolute maximum rotational velocity (the report's setAbsoluteMaxRotVel(20)).
   double max_rot_vel_deg_s = 20.0;
 };

@@ -7,10 +7,12 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstring>
 #include <deque>
 #include <optional>
 #include <stdexcept>
+#include <thread>
 
 namespace speedy::engine {
 
@@ -116,8 +118,18 @@ void retireWorker(Worker& worker) {
 }
 
 std::string describeDeath(pid_t pid) {
+  // The worker's end of the pipe closes as it dies, a moment before its exit status can be
+  // collected: wait for it a little (a worker that closed its pipe and lives on is not waited for).
+  constexpr int kDeathWaitSteps = 2000;
+  constexpr auto kDeathWaitStep = std::chrono::milliseconds(1);
   int status = 0;
-  if (::waitpid(pid, &status, WNOHANG) == pid) {
+  pid_t reaped = 0;
+  for (int step = 0; step < kDeathWaitSteps; ++step) {
+    reaped = ::waitpid(pid, &status, WNOHANG);
+    if (reaped == pid || (reaped < 0 && errno != EINTR)) break;
+    std::this_thread::sleep_for(kDeathWaitStep);
+  }
+  if (reaped == pid) {
     if (WIFSIGNALED(status)) {
       return std::string("worker process died with signal ") + std::to_string(WTERMSIG(status)) +
              " (" + strsignal(WTERMSIG(status)) + ")";

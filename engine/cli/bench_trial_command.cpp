@@ -18,7 +18,9 @@ namespace {
 
 struct BenchTrialOptions {
   std::string map_path;
-  std::uint64_t trials = 8;
+  // Trials differ in length: with few of them two workers wait on the longest, and the scaling
+  // measured says more about the draw than about the workers (8 trials gave 1.76 to 1.99).
+  std::uint64_t trials = 40;
   double max_time_s = 120.0;
   bool json = false;
 };

@@ -1,7 +1,8 @@
 // LandmarkDetector on frames rendered by the OSMesa camera (`speedy dataset --lighting random`,
 // seed 3: tests/controller/data/vision/rendered/labels.jsonl holds the renderer's ground truth):
 // landmarks near, far and cut by the border, the strip, the green box and yellow mat distractors,
-// dim, bright, warm, cold, shadowed frames.
+// dim, bright, warm, cold, shadowed frames; and box_top_border_*.png (seed 1's frames 92, 578, 1702)
+// where the green storage box, cut by the top border, has the tape's floor footprint.
 
 #include <gtest/gtest.h>
 

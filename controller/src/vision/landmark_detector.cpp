@@ -322,6 +322,8 @@ Observation LandmarkDetector::findGreen(double taken_at_s) {
           std::abs(cv::contourArea(contour)) + cv::arcLength(contour, true) / 2.0 + 1.0;
       if (candidate.blob.area_px < params_.green_min_solidity * outline_area_px) {
         report.verdict = "hollow";
+      } else if (greenHue(candidate.box) > params_.green_max_hue) {
+        report.verdict = "not the tape's hue";
       } else {
         candidate.plausible = true;
       }
@@ -417,6 +419,19 @@ Observation LandmarkDetector::findGreen(double taken_at_s) {
   // Confidence grows with size up to 400 full-resolution pixels, scaled by how convex it is.
   green.confidence = std::min(1.0, main->blob.area_px / 100.0) * main->solidity;
   return green;
+}
+
+double LandmarkDetector::greenHue(const cv::Rect& half_box) {
+  // blob_scratch_ holds the blob's pixels within `half_box` (blobMoments).
+  cv::extractChannel(half_bgr_(half_box), hue_green_, 1);
+  double brightest_green = 0.0;
+  cv::minMaxLoc(hue_green_, nullptr, &brightest_green, nullptr, nullptr, blob_scratch_);
+  if (brightest_green >= params_.green_hue_saturation_level) return 0.0;
+  const cv::Scalar mean = cv::mean(half_bgr_(half_box), blob_scratch_);
+  const double blue = mean[0] * gains_bgr_[0];
+  const double green = mean[1] * gains_bgr_[1];
+  const double red = mean[2] * gains_bgr_[2];
+  return green > red ? (blue - red) / (green - red) : 1.0;
 }
 
 bool LandmarkDetector::touchesGreenAbove(const cv::Rect& full_box) const {

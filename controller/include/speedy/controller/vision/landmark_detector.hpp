@@ -116,6 +116,14 @@ struct DetectorParams {
   double green_min_isolated_floor_share = 0.25;
   // Area / convex-hull area; a floor rectangle stays convex in perspective and under clipping.
   double green_min_solidity = 0.8;
+  // The hue of the blob's mean white-balanced colour, (b - r) / (g - r): unchanged by brightness
+  // and by added white light (a lamp's glare). The rendered tape measures 0.18..0.29, the green
+  // storage box 0.32..0.34 (`speedy vision-eval --show-misses` on 2,000 frames): the one test that
+  // tells the box's face, cut by the image's top border, from the tape. Calibrate it for a real
+  // tape. Skipped when the blob's green reaches `green_hue_saturation_level` (8-bit): clipping
+  // raises the hue (bright, cold light lifted the tape's to 0.46).
+  double green_max_hue = 0.30;
+  int green_hue_saturation_level = 250;
 
   // --- Yellow in the bottom band (full-resolution pixels) ---
   int yellow_min_width_px = 4;
@@ -175,6 +183,9 @@ class LandmarkDetector {
   // True when the green mask shows green right above `full_box` (full-resolution pixels): a strip
   // stub ending at the rectangle's near edge.
   bool touchesGreenAbove(const cv::Rect& full_box) const;
+  // The hue (DetectorParams::green_max_hue) of the blob in blob_scratch_ within `half_box`
+  // (half-resolution pixels); 0 when its green saturates.
+  double greenHue(const cv::Rect& half_box);
 
   DetectorParams params_;
   cv::Vec3d gains_bgr_{1.0, 1.0, 1.0};
@@ -185,6 +196,7 @@ class LandmarkDetector {
   cv::Mat yellow_forms_, yellow_average_, yellow_raw_mask_, yellow_mask_;
   cv::Mat context_forms_, context_average_, context_raw_mask_, context_mask_;
   cv::Mat open_kernel_;
+  cv::Mat hue_green_;
   std::vector<BlobReport> blobs_;
   std::vector<cv::Point2f> floor_points_, floor_hull_;
 };

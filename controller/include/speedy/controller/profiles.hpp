@@ -28,8 +28,8 @@
 // |   |                             |                                         |                                           | reply: SearchYellow's first cycle takes the green centroid's x for the strip's. |
 // | 8 | literal_arithmetic          | int division in the heading corrections | exact corrections; y == 220 is "go"       | The listing's C arithmetic truncates (160-x)/10 and -x/5 (dead bands of +-9 px and +-4) and |
 // |   |                             | and y == 220 commands nothing           |                                           | handles neither y > 220 nor y < 220 when y == 220 (ARIA then keeps the last command). |
-// | 9 | search_timeout_s            | unbounded                               | 300 s of searching: give up               | Every phase bounded in time (as Nav2's docking server bounds its phases). |
-// |   | approach_timeout_s          | unbounded                               | 60 s reaching the green: retry            | The camera sees 1.4 m ahead: at 100 mm/s the approach takes ~15 s. |
+// | 9 | search_timeout_s            | unbounded                               | 1200 s of searching: give up              | Every phase bounded in time (as Nav2's docking server bounds its phases). |
+// |   | approach_timeout_s          | unbounded                               | 60 s reaching the green: back to search   | The camera sees 1.6 m ahead: at 100 mm/s the approach takes ~15 s. |
 // |   | follow_timeout_s            | unbounded                               | 60 s following the strip: retry           | The strip is 138 cm long: at 80 mm/s ~17 s (a one-side stall on a guide can hold it forever). |
 // |   | max_retries                 | unbounded                               | 10 failed attempts, then give up          | A bounded number of retries, then the `gave_up` outcome. Searching |
 // |   |                             |                                         | (search: 1200 s; approaches lost: no retry)| is bounded at twice a batch trial's 10 minutes. |

@@ -134,12 +134,12 @@ int CoverageMap::unseenAlong(const robot::Pose2D& pose, double heading_deg) cons
   return static_cast<int>(counted.size());
 }
 
-std::optional<double> CoverageMap::bestCourseDeg(const robot::Pose2D& pose,
-                                                 std::mt19937_64& random,
-                                                 const std::function<bool(double)>& allowed) const {
+std::optional<CoverageCourse> CoverageMap::bestCourse(
+    const robot::Pose2D& pose, std::mt19937_64& random,
+    const std::function<bool(double)>& allowed) const {
   std::uniform_real_distribution<double> tie_break(0.0, 0.5);
   double best_score = 0.0;
-  std::optional<double> best_deg;
+  std::optional<CoverageCourse> best;
   for (int k = 0; k < kCourseCount; ++k) {
     const double turn_deg = -180.0 + k * 360.0 / kCourseCount;
     if (allowed && !allowed(turn_deg)) continue;
@@ -147,12 +147,12 @@ std::optional<double> CoverageMap::bestCourseDeg(const robot::Pose2D& pose,
     const int unseen = unseenAlong(pose, course_deg);
     if (unseen == 0) continue;
     const double score = unseen - std::abs(turn_deg) / 90.0 + tie_break(random);
-    if (!best_deg || score > best_score) {
+    if (!best || score > best_score) {
       best_score = score;
-      best_deg = course_deg;
+      best = CoverageCourse{course_deg, unseen};
     }
   }
-  return best_deg;
+  return best;
 }
 
 }  // namespace speedy::controller

@@ -89,12 +89,11 @@ std::optional<DesiredMotion> WanderForGreenLandmark::fire(const DesiredMotion& c
              course_mm_ >= kCourseReviewEveryMm) {
     // Now and then: is there much more unseen floor another way?
     course_mm_ = 0.0;
-    const std::optional<double> best_deg =
-        board_.coverage.bestCourseDeg(odometry, board_.random, clear_course);
-    if (best_deg && board_.coverage.unseenAlong(odometry, *best_deg) >=
-                        board_.coverage.unseenAlong(odometry, odometry.heading_deg) +
-                            kCourseReviewMarginCells) {
-      startTurnTo(*best_deg);
+    const std::optional<CoverageCourse> best =
+        board_.coverage.bestCourse(odometry, board_.random, clear_course);
+    if (best && best->unseen_cells >= board_.coverage.unseenAlong(odometry, odometry.heading_deg) +
+                                          kCourseReviewMarginCells) {
+      startTurnTo(best->heading_deg);
     }
   }
 
@@ -107,16 +106,16 @@ std::optional<DesiredMotion> WanderForGreenLandmark::fire(const DesiredMotion& c
     } else if (higher_turn_sign_ != 0) {
       const int away_sign = higher_turn_sign_;
       higher_turn_sign_ = 0;
-      const std::optional<double> best_deg =
+      const std::optional<CoverageCourse> best =
           settings.seek_unseen_floor
-              ? board_.coverage.bestCourseDeg(odometry, board_.random,
-                                              [&](double turn_deg) {
-                                                return turn_deg * away_sign >= 0.0 &&
-                                                       clear_course(turn_deg);
-                                              })
+              ? board_.coverage.bestCourse(odometry, board_.random,
+                                           [&](double turn_deg) {
+                                             return turn_deg * away_sign >= 0.0 &&
+                                                    clear_course(turn_deg);
+                                           })
               : std::nullopt;
-      if (best_deg) {
-        startTurnTo(*best_deg);
+      if (best) {
+        startTurnTo(best->heading_deg);
       } else {
         std::uniform_real_distribution<double> more_deg(settings.turn_away_min_deg,
                                                         settings.turn_away_max_deg);

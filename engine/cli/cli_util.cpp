@@ -35,6 +35,13 @@ robot::Pose2D parsePose(const std::string& text, const std::string& flag) {
   return {values[0], values[1], values[2]};
 }
 
+robot::Pose2D startPoseOrHome(const std::string& start_text, const world::LabMap& map,
+                              const std::string& map_path) {
+  if (!start_text.empty()) return parsePose(start_text, "--start");
+  if (map.home) return *map.home;
+  throw std::invalid_argument(map_path + " has no RobotHome cairn: give --start X_MM,Y_MM,TH_DEG");
+}
+
 std::filesystem::path defaultMapPath() {
   const std::filesystem::path relative = "maps/lab.map";
   if (std::filesystem::exists(relative)) return relative;

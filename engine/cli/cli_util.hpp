@@ -6,11 +6,17 @@
 #include <string>
 
 #include "speedy/robot/robot_status.hpp"
+#include "speedy/world/lab_map.hpp"
 
 namespace speedy::cli {
 
 // Parses "X_MM,Y_MM,TH_DEG"; throws std::invalid_argument naming `flag` and the text otherwise.
 robot::Pose2D parsePose(const std::string& text, const std::string& flag);
+
+// The pose of --start (`start_text`, parsed as parsePose) or, when it is empty, the map's RobotHome;
+// throws std::invalid_argument naming `map_path` when there is neither.
+robot::Pose2D startPoseOrHome(const std::string& start_text, const world::LabMap& map,
+                              const std::string& map_path);
 
 // maps/lab.map relative to the working directory, else the one in the source tree speedy was built
 // from, so `speedy dock` works from anywhere.

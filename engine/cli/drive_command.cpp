@@ -54,14 +54,7 @@ int runDrive(const DriveOptions& options) {
   // The script is checked before anything is loaded, so a typo fails fast.
   const std::vector<world::DriveStep> steps = world::parseDriveScript(options.script);
   const world::LabMap map = world::loadMap(options.map_path);
-  robot::Pose2D start;
-  if (!options.start.empty()) {
-    start = parsePose(options.start, "--start");
-  } else if (map.home) {
-    start = *map.home;
-  } else {
-    throw std::invalid_argument(options.map_path + " has no RobotHome pose: give --start X,Y,TH");
-  }
+  const robot::Pose2D start = startPoseOrHome(options.start, map, options.map_path);
   if (!world::robotFitsAt(map, start, 0.0)) {
     throw std::invalid_argument(fmt::format(
         "--start {:.0f},{:.0f},{:.0f}: the robot does not fit there (it overlaps a solid or leaves "

@@ -80,14 +80,7 @@ int runEmulate(const EmulateOptions& options) {
   }
   const std::string map_path = options.map_path.empty() ? defaultMapPath().string() : options.map_path;
   const world::LabMap map = world::loadMap(map_path);
-  robot::Pose2D start;
-  if (!options.start.empty()) {
-    start = parsePose(options.start, "--start");
-  } else if (map.home) {
-    start = *map.home;
-  } else {
-    throw std::invalid_argument(map_path + " has no RobotHome cairn: give --start X_MM,Y_MM,TH_DEG");
-  }
+  const robot::Pose2D start = startPoseOrHome(options.start, map, map_path);
   const render::Lighting lighting = render::parseLighting(options.lighting, options.seed);
 
   engine::EmulatedPioneer robot(map, start, options.seed);

@@ -45,14 +45,15 @@ TEST(CoverageMap, TheBestCourseHeadsForUnseenFloor) {
     map.observe(statusAt({x_mm, 0.0, 0.0}), robot::pioneer1());
   }
   std::mt19937_64 random(1);
-  const std::optional<double> best = map.bestCourseDeg({1500.0, 0.0, 0.0}, random);
+  const std::optional<CoverageCourse> best = map.bestCourse({1500.0, 0.0, 0.0}, random);
   ASSERT_TRUE(best.has_value());
-  EXPECT_GT(std::abs(*best), 45.0) << "not back over the seen floor: " << *best;
+  EXPECT_GT(std::abs(best->heading_deg), 45.0)
+      << "not back over the seen floor: " << best->heading_deg;
   // Only the turns `allowed` accepts are considered.
-  const std::optional<double> left_only =
-      map.bestCourseDeg({1500.0, 0.0, 0.0}, random, [](double turn_deg) { return turn_deg > 0.0; });
+  const std::optional<CoverageCourse> left_only =
+      map.bestCourse({1500.0, 0.0, 0.0}, random, [](double turn_deg) { return turn_deg > 0.0; });
   ASSERT_TRUE(left_only.has_value());
-  EXPECT_GT(*left_only, 0.0);
+  EXPECT_GT(left_only->heading_deg, 0.0);
 }
 
 TEST(CoverageMap, ASonarEchoMarksAnObstacleThatEndsACourse) {

@@ -39,12 +39,7 @@ void reachKeepYellowFromGo(Harness& h) {
 
 void reachKeepYellow(Harness& h) {
   reachGoToGreen(h);
-  h.vision.see(Landmark::kGreen, 160, 230);
-  ASSERT_TRUE(h.runUntil(
-      [](const CycleRecord& r) { return r.state == DockingState::kSearchYellow; }, 40));
-  h.vision.seeYellow(0);
-  ASSERT_TRUE(
-      h.runUntil([](const CycleRecord& r) { return r.state == DockingState::kKeepYellow; }, 10));
+  reachKeepYellowFromGo(h);
 }
 
 // Runs after the vision went stale at `stale_since_s` and checks that the commanded speed never

@@ -35,6 +35,12 @@ struct CoverageMapParams {
   double course_mm = 3000.0;
 };
 
+// A course the map recommends: its world heading and the unseen cells it brings into view.
+struct CoverageCourse {
+  double heading_deg = 0.0;
+  int unseen_cells = 0;
+};
+
 class CoverageMap {
  public:
   explicit CoverageMap(CoverageMapParams params = {});
@@ -47,12 +53,12 @@ class CoverageMap {
   // the camera's view, up to the first obstacle cell on the way.
   int unseenAlong(const robot::Pose2D& pose, double heading_deg) const;
 
-  // The course (deg, world heading) among 24 directions 15 degrees apart whose unseenAlong, less
+  // The course (world heading) among 24 directions 15 degrees apart whose unseenAlong, less
   // one cell per 90 degrees of turn from pose.heading_deg, is largest; `random` breaks ties. Only
   // the turns (deg, -180..180 from pose.heading_deg) that `allowed` accepts are considered (empty:
   // all). Empty when no allowed course finds unseen floor.
-  std::optional<double> bestCourseDeg(const robot::Pose2D& pose, std::mt19937_64& random,
-                                      const std::function<bool(double)>& allowed = {}) const;
+  std::optional<CoverageCourse> bestCourse(const robot::Pose2D& pose, std::mt19937_64& random,
+                                           const std::function<bool(double)>& allowed = {}) const;
 
   bool seen(double x_mm, double y_mm) const;
   bool obstacle(double x_mm, double y_mm) const;

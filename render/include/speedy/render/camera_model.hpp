@@ -1,6 +1,7 @@
 #pragma once
-// Speedy's webcam: where it sits on the Pioneer, how it is tilted and what it sees. One place for
-// every camera number; the renderer, the ground truth and the tests all read them from here.
+// Speedy's webcam as rendered: where it sits on the Pioneer, how it is tilted and what it sees. The
+// mount's numbers live in robot/webcam_mount.hpp (the vision's floor geometry reads them too); their
+// derivation is here.
 //
 // Derivation of the defaults (SPEC section 2). The report's figure 12 gives two distances from the
 // webcam, "about 40 cm" to the near edge of the view and a "maximum radius of about 140 cm"; we
@@ -24,20 +25,23 @@
 // at the end stops of the default lab the bottom band looks at the strip 200..240 mm past the
 // contacts. The height is an assumption: the report shows the webcam above the front sonar ring.
 
+#include "speedy/robot/webcam_mount.hpp"
+
 namespace speedy::render {
 
+// Defaults: robot::kSpeedyWebcam, the mount the vision's floor geometry uses too.
 struct CameraModel {
   // Mount, in the robot frame (x forward from the robot's centre, y left), millimetres.
-  double mount_x_mm = 220.0;
+  double mount_x_mm = robot::kSpeedyWebcam.ahead_of_centre_mm;
   double mount_y_mm = 0.0;
-  double mount_height_mm = 320.0;
+  double mount_height_mm = robot::kSpeedyWebcam.height_mm;
   // Angle of the optical axis below the horizontal (fixed on the robot, as in the report).
-  double tilt_down_deg = 33.1715;
-  double vertical_fov_deg = 39.9171;
+  double tilt_down_deg = robot::kSpeedyWebcam.tilt_down_deg;
+  double vertical_fov_deg = robot::kSpeedyWebcam.vertical_fov_deg;
   // Image size. The vision conventions assume 320x240; other sizes exist only for experiments and
   // for provoking a context failure in tests.
-  int width_px = 320;
-  int height_px = 240;
+  int width_px = robot::kSpeedyWebcam.image_width_px;
+  int height_px = robot::kSpeedyWebcam.image_height_px;
   // Depth range of the render, millimetres from the camera.
   double near_clip_mm = 20.0;
   double far_clip_mm = 30000.0;

@@ -37,6 +37,7 @@
 #include <opencv2/core/types.hpp>
 
 #include "speedy/controller/observation.hpp"
+#include "speedy/robot/webcam_mount.hpp"
 
 namespace speedy::controller::vision {
 
@@ -50,14 +51,14 @@ int yellowUnitsFromPixelX(double x_px);
 
 // Where the camera looks at the floor, for the footprint checks: a pinhole camera with its principal
 // point at the image centre, `camera_height_mm` above the floor, its axis `tilt_down_deg` below the
-// horizontal. The defaults are the rendered camera's (render/camera_model.hpp: the lens 320 mm high,
-// the view 40..140 cm from the lens, SPEC section 2); keep them equal, and give a real camera its
-// own.
+// horizontal. The defaults are Speedy's webcam (robot::kSpeedyWebcam, which the renderer uses
+// too); give another camera its own.
 struct FloorView {
-  double camera_height_mm = 320.0;
-  double tilt_down_deg = 33.1715;
-  double focal_length_px = 330.44;  // 120 / tan(39.9171 deg / 2)
-  double lens_ahead_of_centre_mm = 220.0;  // the point below the lens, ahead of the robot's centre
+  double camera_height_mm = robot::kSpeedyWebcam.height_mm;
+  double tilt_down_deg = robot::kSpeedyWebcam.tilt_down_deg;
+  double focal_length_px = robot::kSpeedyWebcam.focalLengthPx();
+  // The point below the lens, ahead of the robot's centre.
+  double lens_ahead_of_centre_mm = robot::kSpeedyWebcam.ahead_of_centre_mm;
 };
 
 // The floor point (forward_mm, left_mm from the point below the camera) seen at a full-resolution

@@ -15,17 +15,18 @@
 #include <opencv2/core.hpp>
 
 #include "speedy/controller/observation.hpp"
+#include "speedy/robot/webcam_mount.hpp"
 
 namespace speedy::controller::vision {
 
 // Pinhole camera above the floor, looking ahead and down. Floor points are (forward_cm, left_cm)
 // from the point on the floor under the camera.
-// The defaults are the rendered camera's (render/camera_model.hpp): 32 cm high, tilted 33.17 deg,
-// 330.4 px focal length, so the view spans 24..136 cm ahead of the point below the lens.
+// The defaults are Speedy's webcam (robot::kSpeedyWebcam, as rendered): 32 cm high, tilted
+// 33.17 deg, 330.4 px focal length, so the view spans 24..136 cm ahead of the point below the lens.
 struct FloorCamera {
-  double height_cm = 32.0;
-  double tilt_down_deg = 33.1715;
-  double focal_px = 330.44;
+  double height_cm = robot::kSpeedyWebcam.height_mm / 10.0;
+  double tilt_down_deg = robot::kSpeedyWebcam.tilt_down_deg;
+  double focal_px = robot::kSpeedyWebcam.focalLengthPx();
 
   // Image position (x right, y down, 320x240) of a floor point. Points closer than about -35 cm
   // (behind the camera plane) have no image; callers keep their scenes ahead of the robot.

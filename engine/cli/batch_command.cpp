@@ -21,6 +21,8 @@ struct BatchOptions {
   std::string profile = "improved";
   std::string detector = "improved";
   std::string lighting = "nominal";
+  RealismOptions realism;
+  bool ablation = false;
   std::string out_dir = "out/batch";
   bool resume = false;
   bool retry_errors = false;
@@ -43,6 +45,11 @@ void addCommonOptions(CLI::App* command, BatchOptions& options) {
   command->add_option("--lighting", options.lighting, "Lighting")
       ->check(CLI::IsMember({"nominal", "random"}))
       ->capture_default_str();
+  addRealismOptions(command, options.realism);
+  command->add_flag("--ablation", options.ablation,
+                    "With --realism randomized: spread the trials over every factor together and "
+                    "each factor alone; the summary gives each group's success rate and median "
+                    "time");
   command
       ->add_option("--max-time", options.max_time_s, "Cap on each trial's simulated time, seconds")
       ->check(CLI::PositiveNumber)
@@ -68,6 +75,7 @@ engine::BatchConfig toConfig(const BatchOptions& options, const std::string& pro
   config.profile = controller::parseProfile(profile);
   config.detector = controller::vision::parseDetectorKind(options.detector);
   config.lighting = engine::parseLightingMode(options.lighting);
+  config.realism = realismPlan(options.realism, options.ablation);
   config.jobs = options.jobs;
   config.out_dir = out_dir;
   config.resume = options.resume;

@@ -24,6 +24,8 @@ struct BenchTrialOptions {
   std::uint64_t trials = 40;
   double max_time_s = 120.0;
   bool json = false;
+  std::string lighting = "nominal";
+  RealismOptions realism;
   std::string config_path;
 };
 
@@ -42,6 +44,8 @@ Throughput measure(const world::LabMap& map, const engine::Config& config,
   limits.max_time_s = options.max_time_s;
   std::unique_ptr<engine::SimTrialRunner> runner;
   const world::ReachableFloor floor = world::reachableFromHome(map);
+  const engine::LightingMode lighting = engine::parseLightingMode(options.lighting);
+  const engine::RealismPlan realism = realismPlan(options.realism);
   Throughput throughput;
   const auto start = std::chrono::steady_clock::now();
   throughput.peak_rss_mb =
@@ -53,7 +57,7 @@ Throughput measure(const world::LabMap& map, const engine::Config& config,
           [&](std::uint64_t index) {
             const engine::SimTrialConfig trial =
                 engine::batchTrialConfig(map, floor, 7, index, controller::Profile::kImproved,
-                                         engine::LightingMode::kNominal, limits, config);
+                                         lighting, limits, config, realism);
             return engine::toJson(runner->run(trial));
           },
           [&](const nlohmann::json& record) {
@@ -85,6 +89,8 @@ int runBenchTrial(const BenchTrialOptions& options) {
                                 {"sim_seconds", one.sim_s},
                                 {"wall_seconds_1_worker", one.wall_s},
                                 {"wall_seconds_2_workers", two.wall_s},
+                                {"lighting", options.lighting},
+                                {"realism", options.realism.mode},
                                 {"config_hash", engine::configHash(config)}}
                      .dump()
               << std::endl;
@@ -116,6 +122,10 @@ const CommandRegistration kRegistration{
           ->check(CLI::PositiveNumber)
           ->capture_default_str();
       command->add_flag("--json", options->json, "Print one JSON object");
+      command->add_option("--lighting", options->lighting, "Lighting of every trial")
+          ->check(CLI::IsMember({"nominal", "random"}))
+          ->capture_default_str();
+      addRealismOptions(command, options->realism);
       addConfigOption(command, options->config_path);
       command->callback([options, &exit_code] { exit_code = runBenchTrial(*options); });
     }};

@@ -57,6 +57,35 @@ void addDetectorOption(CLI::App* command, std::string& detector) {
       ->capture_default_str();
 }
 
+void addRealismOptions(CLI::App* command, RealismOptions& options) {
+  command
+      ->add_option("--realism", options.mode,
+                   "nominal (the exact lab), or randomized: each trial draws the real world's "
+                   "departures from the model from the configuration's [realism.*] ranges")
+      ->check(CLI::IsMember({"nominal", "randomized"}))
+      ->capture_default_str();
+  std::string names;
+  for (const std::string& name : engine::realismFactorNames()) {
+    names += (names.empty() ? "" : ", ") + name;
+  }
+  command
+      ->add_option("--realism-factors", options.factors,
+                   "With --realism randomized: all, or a comma-separated list of " + names)
+      ->capture_default_str();
+}
+
+engine::RealismPlan realismPlan(const RealismOptions& options, bool ablation) {
+  engine::RealismPlan plan;
+  plan.mode = engine::parseRealismMode(options.mode);
+  plan.factors = engine::parseRealismFactors(options.factors);
+  plan.ablation = ablation;
+  if (plan.nominal() && options.factors != "all") {
+    throw std::invalid_argument("--realism-factors needs --realism randomized");
+  }
+  engine::validate(plan);
+  return plan;
+}
+
 std::filesystem::path defaultMapPath() {
   const std::filesystem::path relative = "maps/lab.map";
   if (std::filesystem::exists(relative)) return relative;

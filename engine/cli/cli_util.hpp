@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "speedy/engine/realism.hpp"
 #include "speedy/robot/robot_status.hpp"
 #include "speedy/world/lab_map.hpp"
 
@@ -27,6 +28,17 @@ void addConfigOption(CLI::App* command, std::string& path);
 // `--detector improved|seed` (default improved), for the commands that run the in-process
 // detector.
 void addDetectorOption(CLI::App* command, std::string& detector);
+
+// `--realism nominal|randomized` and `--realism-factors all|NAME,...` (issue 13: the real world's
+// departures from the model, drawn per trial), for every command that takes --lighting.
+struct RealismOptions {
+  std::string mode = "nominal";
+  std::string factors = "all";
+};
+void addRealismOptions(CLI::App* command, RealismOptions& options);
+// The plan the options give; throws std::invalid_argument naming a bad mode or factor, or factors
+// given with a nominal mode.
+engine::RealismPlan realismPlan(const RealismOptions& options, bool ablation = false);
 
 // maps/lab.map relative to the working directory, else the one in the source tree speedy was built
 // from, so `speedy dock` works from anywhere.

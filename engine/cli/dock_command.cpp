@@ -26,6 +26,7 @@ struct DockOptions {
   std::string detector = "improved";
   double max_time_s = 600.0;
   std::string lighting = "nominal";
+  RealismOptions realism;
   std::string out_dir;
   bool json = false;
   bool video = false;
@@ -59,10 +60,10 @@ std::string humanSummary(const DockOptions& options, const engine::TrialResult& 
   if (result.start_pose) {
     text += fmt::format(
         "  map {}, start ({:.0f} mm, {:.0f} mm, {:.0f} deg), profile {}, detector {}, lighting {}, "
-        "seed {}\n",
+        "realism {}, seed {}\n",
         options.map_path, result.start_pose->x_mm, result.start_pose->y_mm,
         result.start_pose->heading_deg, options.profile, options.detector, options.lighting,
-        options.seed);
+        options.realism.mode, options.seed);
   }
   text += "  time in state:";
   for (const auto& [state, seconds] : result.time_in_state_s)
@@ -81,7 +82,7 @@ std::string humanSummary(const DockOptions& options, const engine::TrialResult& 
 
 int report(const DockOptions& options, const engine::BackendSpec& backends,
            const world::LabMap& map, const engine::Config& config,
-           const engine::TrialResult& result);
+           const engine::TrialRealism& realism, const engine::TrialResult& result);
 
 int runDock(const DockOptions& options) {
   const engine::BackendSpec backends =
@@ -94,6 +95,11 @@ int runDock(const DockOptions& options) {
   setup.map = &map;
   setup.seed = options.seed;
   setup.lighting = engine::parseLightingMode(options.lighting);
+  const engine::RealismPlan realism = realismPlan(options.realism);
+  if (!simulated && !realism.nominal()) {
+    throw std::invalid_argument("--realism only applies to --robot sim (the real world is real)");
+  }
+  setup.realism = engine::drawTrialRealism(realism, config.realism, options.seed);
   setup.detector = controller::vision::parseDetectorKind(options.detector);
   if (!simulated && !options.start.empty()) {
     throw std::invalid_argument(
@@ -120,12 +126,13 @@ int runDock(const DockOptions& options) {
   settings.limits.max_time_s = options.max_time_s;
   settings.keep_trace = !options.out_dir.empty();
   const std::unique_ptr<engine::TrialBackend> backend = engine::openTrialBackend(backends, setup);
-  return report(options, backends, map, config, engine::runTrial(*backend, settings));
+  return report(options, backends, map, config, setup.realism,
+                engine::runTrial(*backend, settings));
 }
 
 int report(const DockOptions& options, const engine::BackendSpec& backends,
            const world::LabMap& map, const engine::Config& config,
-           const engine::TrialResult& result) {
+           const engine::TrialRealism& realism, const engine::TrialResult& result) {
   const std::filesystem::path out_dir = options.out_dir;
   nlohmann::json json = engine::toJson(result);
   json["map"] = options.map_path;
@@ -133,6 +140,7 @@ int report(const DockOptions& options, const engine::BackendSpec& backends,
   json["profile"] = options.profile;
   json["detector"] = options.detector;
   json["lighting"] = options.lighting;
+  json["realism"] = engine::toJson(realism);
   json["robot"] = backends.robot.text;
   json["camera"] = backends.camera.text;
   json["vision"] = backends.vision.text;
@@ -176,6 +184,7 @@ const CommandRegistration kRegistration{
       command->add_option("--lighting", options->lighting, "Lighting")
           ->check(CLI::IsMember({"nominal", "random"}))
           ->capture_default_str();
+      addRealismOptions(command, options->realism);
       command->add_option("--out", options->out_dir,
                           "Write result.json, trace.csv and trajectory.png here");
       command->add_flag("--json", options->json, "Print one JSON object instead of the summary");

@@ -39,6 +39,7 @@ struct EmulateOptions {
   std::string start;
   std::uint64_t seed = 1;
   std::string lighting = "nominal";
+  RealismOptions realism;
   double duration_s = 0.0;
   int max_clients = hw::PioneerServerConfig{}.max_sessions;
   bool quiet = false;
@@ -59,7 +60,11 @@ int runEmulate(const EmulateOptions& options) {
   const render::Lighting lighting =
       render::parseLighting(options.lighting, options.seed, effective.lighting);
 
-  engine::EmulatedPioneer robot(map, start, options.seed, engine::simConfig(effective));
+  const engine::TrialRealism realism =
+      engine::drawTrialRealism(realismPlan(options.realism), effective.realism, options.seed);
+  world::SimConfig sim_config = engine::simConfig(effective);
+  sim_config.realism = realism.sim;
+  engine::EmulatedPioneer robot(map, start, options.seed, sim_config);
   hw::PioneerServerConfig config;
   config.params = effective.robot;
   config.speed_factor = options.speed;
@@ -108,9 +113,9 @@ int runEmulate(const EmulateOptions& options) {
   for (const std::string& item : serving) where += (where.empty() ? "" : ", ") + item;
   std::printf(
       "speedy emulate: robot Speedy at (%.0f mm, %.0f mm, %.0f deg) in %s; serving %s; "
-      "speed %gx; configuration %s; Ctrl-C to stop\n",
+      "speed %gx; configuration %s; realism %s; Ctrl-C to stop\n",
       start.x_mm, start.y_mm, start.heading_deg, map_path.c_str(), where.c_str(), options.speed,
-      engine::configHash(effective).c_str());
+      engine::configHash(effective).c_str(), options.realism.mode.c_str());
   std::fflush(stdout);
 
   hw::installShutdownHandlers();
@@ -177,6 +182,7 @@ const CommandRegistration kRegistration{
           ->add_option("--lighting", options->lighting,
                        "Lighting of the rendered camera (see render)")
           ->capture_default_str();
+      addRealismOptions(command, options->realism);
       command->add_option("--duration", options->duration_s,
                           "Stop after this many real seconds (0: never)");
       command

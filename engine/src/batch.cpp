@@ -190,6 +190,7 @@ nlohmann::json batchIdentity(const BatchConfig& config) {
   identity["profile"] = controller::toString(config.profile);
   identity["detector"] = std::string(controller::vision::detectorKindName(config.detector));
   identity["lighting"] = toString(config.lighting);
+  identity["realism"] = toJson(config.realism);
   identity["max_time_s"] = config.limits.max_time_s;
   identity["stuck_after_s"] = config.limits.stuck_after_s;
   identity["shard"] =
@@ -249,12 +250,14 @@ BatchReport runBatch(const BatchConfig& config, const ProgressFn& progress) {
   };
   const WorkerTaskFn task = [&](std::uint64_t index) {
     stopHereIfTestAsks(index);
-    SimTrialConfig trial = batchTrialConfig(map, floor, config.seed, index, config.profile,
-                                            config.lighting, config.limits, config.config);
+    SimTrialConfig trial =
+        batchTrialConfig(map, floor, config.seed, index, config.profile, config.lighting,
+                         config.limits, config.config, config.realism);
     trial.detector = config.detector;
     TrialRecord record;
     record.index = index;
     record.trial_seed = trial.seed;
+    if (!config.realism.nominal()) record.realism = trial.realism;
     record.result = runner->run(trial);
     return toJson(record);
   };
@@ -395,6 +398,15 @@ std::string formatSummary(const nlohmann::json& summary) {
     out << fmt::format(" {} {}", outcome, count.get<std::size_t>());
   }
   out << "\n";
+  if (const auto groups = summary.find("realism_groups"); groups != summary.end()) {
+    out << "realism       group               trials  docked   median  false docks\n";
+    for (const auto& [group, row] : groups->items()) {
+      out << fmt::format("              {:<18} {:>6}  {:>5.1f} %  {:>7}  {}\n", group,
+                         row["trials"].get<std::size_t>(),
+                         100.0 * row["success_rate"].get<double>(),
+                         seconds(row["time_to_dock_p50_s"]), row["false_docks"].get<std::size_t>());
+    }
+  }
   return out.str();
 }
 

@@ -28,7 +28,9 @@ double percentile(std::vector<double> values, double percent) {
   return values[below] + (values[above] - values[below]) * fraction;
 }
 
-nlohmann::json summarizeTrials(const std::vector<TrialRecord>& records) {
+namespace {
+
+nlohmann::json summarizeOutcomes(const std::vector<TrialRecord>& records) {
   std::map<std::string, std::size_t> outcomes;
   std::vector<double> dock_times_s;
   std::size_t errors = 0;
@@ -68,6 +70,29 @@ nlohmann::json summarizeTrials(const std::vector<TrialRecord>& records) {
                                {"max", number_or_null(percentile(dock_times_s, 100))},
                                {"mean", number_or_null(mean_s)}};
   summary["false_docks"] = outcomes.count("FALSE_DOCK") ? outcomes["FALSE_DOCK"] : 0;
+  return summary;
+}
+
+}  // namespace
+
+nlohmann::json summarizeTrials(const std::vector<TrialRecord>& records) {
+  nlohmann::json summary = summarizeOutcomes(records);
+  std::map<std::string, std::vector<TrialRecord>> by_group;
+  for (const TrialRecord& record : records) {
+    if (record.realism) by_group[record.realism->group].push_back(record);
+  }
+  if (by_group.empty()) return summary;
+  nlohmann::json groups = nlohmann::json::object();
+  for (const auto& [group, members] : by_group) {
+    const nlohmann::json part = summarizeOutcomes(members);
+    groups[group] = {{"trials", part["judged"]},
+                     {"success_rate", part["success_rate"]},
+                     {"wilson_low", part["wilson_low"]},
+                     {"wilson_high", part["wilson_high"]},
+                     {"time_to_dock_p50_s", part["time_to_dock_s"]["p50"]},
+                     {"false_docks", part["false_docks"]}};
+  }
+  summary["realism_groups"] = groups;
   return summary;
 }
 

@@ -369,6 +369,31 @@ const ConfigKey<Ranges> kLightingKeys[] = {
     {"blur_sigma_max_px", &Ranges::blur_sigma_max_px, {0, 3}, "px", ""},
 };
 
+// The bounds are those world::validate(SimRealismRanges) accepts.
+using SimRanges = world::SimRealismRanges;
+const ConfigKey<SimRanges> kSimRealismKeys[] = {
+    {"wheel_diameter_error_max", &SimRanges::wheel_diameter_error_max, {0, 0.2}, "",
+     "Each wheel's rolling diameter is off by up to this fraction (drawn per wheel)."},
+    {"wheel_track_error_max", &SimRanges::wheel_track_error_max, {0, 0.2}, "",
+     "The wheel track is off by up to this fraction."},
+    {"turn_slip_full_slide_min", &SimRanges::turn_slip_full_slide_min, {0, 0.9}, "",
+     "The tyres' slip at full sliding (brush model), drawn uniformly."},
+    {"turn_slip_full_slide_max", &SimRanges::turn_slip_full_slide_max, {0, 0.9}, "", ""},
+    {"motor_lag_min_s", &SimRanges::motor_lag_min_s, {0, 1}, "s",
+     "Time constant of each wheel's velocity servo."},
+    {"motor_lag_max_s", &SimRanges::motor_lag_max_s, {0, 1}, "s", ""},
+    {"specular_max_incidence_min_deg", &SimRanges::specular_max_incidence_min_deg, {0, 90}, "deg",
+     "A smooth surface echoes only rays within this angle of its normal."},
+    {"specular_max_incidence_max_deg", &SimRanges::specular_max_incidence_max_deg, {0, 90}, "deg",
+     ""},
+    {"crosstalk_probability_min", &SimRanges::crosstalk_probability_min, {0, 1}, "",
+     "Chance per reading that a transducer hears a neighbour's echo."},
+    {"crosstalk_probability_max", &SimRanges::crosstalk_probability_max, {0, 1}, "", ""},
+    {"soft_echo_strength_min", &SimRanges::soft_echo_strength_min, {0, 1}, "",
+     "Echo amplitude of soft obstacles, a fraction of a hard surface's."},
+    {"soft_echo_strength_max", &SimRanges::soft_echo_strength_max, {0, 1}, "", ""},
+};
+
 // clang-format on
 
 std::vector<ConfigSection> buildSections() {
@@ -446,6 +471,16 @@ std::vector<ConfigSection> buildSections() {
        {"shadow_size_min_mm", "shadow_size_max_mm"},
        {"noise_sigma_min", "noise_sigma_max"},
        {"blur_sigma_min_px", "blur_sigma_max_px"}}));
+  sections.push_back(
+      makeSection("realism.sim",
+                  "What --realism randomized draws for the simulated robot and sonar, per trial "
+                  "(world/sim_realism.hpp; docs/realism.md gives each range's source).",
+                  kSimRealismKeys, [](auto& config) -> auto& { return config.realism.sim; },
+                  {{"turn_slip_full_slide_min", "turn_slip_full_slide_max"},
+                   {"motor_lag_min_s", "motor_lag_max_s"},
+                   {"specular_max_incidence_min_deg", "specular_max_incidence_max_deg"},
+                   {"crosstalk_probability_min", "crosstalk_probability_max"},
+                   {"soft_echo_strength_min", "soft_echo_strength_max"}}));
   return sections;
 }
 

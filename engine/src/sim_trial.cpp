@@ -35,6 +35,12 @@ class RecordingCamera : public robot::Camera {
   cv::VideoWriter& video_;
 };
 
+world::SimConfig simConfigWithRealism(const TrialSetup& setup) {
+  world::SimConfig config = simConfig(setup.config);
+  config.realism = setup.realism.sim;
+  return config;
+}
+
 // The in-process simulator: the Box2D world, its rendered camera and in-process vision, judged from
 // the world's true pose and contacts.
 class SimulatedBackend : public TrialBackend {
@@ -44,7 +50,7 @@ class SimulatedBackend : public TrialBackend {
         owned_renderer_(setup.renderer ? nullptr
                                        : std::make_unique<render::LabRenderer>(
                                              map_, cameraModel(setup.config))),
-        world_(map_, start, setup.seed, simConfig(setup.config)),
+        world_(map_, start, setup.seed, simConfigWithRealism(setup)),
         base_(world_),
         camera_(
             setup.renderer ? *setup.renderer : *owned_renderer_,
@@ -126,6 +132,7 @@ TrialResult SimTrialRunner::run(const SimTrialConfig& config) {
   setup.start = config.start;
   setup.seed = config.seed;
   setup.lighting = config.lighting;
+  setup.realism = config.realism;
   setup.detector = config.detector;
   setup.config = config.config;
   setup.video_path = config.video_path;
@@ -138,13 +145,15 @@ TrialResult SimTrialRunner::run(const SimTrialConfig& config) {
 SimTrialConfig batchTrialConfig(const world::LabMap& map, const world::ReachableFloor& floor,
                                 std::uint64_t seed, std::uint64_t index,
                                 controller::Profile profile, LightingMode lighting,
-                                const TrialLimits& limits, const Config& effective_config) {
+                                const TrialLimits& limits, const Config& effective_config,
+                                const RealismPlan& realism) {
   SimTrialConfig config;
   config.config = effective_config;
   config.start = sampleStartPose(map, floor, seed, index);
   config.seed = robot::deriveSeed(seed, "trial", index);
   config.profile = profile;
   config.lighting = lighting;
+  config.realism = drawTrialRealism(realism, effective_config.realism, config.seed, index);
   config.limits = limits;
   return config;
 }

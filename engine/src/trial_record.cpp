@@ -35,6 +35,7 @@ nlohmann::json toJson(const TrialRecord& record) {
   nlohmann::json json = toJson(record.result);
   json["index"] = record.index;
   json["trial_seed"] = record.trial_seed;
+  if (record.realism) json["realism"] = toJson(*record.realism);
   return json;
 }
 
@@ -52,7 +53,16 @@ TrialRecord trialRecordFromJson(const nlohmann::json& json) {
   TrialRecord record;
   record.index = index;
   record.trial_seed = unsignedKey(json, "trial_seed");
-  record.result = trialResultFromJson(json, {"index", "trial_seed"});
+  std::vector<std::string> caller_keys{"index", "trial_seed"};
+  if (const auto realism = json.find("realism"); realism != json.end()) {
+    try {
+      record.realism = trialRealismFromJson(*realism);
+    } catch (const std::invalid_argument& error) {
+      throw std::invalid_argument(std::string("trial record: ") + error.what());
+    }
+    caller_keys.emplace_back("realism");
+  }
+  record.result = trialResultFromJson(json, caller_keys);
   return record;
 }
 

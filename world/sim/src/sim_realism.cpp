@@ -54,19 +54,26 @@ bool isNominal(const SimRealism& realism) {
          realism.crosstalk_probability == 0.0 && realism.soft_echo_strength == 1.0;
 }
 
+const std::array<SimRealismField, 10> kSimRealismFields = {{
+    {"left_wheel_diameter_error", &SimRealism::left_wheel_diameter_error},
+    {"right_wheel_diameter_error", &SimRealism::right_wheel_diameter_error},
+    {"wheel_track_error", &SimRealism::wheel_track_error},
+    {"turn_slip_full_slide", &SimRealism::turn_slip_full_slide},
+    {"motor_lag_s", &SimRealism::motor_lag_s},
+    {"sonar_specular", nullptr, &SimRealism::sonar_specular},
+    {"specular_max_incidence_deg", &SimRealism::specular_max_incidence_deg},
+    {"sonar_multipath", nullptr, &SimRealism::sonar_multipath},
+    {"crosstalk_probability", &SimRealism::crosstalk_probability},
+    {"soft_echo_strength", &SimRealism::soft_echo_strength},
+}};
+
 std::vector<std::pair<std::string_view, double>> describeSimRealism(const SimRealism& realism) {
-  return {
-      {"left_wheel_diameter_error", realism.left_wheel_diameter_error},
-      {"right_wheel_diameter_error", realism.right_wheel_diameter_error},
-      {"wheel_track_error", realism.wheel_track_error},
-      {"turn_slip_full_slide", realism.turn_slip_full_slide},
-      {"motor_lag_s", realism.motor_lag_s},
-      {"sonar_specular", realism.sonar_specular ? 1.0 : 0.0},
-      {"specular_max_incidence_deg", realism.specular_max_incidence_deg},
-      {"sonar_multipath", realism.sonar_multipath ? 1.0 : 0.0},
-      {"crosstalk_probability", realism.crosstalk_probability},
-      {"soft_echo_strength", realism.soft_echo_strength},
-  };
+  std::vector<std::pair<std::string_view, double>> values;
+  for (const SimRealismField& field : kSimRealismFields) {
+    values.emplace_back(field.name,
+                        field.real ? realism.*field.real : (realism.*field.flag ? 1.0 : 0.0));
+  }
+  return values;
 }
 
 void validate(const SimRealismRanges& ranges) {

@@ -26,6 +26,9 @@ struct BatchConfig {
   controller::Profile profile = controller::Profile::kImproved;
   controller::vision::DetectorKind detector = controller::vision::DetectorKind::kImproved;
   LightingMode lighting = LightingMode::kNominal;
+  // What each trial draws of the real world's departures (issue 13); with an ablation the summary
+  // has a row per factor group.
+  RealismPlan realism;
   int jobs = 1;
   std::filesystem::path out_dir;
   bool resume = false;        // skip trials already in out_dir/trials.jsonl

@@ -26,7 +26,8 @@ double percentile(std::vector<double> values, double percent);
 // The summary of a batch: trials (every record), errors (the trials that did not run to a verdict:
 // ERROR), judged (the others), outcomes (counts per docking outcome, without ERROR), success_rate
 // (DOCKED share of the judged trials) and its wilson_low/high, time_to_dock_s {p50, p90, max,
-// mean}, false_docks.
+// mean}, false_docks; with realism, realism_groups: per draw group ("all", or a factor alone in an
+// ablation) its trials, success_rate, wilson_low/high, time_to_dock_p50_s and false_docks.
 nlohmann::json summarizeTrials(const std::vector<TrialRecord>& records);
 
 }  // namespace speedy::engine

@@ -18,6 +18,8 @@
 //   [link.robot]                hw::PioneerClientConfig's timings (serial / TCP)
 //   [link.vision]               hw::VisionClientConfig's timings
 //   [lighting]                  render::RandomLightingRanges (what `--lighting random` draws)
+//   [realism.sim]               world::SimRealismRanges (what `--realism randomized` draws for
+//                               the simulated robot and sonar)
 //
 // Strict: an unknown section or key, a value of the wrong type, or one outside its range is a
 // ConfigError naming the file, the line and the key.
@@ -34,6 +36,7 @@
 #include "speedy/controller/stall_recover.hpp"
 #include "speedy/controller/vision/landmark_detector.hpp"
 #include "speedy/controller/vision/seed_detector.hpp"
+#include "speedy/engine/realism.hpp"
 #include "speedy/hw/pioneer_client.hpp"
 #include "speedy/hw/vision_client.hpp"
 #include "speedy/render/lighting.hpp"
@@ -70,6 +73,7 @@ struct Config {
   world::SimConfig sim;
   LinkSection link;
   render::RandomLightingRanges lighting;
+  RealismRanges realism;
 };
 
 // A configuration file that cannot be used. what() is "FILE:LINE: KEY: PROBLEM" (the line and the

@@ -10,6 +10,7 @@
 
 #include "speedy/controller/profiles.hpp"
 #include "speedy/engine/config.hpp"
+#include "speedy/engine/realism.hpp"
 #include "speedy/engine/trial.hpp"
 #include "speedy/engine/trial_backend.hpp"
 #include "speedy/world/lab_map.hpp"
@@ -28,6 +29,8 @@ struct SimTrialConfig {
   controller::Profile profile = controller::Profile::kImproved;
   controller::vision::DetectorKind detector = controller::vision::DetectorKind::kImproved;
   LightingMode lighting = LightingMode::kNominal;
+  // This trial's draw of the real world's departures from the model (nominal: none).
+  TrialRealism realism;
   TrialLimits limits;
   bool keep_trace = false;
   // The effective configuration (TrialSetup::config); the controller is controllerConfig(config,
@@ -63,12 +66,14 @@ class SimTrialRunner {
   std::unique_ptr<render::LabRenderer> renderer_;
 };
 
-// The batch's trial `index` with `seed`: its start pose, lighting and simulation seed all derive
-// from (seed, index), so a record never depends on which worker ran it. `config` is the effective
-// configuration, the same for every trial of the batch.
+// The batch's trial `index` with `seed`: its start pose, lighting, realism and simulation seed all
+// derive from (seed, index), so a record never depends on which worker ran it. `config` is the
+// effective configuration, the same for every trial of the batch; `realism` draws from its
+// [realism.*] ranges.
 SimTrialConfig batchTrialConfig(const world::LabMap& map, const world::ReachableFloor& floor,
                                 std::uint64_t seed, std::uint64_t index,
                                 controller::Profile profile, LightingMode lighting,
-                                const TrialLimits& limits, const Config& config = {});
+                                const TrialLimits& limits, const Config& config = {},
+                                const RealismPlan& realism = {});
 
 }  // namespace speedy::engine

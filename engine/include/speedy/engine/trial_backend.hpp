@@ -12,6 +12,7 @@
 #include "speedy/controller/vision_types.hpp"
 #include "speedy/engine/backend_spec.hpp"
 #include "speedy/engine/config.hpp"
+#include "speedy/engine/realism.hpp"
 #include "speedy/engine/trial.hpp"
 #include "speedy/world/lab_map.hpp"
 #include "speedy/world/sim_world.hpp"
@@ -52,6 +53,8 @@ struct TrialSetup {
   std::optional<robot::Pose2D> start;  // empty: the map's RobotHome
   std::uint64_t seed = 1;              // the simulation's and the controller's random streams
   LightingMode lighting = LightingMode::kNominal;
+  // The simulator's departures from the model for this trial (nominal: none).
+  TrialRealism realism;
   // The detector of the in-process vision (a vision server over TCP runs its own).
   controller::vision::DetectorKind detector = controller::vision::DetectorKind::kImproved;
   // The effective configuration: the simulator (simConfig), the detector, the lighting ranges of

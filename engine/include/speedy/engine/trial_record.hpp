@@ -1,7 +1,8 @@
 #pragma once
 // One line of a batch's trials.jsonl as a typed record, with its one JSON mapping both ways.
 //
-// A trial that ran to a verdict:  the keys of toJson(TrialResult) plus "index" and "trial_seed".
+// A trial that ran to a verdict:  the keys of toJson(TrialResult) plus "index" and "trial_seed",
+//                                  and "realism" (toJson(TrialRealism)) when it drew any.
 // A trial that did not (it threw, its worker died or passed its deadline):
 //   {"index": i, "outcome": "ERROR", "error": why}.
 
@@ -11,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "speedy/engine/realism.hpp"
 #include "speedy/engine/trial.hpp"
 
 namespace speedy::engine {
@@ -21,6 +23,8 @@ struct TrialRecord {
   // nothing but result.outcome == kError.
   std::optional<std::string> error;
   std::uint64_t trial_seed = 0;
+  // The trial's realism draw; empty for a nominal trial (its record is as before realism existed).
+  std::optional<TrialRealism> realism;
   TrialResult result;
 
   bool failed() const { return error.has_value(); }

@@ -64,13 +64,24 @@ struct SimRealism {
   double crosstalk_probability = 0.0;
   // Echo amplitude of the soft obstacles, a fraction of a hard surface's; 1: as hard.
   double soft_echo_strength = 1.0;
+
+  bool operator==(const SimRealism&) const = default;
 };
 
 // Every factor off: what SimRealism{} is.
 bool isNominal(const SimRealism& realism);
 
-// One trial's factor values as (name, value) pairs in a fixed order, for trial records; switches
-// are 0 or 1.
+// Every value of SimRealism by name, in a fixed order: a real, or a switch (then `real` is null).
+// Trial records write and read them through this table.
+struct SimRealismField {
+  std::string_view name;
+  double SimRealism::*real = nullptr;
+  bool SimRealism::*flag = nullptr;
+};
+extern const std::array<SimRealismField, 10> kSimRealismFields;
+
+// One trial's factor values as (name, value) pairs in kSimRealismFields' order; switches are 0
+// or 1.
 std::vector<std::pair<std::string_view, double>> describeSimRealism(const SimRealism& realism);
 
 // What a randomized trial draws from: each value uniformly within its range.

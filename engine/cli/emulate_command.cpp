@@ -62,9 +62,8 @@ int runEmulate(const EmulateOptions& options) {
 
   const engine::TrialRealism realism =
       engine::drawTrialRealism(realismPlan(options.realism), effective.realism, options.seed);
-  world::SimConfig sim_config = engine::simConfig(effective);
-  sim_config.realism = realism.sim;
-  engine::EmulatedPioneer robot(map, start, options.seed, sim_config);
+  engine::EmulatedPioneer robot(map, start, options.seed,
+                                engine::simConfig(effective, map, realism));
   hw::PioneerServerConfig config;
   config.params = effective.robot;
   config.speed_factor = options.speed;

@@ -400,7 +400,11 @@ std::string formatSummary(const nlohmann::json& summary) {
   out << "\n";
   if (const auto groups = summary.find("realism_groups"); groups != summary.end()) {
     out << "realism       group               trials  docked   median  false docks\n";
-    for (const auto& [group, row] : groups->items()) {
+    std::vector<std::string> order{"all"};
+    for (const std::string& name : realismFactorNames()) order.push_back(name);
+    for (const std::string& group : order) {
+      if (!groups->contains(group)) continue;
+      const nlohmann::json& row = (*groups)[group];
       out << fmt::format("              {:<18} {:>6}  {:>5.1f} %  {:>7}  {}\n", group,
                          row["trials"].get<std::size_t>(),
                          100.0 * row["success_rate"].get<double>(),

@@ -1,5 +1,7 @@
 #include "speedy/engine/realism.hpp"
 
+#include "speedy/engine/config.hpp"
+
 #include <set>
 #include <stdexcept>
 
@@ -108,9 +110,8 @@ RealismFactorSet parseRealismFactors(std::string_view text) {
   std::size_t start = 0;
   while (start <= text.size()) {
     const std::size_t comma = text.find(',', start);
-    const std::string_view name =
-        text.substr(start, comma == std::string_view::npos ? std::string_view::npos
-                                                           : comma - start);
+    const std::string_view name = text.substr(
+        start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
     const FactorEntry* match = nullptr;
     for (const FactorEntry& entry : factorTable()) {
       if (entry.name == name) match = &entry;
@@ -195,6 +196,16 @@ TrialRealism trialRealismFromJson(const nlohmann::json& json) {
   if (sim == json.end()) badKey("sim", "is missing");
   realism.sim = simRealismFromJson(*sim);
   return realism;
+}
+
+world::SimConfig simConfig(const Config& config, const world::LabMap& map,
+                           const TrialRealism& realism) {
+  world::SimConfig sim = simConfig(config);
+  sim.realism = realism.sim;
+  for (const world::BoxObstacle& box : map.obstacles) {
+    if (box.fabric) sim.soft_obstacle_labels.push_back(box.label);
+  }
+  return sim;
 }
 
 nlohmann::json toJson(const RealismPlan& plan) {

@@ -35,12 +35,6 @@ class RecordingCamera : public robot::Camera {
   cv::VideoWriter& video_;
 };
 
-world::SimConfig simConfigWithRealism(const TrialSetup& setup) {
-  world::SimConfig config = simConfig(setup.config);
-  config.realism = setup.realism.sim;
-  return config;
-}
-
 // The in-process simulator: the Box2D world, its rendered camera and in-process vision, judged from
 // the world's true pose and contacts.
 class SimulatedBackend : public TrialBackend {
@@ -50,7 +44,7 @@ class SimulatedBackend : public TrialBackend {
         owned_renderer_(setup.renderer ? nullptr
                                        : std::make_unique<render::LabRenderer>(
                                              map_, cameraModel(setup.config))),
-        world_(map_, start, setup.seed, simConfigWithRealism(setup)),
+        world_(map_, start, setup.seed, simConfig(setup.config, map_, setup.realism)),
         base_(world_),
         camera_(
             setup.renderer ? *setup.renderer : *owned_renderer_,

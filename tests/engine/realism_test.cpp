@@ -13,6 +13,7 @@
 #include "speedy/engine/batch_stats.hpp"
 #include "speedy/engine/config.hpp"
 #include "speedy/engine/trial_record.hpp"
+#include "speedy/world/map_loader.hpp"
 
 namespace speedy::engine {
 namespace {
@@ -160,6 +161,15 @@ TEST(RealismConfig, SimRangesComeFromTheRealismSimSection) {
   const TrialRealism drawn = drawTrialRealism(plan, config.realism, 3);
   EXPECT_GE(drawn.sim.motor_lag_s, config.realism.sim.motor_lag_min_s);
   EXPECT_LE(drawn.sim.motor_lag_s, 0.2);
+}
+
+TEST(RealismConfig, TheMapsFabricBoxesAreTheSoftObstacles) {
+  const world::LabMap map = world::loadMap(std::string(SPEEDY_SOURCE_DIR) + "/maps/lab.map");
+  const TrialRealism drawn = drawTrialRealism(randomized("soft_obstacles"), RealismRanges{}, 8);
+  const world::SimConfig sim = simConfig(Config{}, map, drawn);
+  EXPECT_EQ(sim.soft_obstacle_labels, (std::vector<std::string>{"Chair 1", "Chair 2", "Chair 3"}));
+  EXPECT_LT(sim.realism.soft_echo_strength, 1.0);
+  EXPECT_EQ(sim.realism, drawn.sim);
 }
 
 // A randomized batch records every trial's draw and its identity; the trials are those the same

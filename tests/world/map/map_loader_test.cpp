@@ -112,6 +112,16 @@ TEST(MapLoader, TheRepositoryMapsHoldTapeDockAndHome) {
   }
 }
 
+TEST(MapLoader, TheLabsChairsAreFabricAndItsDesksHard) {
+  const LabMap lab = loadMap(kRepoMaps / "lab.map");
+  int fabric = 0;
+  for (const BoxObstacle& box : lab.obstacles) {
+    EXPECT_EQ(box.fabric, box.label.starts_with("Chair")) << box.label;
+    fabric += box.fabric ? 1 : 0;
+  }
+  EXPECT_EQ(fabric, 3);
+}
+
 TEST(MapLoader, LabMapHasTheSpecDimensions) {
   const LabMap lab = loadMap(kRepoMaps / "lab.map");
   ASSERT_TRUE(lab.green && lab.yellow && lab.dock && lab.home);
@@ -367,6 +377,7 @@ TEST(MapLoader, WriteMapReadsBackToTheSameMap) {
       EXPECT_EQ(copy.obstacles[i].height_mm, original.obstacles[i].height_mm);
       EXPECT_EQ(copy.obstacles[i].color.g, original.obstacles[i].color.g);
       EXPECT_EQ(copy.obstacles[i].sonar_reflects, original.obstacles[i].sonar_reflects);
+      EXPECT_EQ(copy.obstacles[i].fabric, original.obstacles[i].fabric);
     }
     ASSERT_EQ(copy.distractors.size(), original.distractors.size());
     for (std::size_t i = 0; i < original.distractors.size(); ++i) {

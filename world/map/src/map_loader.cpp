@@ -240,7 +240,7 @@ struct CairnParamRule {
 
 CairnParamRule cairnParamRule(SpeedyKind kind) {
   switch (kind) {
-    case SpeedyKind::kBox: return {{"Height", "Color"}, {}};
+    case SpeedyKind::kBox: return {{"Height", "Color", "Material"}, {}};
     case SpeedyKind::kColorBox: return {{"Height", "Color"}, {"Height", "Color"}};
     case SpeedyKind::kFloorPatch: return {{"Color"}, {"Color"}};
     case SpeedyKind::kGreenTape: return {{"Color"}, {}};
@@ -896,6 +896,12 @@ class MapParser {
         box.footprint = rectangle(record, base.pose.heading_deg);
         if (height_param) box.height_mm = positiveParam(*height_param, record.line, owner);
         if (color_param) box.color = color(*color_param, record.line);
+        if (const Param* material = findParam(extra, "Material")) {
+          if (material->value != "fabric" && material->value != "hard") {
+            fail(record.line, owner + " Material must be fabric or hard, found " + material->value);
+          }
+          box.fabric = material->value == "fabric";
+        }
         const Param* reflect = findParam(declarations_.at(type.kind).params, "Sim.SonarReflect");
         box.sonar_reflects = reflect == nullptr || reflect->value != "no";
         box.line = record.line;

@@ -196,9 +196,10 @@ std::string writeMap(const LabMap& map) {
     header << declaration(SpeedyKind::kBox, std::string(" Sim.Obstacle=yes") +
                                                 (reflects ? "" : " Sim.SonarReflect=no"));
     for (const BoxObstacle& obstacle : map.obstacles) {
-      cairns << sector(
-          SpeedyKind::kBox, obstacle.label, obstacle.footprint,
-          " Height=" + n(obstacle.height_mm) + " Color=" + map_text::formatColor(obstacle.color));
+      cairns << sector(SpeedyKind::kBox, obstacle.label, obstacle.footprint,
+                       " Height=" + n(obstacle.height_mm) +
+                           " Color=" + map_text::formatColor(obstacle.color) +
+                           (obstacle.fabric ? " Material=fabric" : ""));
     }
   }
   bool has_color_box = false;

@@ -119,6 +119,10 @@ std::uint64_t fnv1a64(std::string_view bytes);
 
 // The parameter structs as the subsystems take them, completed from the other sections.
 world::SimConfig simConfig(const Config& config);
+// The simulator of a trial in `map` with `realism`: simConfig(config), the draw's robot and sonar
+// factors, and the map's fabric boxes (BoxObstacle::fabric) as the soft obstacles.
+world::SimConfig simConfig(const Config& config, const world::LabMap& map,
+                           const TrialRealism& realism);
 // The [camera] sections as a camera model (parseConfig has checked that they make one).
 robot::CameraModel cameraModel(const Config& config);
 // The [detector] section with the camera of cameraModel().

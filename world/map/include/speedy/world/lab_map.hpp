@@ -51,6 +51,9 @@ struct BoxObstacle {
   double height_mm = 750.0;
   RgbColor color{150, 120, 90};
   bool sonar_reflects = true;
+  // Made of fabric (an upholstered chair): its sonar echo is weak or absent (the soft_obstacles
+  // realism factor), where a hard box echoes fully. The cairn's `Material=fabric|hard`.
+  bool fabric = false;
   int line = 0;  // line in the map file, for messages
 };
 

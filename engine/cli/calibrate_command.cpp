@@ -1,15 +1,19 @@
 // `speedy calibrate camera --images DIR --board 9x6 --square-mm 25`: the webcam's intrinsics and
 // lens distortion from photographs of a printed chessboard.
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <string>
 
+#include "cli_util.hpp"
 #include "command_registry.hpp"
 #include "speedy/engine/camera_calibration.hpp"
 #include "speedy/engine/config.hpp"
+#include "speedy/engine/mount_calibration.hpp"
 #include "speedy/engine/output_folder.hpp"
+#include "speedy/world/map_loader.hpp"
 
 namespace speedy::cli {
 namespace {
@@ -54,6 +58,98 @@ int runCameraCalibration(const CameraCalibrationCommand& command) {
   return 0;
 }
 
+// `speedy calibrate mount --images DIR --distance-mm D`: the webcam's mount from frames of the green
+// rectangle with the robot standing D before it (see mount_calibration.hpp).
+struct MountCalibrationCommand {
+  std::string images;
+  double distance_mm = 0.0;
+  std::string map;
+  std::string config;
+  std::size_t min_images = 5;
+  double max_placement_error_mm = 30.0;
+  std::string write_config;
+};
+
+int runMountCalibration(const MountCalibrationCommand& command) {
+  const engine::Config config = engine::loadConfigOrDefaults(command.config);
+  if (command.config.empty()) {
+    std::printf(
+        "camera intrinsics and distortion: the built-in defaults (no --config; on a real "
+        "webcam run `speedy calibrate camera` first)\n");
+  }
+  engine::MountCalibrationOptions options;
+  options.distance_mm = command.distance_mm;
+  options.min_images = command.min_images;
+  options.max_placement_error_mm = command.max_placement_error_mm;
+  const engine::MountCalibration found =
+      engine::calibrateMount(engine::calibrationImages(command.images), config.camera,
+                             world::loadMap(command.map), options);
+  std::printf("rectangle found in %zu of %zu images", found.used.size(),
+              found.used.size() + found.rejected.size());
+  for (std::size_t k = 0; k < found.rejected.size(); ++k) {
+    std::printf("%s%s (%s)", k ? ", " : "; not in: ", found.rejected[k].filename().c_str(),
+                found.rejected_why[k].c_str());
+  }
+  const robot::CameraMount& m = found.mount;
+  std::printf(
+      "\nmount: height %.1f mm, tilt %.2f deg down, yaw %.2f deg, roll %.2f deg, lateral %.1f mm "
+      "(median over the images; spread height %.1f mm, tilt %.2f deg, yaw %.2f deg)\n"
+      "ahead of the robot's centre: %.1f mm kept from the configuration (%.1f found: the robot "
+      "stood %.1f mm %s than --distance-mm %.0f)\n"
+      "residual %.3f px RMS over every corner of each image's own fit; %.3f px RMS for the "
+      "calibrated mount at the marked placement\n",
+      m.height_mm, m.tilt_down_deg, m.yaw_deg, m.roll_deg, m.lateral_mm, found.height_spread_mm,
+      found.tilt_spread_deg, found.yaw_spread_deg, m.ahead_of_centre_mm,
+      found.found_ahead_of_centre_mm, std::abs(found.placement_error_mm),
+      found.placement_error_mm >= 0 ? "farther" : "nearer", command.distance_mm,
+      found.corner_rms_px, found.placement_rms_px);
+  if (!command.write_config.empty()) {
+    // The file's other settings are kept; a file that does not exist yet starts from --config.
+    engine::Config written = std::filesystem::exists(command.write_config)
+                                 ? engine::loadConfig(command.write_config)
+                                 : config;
+    written.camera.mount = m;
+    robot::CameraModel checked(written.camera);
+    engine::writeFileAtomically(command.write_config, engine::toToml(written));
+    std::printf("wrote [camera.mount] to %s (configuration hash %s)\n",
+                command.write_config.c_str(), engine::configHash(written).c_str());
+  }
+  return 0;
+}
+
+void addMountCalibration(CLI::App* calibrate, int& exit_code) {
+  auto* mount = calibrate->add_subcommand(
+      "mount",
+      "The webcam's height, tilt, yaw, roll and lateral offset from frames of the green rectangle "
+      "taken with the robot standing square to it at a measured distance");
+  auto command = std::make_shared<MountCalibrationCommand>();
+  command->map = defaultMapPath().string();
+  mount->add_option("--images", command->images, "Folder of the frames")->required();
+  mount
+      ->add_option("--distance-mm", command->distance_mm,
+                   "From the robot's centre (midway between the drive wheels' contact points) to "
+                   "the rectangle's near edge, along the strip's line, mm")
+      ->required()
+      ->check(CLI::PositiveNumber);
+  mount->add_option("--map", command->map, "The lab's map (the rectangle's size and the strip)")
+      ->capture_default_str();
+  cli::addConfigOption(mount, command->config);
+  mount
+      ->add_option("--min-images", command->min_images,
+                   "Refuse to calibrate from fewer frames showing the whole rectangle")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  mount
+      ->add_option("--max-placement-error-mm", command->max_placement_error_mm,
+                   "Refuse when the frames put the robot farther than this from --distance-mm")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  mount->add_option("--write-config", command->write_config,
+                    "Write the mount into this configuration file's [camera.mount] (its other "
+                    "settings kept; created from --config if missing)");
+  mount->callback([command, &exit_code] { exit_code = runMountCalibration(*command); });
+}
+
 const CommandRegistration kRegistration{
     "", [](CLI::App& parent, int& exit_code) {
       auto* calibrate = parent.add_subcommand(
@@ -83,6 +179,8 @@ const CommandRegistration kRegistration{
                          "Write the result into this configuration file's [camera.intrinsics] and "
                          "[camera.distortion] (its other settings kept; created if missing)");
       camera->callback([command, &exit_code] { exit_code = runCameraCalibration(*command); });
+
+      addMountCalibration(calibrate, exit_code);
     }};
 
 }  // namespace

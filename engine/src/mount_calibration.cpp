@@ -110,8 +110,9 @@ std::string namesOf(const std::vector<std::filesystem::path>& paths,
 
 MountTarget mountTarget(const world::LabMap& map, double distance_mm) {
   if (!(distance_mm > 0.0)) {
-    throw CalibrationError("--distance-mm " + std::to_string(distance_mm) +
-                           ": the robot's centre to the rectangle's near edge, mm, must be positive");
+    throw CalibrationError(
+        "--distance-mm " + std::to_string(distance_mm) +
+        ": the robot's centre to the rectangle's near edge, mm, must be positive");
   }
   if (!map.green) throw CalibrationError(map.source + ": the map has no green rectangle");
   // The approach line: from the rectangle towards the station, along the strip.
@@ -127,7 +128,8 @@ MountTarget mountTarget(const world::LabMap& map, double distance_mm) {
                            ": the map has neither a yellow strip nor a dock to say from which side "
                            "the robot faces the green rectangle");
   }
-  if (!(ahead.norm() > 0.0)) throw CalibrationError(map.source + ": the yellow strip has no length");
+  if (!(ahead.norm() > 0.0))
+    throw CalibrationError(map.source + ": the yellow strip has no length");
   ahead.normalize();
   const Eigen::Vector2d left(-ahead.y(), ahead.x());
   const Eigen::Vector2d centre(map.green->area.center.x_mm, map.green->area.center.y_mm);
@@ -173,7 +175,8 @@ RectangleCorners findRectangleCorners(const cv::Mat& image_bgr, const robot::Cam
     return found;
   }
   const cv::Rect box(stats.at<int>(best, cv::CC_STAT_LEFT), stats.at<int>(best, cv::CC_STAT_TOP),
-                     stats.at<int>(best, cv::CC_STAT_WIDTH), stats.at<int>(best, cv::CC_STAT_HEIGHT));
+                     stats.at<int>(best, cv::CC_STAT_WIDTH),
+                     stats.at<int>(best, cv::CC_STAT_HEIGHT));
   constexpr int kBorderPx = 2;
   if (box.x < kBorderPx || box.y < kBorderPx || box.br().x > image_bgr.cols - kBorderPx ||
       box.br().y > image_bgr.rows - kBorderPx) {
@@ -263,8 +266,8 @@ RectangleCorners findRectangleCorners(const cv::Mat& image_bgr, const robot::Cam
 robot::CameraMount mountFromCorners(const std::vector<cv::Point3d>& target_mm,
                                     const std::vector<cv::Point2d>& pixels,
                                     const robot::CameraIntrinsics& intrinsics, double& rms_px) {
-  const cv::Matx33d k(intrinsics.fx_px, 0, intrinsics.cx_px, 0, intrinsics.fy_px,
-                      intrinsics.cy_px, 0, 0, 1);
+  const cv::Matx33d k(intrinsics.fx_px, 0, intrinsics.cx_px, 0, intrinsics.fy_px, intrinsics.cy_px,
+                      0, 0, 1);
   cv::Vec3d rotation, translation;
   cv::solvePnP(target_mm, pixels, k, cv::noArray(), rotation, translation, false,
                cv::SOLVEPNP_IPPE);
@@ -284,7 +287,8 @@ robot::CameraMount mountFromCorners(const std::vector<cv::Point3d>& target_mm,
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 3; ++c) turn(r, c) = camera_from_robot(c, r);
   }
-  const Eigen::Vector3d lens = -turn * Eigen::Vector3d(translation[0], translation[1], translation[2]);
+  const Eigen::Vector3d lens =
+      -turn * Eigen::Vector3d(translation[0], translation[1], translation[2]);
   // robot::CameraModel's mount: turn = Rz(yaw) Ry(tilt) level Rz(roll); the optical axis (camera
   // z) is (cos tilt cos yaw, cos tilt sin yaw, -sin tilt).
   const Eigen::Vector3d axis = turn.col(2);
@@ -317,7 +321,8 @@ MountCalibration calibrateMount(const std::vector<std::filesystem::path>& images
     if (image.empty()) throw CalibrationError(path.string() + ": cannot read the image");
     if (image.cols != in.width_px || image.rows != in.height_px) {
       throw CalibrationError(path.string() + ": " + std::to_string(image.cols) + "x" +
-                             std::to_string(image.rows) + " pixels where [camera.intrinsics] says " +
+                             std::to_string(image.rows) +
+                             " pixels where [camera.intrinsics] says " +
                              std::to_string(in.width_px) + "x" + std::to_string(in.height_px));
     }
     const RectangleCorners found = findRectangleCorners(image, model);
@@ -354,11 +359,10 @@ MountCalibration calibrateMount(const std::vector<std::filesystem::path>& images
   if (result.used.size() < options.min_images) {
     throw CalibrationError(
         "the whole green rectangle was found in " + std::to_string(result.used.size()) + " of " +
-        std::to_string(images.size()) + " images; at least " +
-        std::to_string(options.min_images) + " are needed" +
-        (result.rejected.empty()
-             ? ""
-             : " (" + namesOf(result.rejected, result.rejected_why, 6) + ")") +
+        std::to_string(images.size()) + " images; at least " + std::to_string(options.min_images) +
+        " are needed" +
+        (result.rejected.empty() ? ""
+                                 : " (" + namesOf(result.rejected, result.rejected_why, 6) + ")") +
         ". Each frame must show the whole rectangle, with nothing on it");
   }
   result.found_ahead_of_centre_mm = median(ahead);
@@ -391,7 +395,8 @@ MountCalibration calibrateMount(const std::vector<std::filesystem::path>& images
   // The calibrated mount seen from the marked placement, against every frame's corners.
   robot::CameraParams calibrated = camera;
   calibrated.mount = result.mount;
-  const Eigen::Isometry3d camera_from_robot = robot::CameraModel(calibrated).robotFromCamera().inverse();
+  const Eigen::Isometry3d camera_from_robot =
+      robot::CameraModel(calibrated).robotFromCamera().inverse();
   double sum_px2 = 0.0;
   for (const std::vector<cv::Point2d>& pixels : corners_used) {
     for (std::size_t i = 0; i < pixels.size(); ++i) {

@@ -64,10 +64,9 @@ std::string tealLabText() {
 class MountCalibrationTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    folder_ =
-        std::filesystem::temp_directory_path() /
-        ("speedy-mount-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "-" +
-         ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    folder_ = std::filesystem::temp_directory_path() /
+              ("speedy-mount-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+               "-" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::remove_all(folder_);
     std::filesystem::create_directories(folder_ / "frames");
     map_path_ = folder_ / "teal.map";
@@ -106,7 +105,8 @@ class MountCalibrationTest : public ::testing::Test {
 };
 
 TEST(MountTarget, PutsTheRobotOnTheStripsLineFacingAlongIt) {
-  const world::LabMap map = world::loadMap(std::filesystem::path(SPEEDY_SOURCE_DIR) / "maps/lab.map");
+  const world::LabMap map =
+      world::loadMap(std::filesystem::path(SPEEDY_SOURCE_DIR) / "maps/lab.map");
   const MountTarget target = mountTarget(map, 700.0);
   // The rectangle spans y 4180..4360 at x 1790..2210; the strip runs north.
   EXPECT_NEAR(target.robot_pose.x_mm, 2000.0, 1e-9);
@@ -130,7 +130,8 @@ TEST(MountFromCorners, InvertsTheCameraModel) {
   robot::CameraParams camera = hiddenCamera();
   camera.distortion = {};
   const robot::CameraModel model(camera);
-  const world::LabMap map = world::loadMap(std::filesystem::path(SPEEDY_SOURCE_DIR) / "maps/lab.map");
+  const world::LabMap map =
+      world::loadMap(std::filesystem::path(SPEEDY_SOURCE_DIR) / "maps/lab.map");
   const MountTarget target = mountTarget(map, 700.0);
   std::vector<cv::Point2d> pixels;
   for (const cv::Point3d& c : target.corners_mm) {

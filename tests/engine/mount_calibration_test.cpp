@@ -256,5 +256,22 @@ TEST_F(MountCalibrationTest, RefusesAnUnreadableImageAndAnEmptyFolder) {
   }
 }
 
+TEST_F(MountCalibrationTest, RefusesAnImageOfAnotherSizeThanTheCamera) {
+  writeFrames(5);
+  cv::imwrite((folder_ / "frames" / "wide.png").string(),
+              cv::Mat(480, 640, CV_8UC3, cv::Scalar(128, 128, 128)));
+  MountCalibrationOptions options;
+  options.distance_mm = kDistanceMm;
+  try {
+    calibrateMount(calibrationImages(folder_ / "frames"), configuredCamera(), map_, options);
+    FAIL() << "accepted an image of another size";
+  } catch (const CalibrationError& error) {
+    EXPECT_NE(std::string(error.what())
+                  .find("wide.png: 640x480 pixels where [camera.intrinsics] says 320x240"),
+              std::string::npos)
+        << error.what();
+  }
+}
+
 }  // namespace
 }  // namespace speedy::engine

@@ -356,10 +356,11 @@ MountCalibration calibrateMount(const std::vector<std::filesystem::path>& images
     yaw.push_back(mount.yaw_deg);
     roll.push_back(mount.roll_deg);
   }
-  if (result.used.size() < options.min_images) {
+  const std::size_t needed = std::max<std::size_t>(options.min_images, 1);
+  if (result.used.size() < needed) {
     throw CalibrationError(
         "the whole green rectangle was found in " + std::to_string(result.used.size()) + " of " +
-        std::to_string(images.size()) + " images; at least " + std::to_string(options.min_images) +
+        std::to_string(images.size()) + " images; at least " + std::to_string(needed) +
         " are needed" +
         (result.rejected.empty() ? ""
                                  : " (" + namesOf(result.rejected, result.rejected_why, 6) + ")") +

@@ -207,6 +207,12 @@ TEST_F(MountCalibrationTest, TheCommandWritesTheCalibratedMountIntoTheConfigurat
   EXPECT_NE(bad_status, 0);
   EXPECT_NE(bad_output.find("the robot was not where --distance-mm 450 says"), std::string::npos)
       << bad_output;
+
+  std::filesystem::create_directories(folder_ / "empty");
+  const auto [empty_status, empty_output] =
+      run("--images " + (folder_ / "empty").string() + " --distance-mm 700");
+  EXPECT_NE(empty_status, 0);
+  EXPECT_NE(empty_output.find("no image files"), std::string::npos) << empty_output;
 }
 
 TEST_F(MountCalibrationTest, RefusesTooFewFramesShowingTheWholeRectangle) {

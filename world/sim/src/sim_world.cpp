@@ -24,6 +24,9 @@ using robot::kDegToRad;
 using robot::kRadToDeg;
 // A wheel turning slower than this counts as still for the status packet's "moving" type.
 constexpr double kStillWheelMmS = 1.0;
+// How far back truePoseAt() can look: the camera's latency, readout and exposure (at most
+// 0.3 + 0.1 + 0.1 s by render::SensorEffects' limits, 0.21 s in the randomized ranges) fit in it.
+constexpr double kPoseHistoryS = 0.5;
 
 void require(bool condition, const std::string& what) {
   if (!condition) throw std::invalid_argument("SimConfig: " + what);
@@ -159,6 +162,7 @@ struct SimWorld::Impl {
          realism.turn_slip_full_slide, realism.motor_lag_s, scene.robotMassKg() / 2.0,
          config.lateral_grip_n},
         config.physics_dt_s);
+    pose_history.reserve(poseHistoryCapacity());
     restartAt(start_pose);
   }
 
@@ -211,6 +215,52 @@ struct SimWorld::Impl {
     setpoints = {};
     last_status.odometry = odometry.pose();
     fillStatus(last_status);
+    // A teleport: no motion to interpolate across.
+    pose_history.clear();
+    pose_history_next = 0;
+    recordPose();
+  }
+
+  robot::Pose2D truePose() const {
+    const detail::BodyState body = scene.robotState();
+    return {body.x_mm, body.y_mm, robot::wrapDeg(body.angle_rad * kRadToDeg)};
+  }
+
+  // The true pose now into the ring of the last kPoseHistoryS, oldest overwritten.
+  void recordPose() {
+    const std::size_t capacity = poseHistoryCapacity();
+    const TimedPose entry{timeS(), truePose()};
+    if (pose_history.size() < capacity) {
+      pose_history.push_back(entry);
+    } else {
+      pose_history[pose_history_next] = entry;
+    }
+    pose_history_next = (pose_history_next + 1) % capacity;
+  }
+
+  std::size_t poseHistoryCapacity() const {
+    return static_cast<std::size_t>(std::ceil(kPoseHistoryS / config.physics_dt_s)) + 2;
+  }
+
+  robot::Pose2D truePoseAt(double time_s) const {
+    // The ring in time order (never empty: restartAt() records a pose); it starts at
+    // pose_history_next once full.
+    const std::size_t count = pose_history.size();
+    const std::size_t start = pose_history_next % count;
+    const auto at = [&](std::size_t index) -> const TimedPose& {
+      return pose_history[(start + index) % count];
+    };
+    if (time_s <= at(0).time_s) return at(0).pose;
+    if (time_s >= at(count - 1).time_s) return at(count - 1).pose;
+    std::size_t later = count - 1;
+    while (at(later - 1).time_s > time_s) --later;
+    const TimedPose& a = at(later - 1);
+    const TimedPose& b = at(later);
+    const double fraction = (time_s - a.time_s) / (b.time_s - a.time_s);
+    return {a.pose.x_mm + fraction * (b.pose.x_mm - a.pose.x_mm),
+            a.pose.y_mm + fraction * (b.pose.y_mm - a.pose.y_mm),
+            robot::wrapDeg(a.pose.heading_deg +
+                           fraction * robot::wrapDeg(b.pose.heading_deg - a.pose.heading_deg))};
   }
 
   double timeS() const { return static_cast<double>(step_count) * config.physics_dt_s; }
@@ -239,6 +289,7 @@ struct SimWorld::Impl {
     odometry.integrate(measured.left_mm_s * dt_s, measured.right_mm_s * dt_s);
     stall[0].update(setpoints.left_mm_s, measured.left_mm_s);
     stall[1].update(setpoints.right_mm_s, measured.right_mm_s);
+    recordPose();
   }
 
   void fillStatus(robot::RobotStatus& status) {
@@ -276,6 +327,13 @@ struct SimWorld::Impl {
   robot::WheelSetpoints setpoints;
   detail::WheelSpeeds measured;
   robot::RobotStatus last_status;
+  // The true pose after each physics step (and at each restart), for truePoseAt().
+  struct TimedPose {
+    double time_s;
+    robot::Pose2D pose;
+  };
+  std::vector<TimedPose> pose_history;
+  std::size_t pose_history_next = 0;
 };
 
 SimWorld::SimWorld(const LabMap& map, robot::Pose2D start_pose, std::uint64_t seed,
@@ -300,10 +358,9 @@ robot::RobotStatus SimWorld::advanceToNextStatus() {
 
 const robot::RobotStatus& SimWorld::lastStatus() const { return impl_->last_status; }
 
-robot::Pose2D SimWorld::truePose() const {
-  const detail::BodyState body = impl_->scene.robotState();
-  return {body.x_mm, body.y_mm, robot::wrapDeg(body.angle_rad * kRadToDeg)};
-}
+robot::Pose2D SimWorld::truePose() const { return impl_->truePose(); }
+
+robot::Pose2D SimWorld::truePoseAt(double time_s) const { return impl_->truePoseAt(time_s); }
 
 double SimWorld::timeS() const { return impl_->timeS(); }
 

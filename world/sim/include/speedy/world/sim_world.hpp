@@ -148,6 +148,12 @@ class SimWorld {
 
   // Ground truth in the map frame, heading wrapped to (-180, 180].
   robot::Pose2D truePose() const;
+  // The true pose at `time_s` (seconds, timeS()'s clock) in the last 0.5 s: the poses after each
+  // physics step, interpolated linearly (the heading the short way round). Earlier than the
+  // recorded poses (or than the last setPose()) gives the oldest, later than now the current pose.
+  // Recording only: the simulation is the same with or without calls to it. For the simulated
+  // camera's latency, motion blur and rolling shutter.
+  robot::Pose2D truePoseAt(double time_s) const;
   // Simulated time since construction, seconds (a whole number of physics steps).
   double timeS() const;
 

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <Eigen/Geometry>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "speedy/robot/random_stream.hpp"
@@ -93,6 +95,112 @@ void SensorNoise::apply(cv::Mat& image, double sigma, std::uint64_t seed,
   for (; i < count; ++i) {
     data[i] = saturate(data[i] + noise[i]);
   }
+}
+
+void applyChannelGains(cv::Mat& image_bgr, const std::array<double, 3>& gains_bgr) {
+  cv::multiply(image_bgr, cv::Scalar(gains_bgr[0], gains_bgr[1], gains_bgr[2]), image_bgr);
+}
+
+void applyYuyvChroma(cv::Mat& image_bgr) {
+  cv::Mat ycrcb;
+  cv::cvtColor(image_bgr, ycrcb, cv::COLOR_BGR2YCrCb);
+  for (int row = 0; row < ycrcb.rows; ++row) {
+    auto* pixel = ycrcb.ptr<cv::Vec3b>(row);
+    for (int col = 0; col + 1 < ycrcb.cols; col += 2) {
+      for (int channel = 1; channel < 3; ++channel) {
+        const int mean = (pixel[col][channel] + pixel[col + 1][channel] + 1) / 2;
+        pixel[col][channel] = static_cast<std::uint8_t>(mean);
+        pixel[col + 1][channel] = static_cast<std::uint8_t>(mean);
+      }
+    }
+  }
+  cv::cvtColor(ycrcb, image_bgr, cv::COLOR_YCrCb2BGR);
+}
+
+void applyJpeg(cv::Mat& image_bgr, int quality) {
+  if (quality < 1 || quality > 100) {
+    throw std::invalid_argument("applyJpeg: quality must be in 1..100");
+  }
+  std::vector<std::uint8_t> encoded;
+  if (!cv::imencode(".jpg", image_bgr, encoded, {cv::IMWRITE_JPEG_QUALITY, quality})) {
+    throw std::runtime_error("applyJpeg: JPEG encoding failed");
+  }
+  cv::Mat decoded = cv::imdecode(encoded, cv::IMREAD_COLOR);
+  if (decoded.size() != image_bgr.size() || decoded.type() != image_bgr.type()) {
+    throw std::runtime_error("applyJpeg: JPEG decoding failed");
+  }
+  image_bgr = decoded;
+}
+
+TurnWarp::TurnWarp(const robot::CameraModel& camera)
+    : width_px_(camera.intrinsics().width_px),
+      height_px_(camera.intrinsics().height_px),
+      pixels_per_rad_(camera.intrinsics().fx_px) {
+  const cv::Size size(width_px_, height_px_);
+  first_x_.create(size, CV_32F);
+  first_y_.create(size, CV_32F);
+  second_x_.create(size, CV_32F);
+  second_y_.create(size, CV_32F);
+  const Eigen::Matrix3d robot_from_camera = camera.robotFromCamera().linear();
+  // Where the ray of `pixel` at a heading turned by `turn_rad` lies in the reference image.
+  const auto source = [&](const Eigen::Vector2d& ideal, double turn_rad) -> Eigen::Vector2d {
+    const Eigen::Vector3d ray = robot_from_camera.transpose() *
+                                (Eigen::AngleAxisd(turn_rad, Eigen::Vector3d::UnitZ()) *
+                                 (robot_from_camera * Eigen::Vector3d(ideal.x(), ideal.y(), 1.0)));
+    return camera.pixelFromNormalised(ray.head<2>() / ray.z());
+  };
+  const double h = kFitTurnRad;
+  for (int row = 0; row < height_px_; ++row) {
+    for (int col = 0; col < width_px_; ++col) {
+      const Eigen::Vector2d pixel(col, row);
+      const Eigen::Vector2d ideal = camera.normalisedFromPixel(pixel);
+      const Eigen::Vector2d ahead = source(ideal, h);
+      const Eigen::Vector2d behind = source(ideal, -h);
+      const Eigen::Vector2d first = (ahead - behind) / (2.0 * h);
+      const Eigen::Vector2d second = (ahead - 2.0 * pixel + behind) / (h * h);
+      first_x_.at<float>(row, col) = static_cast<float>(first.x());
+      first_y_.at<float>(row, col) = static_cast<float>(first.y());
+      second_x_.at<float>(row, col) = static_cast<float>(second.x());
+      second_y_.at<float>(row, col) = static_cast<float>(second.y());
+    }
+  }
+}
+
+void TurnWarp::apply(cv::Mat& image_bgr, const std::vector<double>& turn_rad, int samples) {
+  if (image_bgr.cols != width_px_ || image_bgr.rows != height_px_ || image_bgr.type() != CV_8UC3) {
+    throw std::invalid_argument("TurnWarp: the image is not the camera's size or not 8-bit BGR");
+  }
+  if (samples < 1 || turn_rad.size() != static_cast<std::size_t>(samples * height_px_)) {
+    throw std::invalid_argument("TurnWarp: need samples >= 1 turns for each row");
+  }
+  map_x_.create(height_px_, width_px_, CV_32F);
+  map_y_.create(height_px_, width_px_, CV_32F);
+  if (samples > 1) sum_ = cv::Mat::zeros(height_px_, width_px_, CV_32FC3);
+  for (int sample = 0; sample < samples; ++sample) {
+    for (int row = 0; row < height_px_; ++row) {
+      const auto turn =
+          static_cast<float>(turn_rad[static_cast<std::size_t>(sample * height_px_ + row)]);
+      const float half_square = 0.5f * turn * turn;
+      const float* first_x = first_x_.ptr<float>(row);
+      const float* first_y = first_y_.ptr<float>(row);
+      const float* second_x = second_x_.ptr<float>(row);
+      const float* second_y = second_y_.ptr<float>(row);
+      float* map_x = map_x_.ptr<float>(row);
+      float* map_y = map_y_.ptr<float>(row);
+      const auto row_f = static_cast<float>(row);
+      for (int col = 0; col < width_px_; ++col) {
+        map_x[col] = static_cast<float>(col) + turn * first_x[col] + half_square * second_x[col];
+        map_y[col] = row_f + turn * first_y[col] + half_square * second_y[col];
+      }
+    }
+    cv::remap(image_bgr, warped_, map_x_, map_y_, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    if (samples == 1) {
+      warped_.copyTo(image_bgr);
+      return;
+    }
+    cv::accumulate(warped_, sum_);
+  }
+  sum_.convertTo(image_bgr, CV_8UC3, 1.0 / samples);
 }
 
 }  // namespace speedy::render

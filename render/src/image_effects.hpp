@@ -1,10 +1,14 @@
 #pragma once
-// The webcam's own effects, applied to the rendered image on the CPU: lens blur, then sensor noise.
+// The webcam's own effects, applied to the rendered image on the CPU: lens blur and sensor noise
+// (LabRenderer), and the sensor and driver effects SimCamera adds (SensorEffects).
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
+
+#include "speedy/robot/camera_model.hpp"
 
 namespace speedy::render {
 
@@ -33,6 +37,50 @@ class SensorNoise {
   std::vector<std::int8_t> pool_;
   double pool_sigma_ = 0.0;
   std::uint64_t pool_seed_ = 0;
+};
+
+// Multiplies the blue, green and red channels of an 8-bit BGR image by `gains`, saturating.
+void applyChannelGains(cv::Mat& image_bgr, const std::array<double, 3>& gains_bgr);
+
+// YUYV 4:2:2: converts to YCrCb, gives each pair of columns (0-1, 2-3, ...) the mean of their two
+// chroma samples and converts back. An odd last column keeps its own chroma.
+void applyYuyvChroma(cv::Mat& image_bgr);
+
+// Encodes the image as JPEG at `quality` (1..100) and decodes it again (OpenCV's libjpeg, 4:2:0
+// chroma, as an MJPEG webcam's frames).
+void applyJpeg(cv::Mat& image_bgr, int quality);
+
+// The image of a camera whose robot turns about its vertical axis (through the robot's centre)
+// while the image is exposed. The turn is modelled as a pure rotation of the camera: its
+// translation (the lens is 220 mm ahead of the centre, so a few mm over an exposure) is neglected.
+// Each output pixel looks, through the lens, along the ray it would at the reference heading
+// rotated by the turn; its colour is read from the rendered reference image by bilinear
+// interpolation (edges replicated). For speed the source position is a quadratic in the turn,
+// fitted per pixel once through the exact rotation at 0 and +-kFitTurnRad. Measured against the
+// exact rotation at the image's corners and centre lines: within 0.03 px for a pinhole and 0.09 px
+// with k1 = -0.3 for turns up to 0.07 rad; 0.06 / 0.18 px at 0.1 rad (the Pioneer's 100 deg/s
+// over a 30 ms readout and a 33 ms exposure is 0.11 rad).
+class TurnWarp {
+ public:
+  static constexpr double kFitTurnRad = 0.08;
+
+  explicit TurnWarp(const robot::CameraModel& camera);
+
+  // Replaces `image_bgr` (the camera's size) by the mean of `samples` warped copies; in copy k,
+  // row v is seen turned by turn_rad[k * rows + v] (radians, positive to the left) from the
+  // reference heading. One sample: no blur, only the per-row shift (a rolling shutter).
+  void apply(cv::Mat& image_bgr, const std::vector<double>& turn_rad, int samples);
+
+  // The focal length (px) that turns a turn (rad) into an approximate image shift (px).
+  double pixelsPerRad() const { return pixels_per_rad_; }
+
+ private:
+  int width_px_;
+  int height_px_;
+  double pixels_per_rad_;
+  // Per pixel: d(source)/d(turn) and d2(source)/d(turn)^2, x and y.
+  cv::Mat first_x_, first_y_, second_x_, second_y_;
+  cv::Mat map_x_, map_y_, warped_, sum_;
 };
 
 }  // namespace speedy::render

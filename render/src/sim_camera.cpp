@@ -1,19 +1,69 @@
 #include "speedy/render/sim_camera.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <exception>
+#include <numbers>
 #include <stdexcept>
 #include <utility>
 
+#include <opencv2/core.hpp>
+
+#include "image_effects.hpp"
+#include "speedy/robot/random_stream.hpp"
+#include "speedy/robot/units.hpp"
+
 namespace speedy::render {
+
+namespace {
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+// Below this image motion (px) over the frame the turn is not applied at all.
+constexpr double kNegligibleTurnPx = 1e-3;
+// The blur's samples: at most this far apart (px) while there are at most kMaxBlurSamples. Each
+// costs a remap of the frame.
+constexpr double kMaxBlurSampleSpacingPx = 2.0;
+constexpr int kMaxBlurSamples = 16;
+constexpr double kMinExposureGain = 1.0 / 8.0;
+constexpr double kMaxExposureGain = 8.0;
+constexpr double kMinWhiteBalanceGain = 0.5;
+constexpr double kMaxWhiteBalanceGain = 2.0;
+
+// The share of the way to the target a first-order lag of `time_constant_frames` moves per frame.
+double lagStep(double time_constant_frames) {
+  return time_constant_frames <= 0.0 ? 1.0 : 1.0 - std::exp(-1.0 / time_constant_frames);
+}
+
+}  // namespace
 
 SimCamera::SimCamera(LabRenderer& renderer, std::function<robot::Pose2D()> true_pose,
                      std::function<double()> clock_s, const Lighting& lighting)
-    : renderer_(renderer), true_pose_(std::move(true_pose)), clock_s_(std::move(clock_s)) {
-  if (!true_pose_ || !clock_s_) {
+    : SimCamera(renderer,
+                true_pose ? std::function<robot::Pose2D(double)>(
+                                [pose = std::move(true_pose)](double) { return pose(); })
+                          : nullptr,
+                std::move(clock_s), lighting, SensorEffects{}, 0) {}
+
+SimCamera::SimCamera(LabRenderer& renderer, std::function<robot::Pose2D(double)> true_pose_at_s,
+                     std::function<double()> clock_s, const Lighting& lighting,
+                     const SensorEffects& effects, std::uint64_t seed)
+    : renderer_(renderer),
+      true_pose_at_s_(std::move(true_pose_at_s)),
+      clock_s_(std::move(clock_s)),
+      drop_random_(robot::makeRandomStream(seed, "camera-drops")) {
+  if (!true_pose_at_s_ || !clock_s_) {
     throw std::invalid_argument("SimCamera needs both a true-pose and a clock function");
   }
   setLighting(lighting);
+  validate(effects);
+  effects_ = effects;
+  if (effects_.exposure_time_s > 0.0 || effects_.readout_time_s > 0.0) {
+    turn_warp_ = std::make_unique<TurnWarp>(renderer_.camera());
+  }
 }
+
+SimCamera::~SimCamera() = default;
+SimCamera::SimCamera(SimCamera&&) noexcept = default;
 
 void SimCamera::setLighting(const Lighting& lighting) {
   validate(lighting);
@@ -23,15 +73,127 @@ void SimCamera::setLighting(const Lighting& lighting) {
 robot::CameraFrame SimCamera::grab() {
   robot::CameraFrame frame;
   const std::uint64_t frame_index = frame_counter_++;
-  frame.captured_at_s = clock_s_();
+  const double now_s = clock_s_();
+  if (effects_.dropped_frame_probability > 0.0 || effects_.repeated_frame_probability > 0.0) {
+    const double draw = std::uniform_real_distribution<double>(0.0, 1.0)(drop_random_);
+    if (draw < effects_.dropped_frame_probability) {
+      frame.ok = false;
+      frame.error = "sim-camera: frame dropped (simulated)";
+      return frame;
+    }
+    if (has_previous_ &&
+        draw < effects_.dropped_frame_probability + effects_.repeated_frame_probability) {
+      robot::CameraFrame repeated = previous_;
+      repeated.image_bgr = previous_.image_bgr.clone();
+      return repeated;
+    }
+  }
+  frame.captured_at_s = now_s - effects_.latency_s;
   try {
-    frame.image_bgr = renderer_.render(true_pose_(), lighting_, frame_index, false).image_bgr;
+    frame.image_bgr =
+        renderer_.render(true_pose_at_s_(frame.captured_at_s), lighting_, frame_index, false)
+            .image_bgr;
+    applyEffects(frame.image_bgr, frame.captured_at_s);
     frame.ok = true;
   } catch (const std::exception& error) {
     frame.ok = false;
     frame.error = std::string("sim-camera: ") + error.what();
   }
+  if (frame.ok && effects_.repeated_frame_probability > 0.0) {
+    previous_ = frame;
+    previous_.image_bgr = frame.image_bgr.clone();
+    has_previous_ = true;
+  }
   return frame;
+}
+
+void SimCamera::applyEffects(cv::Mat& image, double capture_s) {
+  if (turn_warp_) applyTurn(image, capture_s);
+  if (effects_.auto_exposure || effects_.auto_white_balance) applyGains(image);
+  if (effects_.yuyv) applyYuyvChroma(image);
+  if (effects_.mjpeg_quality > 0) applyJpeg(image, effects_.mjpeg_quality);
+}
+
+void SimCamera::applyTurn(cv::Mat& image, double capture_s) {
+  const int rows = image.rows;
+  const double reference_deg = true_pose_at_s_(capture_s).heading_deg;
+  const auto turnAt = [&](double time_s) {
+    return robot::wrapDeg(true_pose_at_s_(time_s).heading_deg - reference_deg) * kDegToRad;
+  };
+  // The time row `row` ends its exposure.
+  const auto rowEnd = [&](int row) {
+    return capture_s -
+           effects_.readout_time_s * static_cast<double>(rows - 1 - row) / std::max(1, rows - 1);
+  };
+  // How far the image moves over each row's exposure, and over the whole frame.
+  double blur_px = 0.0;
+  double turn_px = 0.0;
+  std::vector<double> start_rad(static_cast<std::size_t>(rows));
+  std::vector<double> end_rad(static_cast<std::size_t>(rows));
+  for (int row = 0; row < rows; ++row) {
+    const double end_s = rowEnd(row);
+    end_rad[row] = turnAt(end_s);
+    start_rad[row] =
+        effects_.exposure_time_s > 0.0 ? turnAt(end_s - effects_.exposure_time_s) : end_rad[row];
+    blur_px =
+        std::max(blur_px, std::abs(end_rad[row] - start_rad[row]) * turn_warp_->pixelsPerRad());
+    turn_px = std::max({turn_px, std::abs(end_rad[row]) * turn_warp_->pixelsPerRad(),
+                        std::abs(start_rad[row]) * turn_warp_->pixelsPerRad()});
+  }
+  if (turn_px < kNegligibleTurnPx) return;
+  const int samples =
+      effects_.exposure_time_s > 0.0
+          ? std::clamp(static_cast<int>(std::ceil(blur_px / kMaxBlurSampleSpacingPx)) + 1, 2,
+                       kMaxBlurSamples)
+          : 1;
+  turn_rad_.resize(static_cast<std::size_t>(samples * rows));
+  for (int sample = 0; sample < samples; ++sample) {
+    for (int row = 0; row < rows; ++row) {
+      double turn = end_rad[row];
+      if (samples > 1) {
+        const double fraction = static_cast<double>(sample) / (samples - 1);
+        if (sample == 0) {
+          turn = start_rad[row];
+        } else if (sample < samples - 1) {
+          turn = turnAt(rowEnd(row) - effects_.exposure_time_s * (1.0 - fraction));
+        }
+      }
+      turn_rad_[static_cast<std::size_t>(sample * rows + row)] = turn;
+    }
+  }
+  turn_warp_->apply(image, turn_rad_, samples);
+}
+
+void SimCamera::applyGains(cv::Mat& image) {
+  const cv::Scalar means = cv::mean(image);
+  const double level = std::max(1.0, (means[0] + means[1] + means[2]) / 3.0);
+  const double wanted_gain =
+      std::clamp(effects_.exposure_target_level / level, kMinExposureGain, kMaxExposureGain);
+  const double green = std::max(1.0, means[1]);
+  const auto wantedBalance = [green](double channel_mean) {
+    return std::clamp(green / std::max(1.0, channel_mean), kMinWhiteBalanceGain,
+                      kMaxWhiteBalanceGain);
+  };
+  const std::array<double, 3> wanted_balance = {wantedBalance(means[0]), 1.0,
+                                                wantedBalance(means[2])};
+  if (!gains_settled_) {
+    if (effects_.auto_exposure) exposure_gain_ = wanted_gain;
+    if (effects_.auto_white_balance) white_balance_bgr_ = wanted_balance;
+    gains_settled_ = true;
+  }
+  applyChannelGains(image,
+                    {exposure_gain_ * white_balance_bgr_[0], exposure_gain_ * white_balance_bgr_[1],
+                     exposure_gain_ * white_balance_bgr_[2]});
+  if (effects_.auto_exposure) {
+    exposure_gain_ +=
+        lagStep(effects_.exposure_time_constant_frames) * (wanted_gain - exposure_gain_);
+  }
+  if (effects_.auto_white_balance) {
+    const double step = lagStep(effects_.white_balance_time_constant_frames);
+    for (std::size_t channel = 0; channel < 3; ++channel) {
+      white_balance_bgr_[channel] += step * (wanted_balance[channel] - white_balance_bgr_[channel]);
+    }
+  }
 }
 
 }  // namespace speedy::render

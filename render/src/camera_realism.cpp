@@ -231,8 +231,8 @@ CameraRealism sampleCameraRealism(const CameraRealismRanges& ranges, std::uint64
     sensor.auto_exposure = true;
     sensor.exposure_target_level =
         uniform(random, ranges.exposure_target_level_min, ranges.exposure_target_level_max);
-    sensor.exposure_time_constant_frames = uniform(
-        random, ranges.exposure_time_constant_min_frames, ranges.exposure_time_constant_max_frames);
+    sensor.exposure_time_constant_frames = uniform(random, ranges.exposure_time_constant_min_frames,
+                                                   ranges.exposure_time_constant_max_frames);
   });
   when(CameraRealismFactor::kAutoWhiteBalance, [&](Random& random) {
     sensor.auto_white_balance = true;
@@ -246,7 +246,8 @@ CameraRealism sampleCameraRealism(const CameraRealismRanges& ranges, std::uint64
                                                               ranges.mjpeg_quality_max)(random);
   });
   when(CameraRealismFactor::kMotionBlur, [&](Random& random) {
-    sensor.exposure_time_s = uniform(random, ranges.exposure_time_min_s, ranges.exposure_time_max_s);
+    sensor.exposure_time_s =
+        uniform(random, ranges.exposure_time_min_s, ranges.exposure_time_max_s);
   });
   when(CameraRealismFactor::kRollingShutter, [&](Random& random) {
     sensor.readout_time_s = uniform(random, ranges.readout_time_min_s, ranges.readout_time_max_s);
@@ -255,8 +256,8 @@ CameraRealism sampleCameraRealism(const CameraRealismRanges& ranges, std::uint64
     sensor.latency_s = uniform(random, ranges.latency_min_s, ranges.latency_max_s);
   });
   when(CameraRealismFactor::kDroppedFrames, [&](Random& random) {
-    sensor.dropped_frame_probability = uniform(random, ranges.dropped_frame_probability_min,
-                                               ranges.dropped_frame_probability_max);
+    sensor.dropped_frame_probability =
+        uniform(random, ranges.dropped_frame_probability_min, ranges.dropped_frame_probability_max);
     sensor.repeated_frame_probability = uniform(random, ranges.repeated_frame_probability_min,
                                                 ranges.repeated_frame_probability_max);
   });
@@ -289,7 +290,8 @@ CameraRealism cameraRealismFromJson(const nlohmann::json& json) {
           auto& target = memberOf(realism, member);
           using Value = std::remove_reference_t<decltype(target)>;
           if constexpr (std::is_same_v<Value, bool>) {
-            require(found->is_boolean(), kWhere, fmt::format("{}: expected true or false", field.name));
+            require(found->is_boolean(), kWhere,
+                    fmt::format("{}: expected true or false", field.name));
           } else if constexpr (std::is_same_v<Value, int>) {
             require(found->is_number_integer(), kWhere,
                     fmt::format("{}: expected an integer", field.name));

@@ -99,10 +99,11 @@ TEST(CameraRealism, TrueCameraChangesOnlyWhatTheDrawSays) {
   };
   EXPECT_TRUE(same(trueCamera(believed, CameraRealism{}), believed));
   // The sensor's effects are not the renderer's business.
-  EXPECT_TRUE(same(trueCamera(believed, sampleCameraRealism({}, 4,
-                                                              factorBit(CameraRealismFactor::kLatency) |
-                                                                  factorBit(CameraRealismFactor::kMjpeg))),
-                   believed));
+  EXPECT_TRUE(
+      same(trueCamera(believed, sampleCameraRealism({}, 4,
+                                                    factorBit(CameraRealismFactor::kLatency) |
+                                                        factorBit(CameraRealismFactor::kMjpeg))),
+           believed));
 
   CameraRealism tilted;
   tilted.tilt_error_deg = 2.5;

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "render_test_support.hpp"
+#include "speedy/render/camera_realism.hpp"
 
 namespace speedy::render {
 namespace {
@@ -405,6 +406,33 @@ TEST(SimCameraEffects, RejectsEffectsOutOfRange) {
                    testLabRenderer(), std::function<robot::Pose2D(double)>(), [] { return 0.0; },
                    Lighting{}, SensorEffects{}, 0),
                std::invalid_argument);
+}
+
+TEST(SimCameraEffects, ARandomizedDrawRendersThroughItsTrueCameraWithEveryEffect) {
+  // The strongest lens the ranges allow, with the rest drawn: the renderer and every effect run.
+  CameraRealism realism = sampleCameraRealism({}, 21);
+  realism.distortion_k1 = -0.3;
+  realism.focal_length_error = -0.05;
+  LabRenderer renderer(testlab::testLab(),
+                       robot::CameraModel(trueCamera(robot::speedyWebcam(), realism)));
+  double now_s = 1.0;
+  const MovingRobot turning{kFacingGreen, 50.0, 200.0};
+  SimCamera camera(
+      renderer, [turning](double time_s) { return turning.at(time_s); }, [&now_s] { return now_s; },
+      Lighting{}, realism.sensor, 21);
+  int delivered = 0;
+  for (int grab = 0; grab < 8; ++grab) {
+    now_s += 0.1;
+    const robot::CameraFrame frame = camera.grab();
+    if (!frame.ok) {
+      EXPECT_NE(frame.error.find("dropped"), std::string::npos) << frame.error;
+      continue;
+    }
+    ++delivered;
+    EXPECT_EQ(frame.image_bgr.size(), cv::Size(robot::kImageWidthPx, robot::kImageHeightPx));
+    EXPECT_LE(frame.captured_at_s, now_s - 0.03);
+  }
+  EXPECT_GE(delivered, 6);
 }
 
 }  // namespace

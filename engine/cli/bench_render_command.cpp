@@ -2,6 +2,10 @@
 // typical views of the lab, against the floor of what any frame costs (a bare clear and read-back
 // of an empty frame, measured in the same run).
 //
+// With randomized scene realism (render::sampleSceneRealism, the factors --scene-factors names):
+// one renderer per sampled scene, as a trial would have, each held for a run of frames under the
+// random lightings; the scene is built before the clock starts (a trial builds it once).
+//
 // Rates are per second of the rendering thread's CPU time (llvmpipe renders on the calling thread,
 // LP_NUM_THREADS=0), so they mean "on one core" even on a loaded machine; the wall-clock rate of
 // the main measurement is printed beside it.
@@ -12,6 +16,8 @@
 #include <iostream>
 #include <memory>
 #include <stdexcept>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include <fmt/format.h>
@@ -22,6 +28,7 @@
 #include "speedy/engine/config.hpp"
 #include "speedy/render/dataset_poses.hpp"
 #include "speedy/render/lab_renderer.hpp"
+#include "speedy/render/scene_realism.hpp"
 #include "speedy/world/map_loader.hpp"
 
 namespace speedy::cli {
@@ -32,13 +39,47 @@ struct BenchRenderOptions {
   int frames = 3000;
   bool json = false;
   std::string config_path;
+  std::string scene_factors = "all";
 };
+
+// "all", "none" or a comma-separated list of factor names (render::kSceneRealismFactorNames).
+render::SceneRealismFactors parseSceneFactors(std::string_view text) {
+  if (text == "all") return render::kAllSceneRealismFactors;
+  if (text == "none") return render::kNoSceneRealismFactors;
+  render::SceneRealismFactors factors = render::kNoSceneRealismFactors;
+  std::string known;
+  for (const render::SceneRealismFactorName& entry : render::kSceneRealismFactorNames) {
+    known += known.empty() ? "" : ", ";
+    known += entry.name;
+  }
+  while (!text.empty()) {
+    const std::size_t comma = text.find(',');
+    const std::string_view name = text.substr(0, comma);
+    bool found = false;
+    for (const render::SceneRealismFactorName& entry : render::kSceneRealismFactorNames) {
+      if (entry.name == name) {
+        factors |= render::factorBit(entry.factor);
+        found = true;
+      }
+    }
+    if (!found) {
+      throw std::invalid_argument(
+          fmt::format("--scene-factors: unknown factor '{}' (expected all, none or a list of: {})",
+                      name, known));
+    }
+    text = comma == std::string_view::npos ? std::string_view{} : text.substr(comma + 1);
+  }
+  return factors;
+}
 
 // Typical views: a fixed mixture of the dataset poses (near, far and beside the green rectangle,
 // along the strip into the station, facing distractors, anywhere), plus the docked pose.
 constexpr int kPoseCount = 48;
 constexpr std::uint64_t kPoseSeed = 20240;
 constexpr int kWarmUpFrames = 50;
+// Sampled scenes for the realism measurement, each held for this many frames in turn.
+constexpr int kRealismScenes = 4;
+constexpr int kFramesPerScene = 250;
 
 double threadCpuSeconds() {
   timespec now{};
@@ -71,6 +112,7 @@ int runBenchRender(const BenchRenderOptions& options) {
   if (options.frames < 1) {
     throw std::invalid_argument("--frames must be at least 1");
   }
+  const render::SceneRealismFactors scene_factors = parseSceneFactors(options.scene_factors);
   const engine::Config config = engine::loadConfigOrDefaults(options.config_path);
   const world::LabMap map = world::loadMap(options.map_path);
   render::LabRenderer renderer(map, engine::cameraModel(config));
@@ -106,6 +148,25 @@ int runBenchRender(const BenchRenderOptions& options) {
                                    random_lightings[(frame / 200) % random_lightings.size()];
                                renderer.renderInto(pose_of(frame), lighting, frame, false, output);
                              }).cpu_fps;
+  std::vector<render::LabRenderer> realism_renderers;
+  for (int i = 0; i < kRealismScenes; ++i) {
+    realism_renderers.emplace_back(
+        map, engine::cameraModel(config),
+        render::sampleSceneRealism(render::SceneRealismRanges{}, kPoseSeed + i, scene_factors));
+  }
+  const auto realistic_of = [&realism_renderers](int frame) -> render::LabRenderer& {
+    return realism_renderers[(frame / kFramesPerScene) % realism_renderers.size()];
+  };
+  const double realism_plain_fps =
+      framesPerSecond(options.frames, [&](int frame) {
+        realistic_of(frame).renderInto(pose_of(frame), nominal, frame, false, output);
+      }).cpu_fps;
+  const double realism_fps =
+      framesPerSecond(options.frames, [&](int frame) {
+        const render::Lighting& lighting =
+            random_lightings[(frame / 200) % random_lightings.size()];
+        realistic_of(frame).renderInto(pose_of(frame), lighting, frame, false, output);
+      }).cpu_fps;
   const double fps = scene.cpu_fps;
   const double bare_fps = bare.cpu_fps;
   const double ratio = bare_fps > 0.0 ? fps / bare_fps : 0.0;
@@ -117,6 +178,10 @@ int runBenchRender(const BenchRenderOptions& options) {
                                 {"wall_fps", scene.wall_fps},
                                 {"truth_fps", truth_fps},
                                 {"effects_fps", effects_fps},
+                                {"realism_plain_fps", realism_plain_fps},
+                                {"realism_fps", realism_fps},
+                                {"realism_ratio", bare_fps > 0.0 ? realism_fps / bare_fps : 0.0},
+                                {"scene_factors", options.scene_factors},
                                 {"frames", options.frames},
                                 {"poses", poses.size()},
                                 {"width_px", renderer.camera().intrinsics().width_px},
@@ -142,6 +207,11 @@ int runBenchRender(const BenchRenderOptions& options) {
         "  with ground truth {:.0f} frames/s; random lighting and effects "
         "{:.0f} frames/s\n",
         truth_fps, effects_fps);
+    std::cout << fmt::format(
+        "  randomized scene realism ({}): {:.0f} frames/s under nominal light, {:.0f} with random "
+        "lighting and effects ({:.2f} of bare)\n",
+        options.scene_factors, realism_plain_fps, realism_fps,
+        bare_fps > 0.0 ? realism_fps / bare_fps : 0.0);
   }
   return 0;
 }
@@ -156,6 +226,11 @@ const CommandRegistration kRegistration{
       command->add_option("--frames", options->frames, "Frames per measurement")
           ->capture_default_str();
       command->add_flag("--json", options->json, "Print one JSON object");
+      command
+          ->add_option("--scene-factors", options->scene_factors,
+                       "Scene realism factors of the realism measurement: all, none, or a "
+                       "comma-separated list (floor_texture, floor_gloss, tape_color, ...)")
+          ->capture_default_str();
       addConfigOption(command, options->config_path);
       command->callback([options, &exit_code] { exit_code = runBenchRender(*options); });
     }};

@@ -34,22 +34,28 @@ bool sameFloorLight(const Lighting& a, const Lighting& b) {
   return same_spot && same_shadows;
 }
 
-FloorLightField buildFloorLightField(const world::LabMap& map, const Lighting& lighting) {
+FloorLightField buildFloorLightField(const world::LabMap& map, const Lighting& lighting,
+                                     double furniture_shadow_darkness) {
   FloorLightField field;
   const FloorBounds bounds = labBounds(map);
   const double width_mm = bounds.max.x_mm - bounds.min.x_mm;
   const double height_mm = bounds.max.y_mm - bounds.min.y_mm;
-  if ((!spotOn(lighting) && !shadowsOn(lighting)) || width_mm <= 0.0 || height_mm <= 0.0) {
+  const std::vector<FurnitureShadow> furniture = furnitureShadows(map, furniture_shadow_darkness);
+  if ((!spotOn(lighting) && !shadowsOn(lighting) && furniture.empty()) || width_mm <= 0.0 ||
+      height_mm <= 0.0) {
     return field;
   }
   const SpotLamp lamp = spotLamp(map, lighting);
   const std::vector<ShadowPatch> patches =
       shadowsOn(lighting) ? shadowPatches(map, lighting) : std::vector<ShadowPatch>{};
 
-  const double wanted_cell_mm =
+  double wanted_cell_mm =
       shadowsOn(lighting)
           ? std::clamp(lighting.shadow_size_mm / 10.0, kLightFieldMinCellMm, kLightFieldMaxCellMm)
           : kLightFieldMaxCellMm;
+  if (!furniture.empty()) {
+    wanted_cell_mm = std::min(wanted_cell_mm, kLightFieldFurnitureCellMm);
+  }
   const double cell_mm =
       std::max(wanted_cell_mm, std::sqrt(width_mm * height_mm / kLightFieldMaxPoints) * 1.01);
   field.cell_mm = cell_mm;
@@ -73,6 +79,9 @@ FloorLightField buildFloorLightField(const world::LabMap& map, const Lighting& l
       double transmission = 1.0;
       for (const ShadowPatch& patch : patches) {
         transmission *= shadowTransmission(patch, point);
+      }
+      for (const FurnitureShadow& shadow : furniture) {
+        transmission *= furnitureTransmission(shadow, point);
       }
       const std::size_t index = static_cast<std::size_t>(iy) * points_x + ix;
       bool changed = false;

@@ -19,6 +19,8 @@ namespace speedy::render {
 // lamp's pool alone).
 inline constexpr double kLightFieldMinCellMm = 40.0;
 inline constexpr double kLightFieldMaxCellMm = 100.0;
+// With furniture shadows: their penumbrae are 40 mm and more.
+inline constexpr double kLightFieldFurnitureCellMm = 50.0;
 // At most this many grid points (about 60 MB of light factors): a map far larger than a room (its
 // bounds may reach 1 km) gets coarser cells instead of an unbounded grid; the lamp's light and the
 // shadows' penumbrae vary little over a cell at that scale.
@@ -49,9 +51,11 @@ struct FloorLightField {
   bool empty() const { return indices.empty(); }
 };
 
-// The field of `lighting`'s spot and shadows over `map`'s bounds; empty when neither is on or
-// the map has no bounds. Factors are clamped to 0..2.
-FloorLightField buildFloorLightField(const world::LabMap& map, const Lighting& lighting);
+// The field of `lighting`'s spot and shadows, and of the furniture shadows of darkness
+// `furniture_shadow_darkness` (SceneRealism), over `map`'s bounds; empty when none is on or the
+// map has no bounds. Factors are clamped to 0..2.
+FloorLightField buildFloorLightField(const world::LabMap& map, const Lighting& lighting,
+                                     double furniture_shadow_darkness = 0.0);
 
 // Whether two lightings give the same field (so a built field can be kept).
 bool sameFloorLight(const Lighting& a, const Lighting& b);

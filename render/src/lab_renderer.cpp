@@ -21,18 +21,19 @@
 
 #include "floor_light_field.hpp"
 #include "image_effects.hpp"
+#include "light_sources.hpp"
 #include "scene_mesh.hpp"
+#include "scene_realism_floor.hpp"
 #include "speedy/robot/units.hpp"
 
 namespace speedy::render {
 
 namespace {
 
-// The plain lab light: ambient plus one directional light from above and a little to one side.
-// The ambient term is chosen so that ambient + diffuse * cos = 1 for a horizontal surface, which
-// then shows exactly its own colour; vertical faces get 0.73 .. 0.86 depending on which way they
-// face.
-constexpr double kLightDirection[3] = {-0.35, -0.25, 0.90};  // towards the light, normalised below
+// The plain lab light: ambient plus one directional light from above and a little to one side
+// (kRoomLightDirection). The ambient term is chosen so that ambient + diffuse * cos = 1 for a
+// horizontal surface, which then shows exactly its own colour; vertical faces get 0.73 .. 0.86
+// depending on which way they face.
 constexpr double kDiffuse = 0.30;
 
 // The scene shader. Faces are flat (one colour and normal per face), so nothing needs
@@ -100,6 +101,89 @@ void main() {
 }
 )";
 
+// The textured, glossy floor of SceneRealism (drawn only when its texture or gloss is on; the
+// nominal floor is the clear colour): a square around the view, the pattern repeating over the
+// floor, and the lamp's Blinn-Phong highlight seen from the camera.
+constexpr const char* kFloorVertexShader = R"(
+layout(location = 0) in vec2 a_corner;
+uniform mat4 u_clip_from_world;
+uniform vec2 u_center_mm;
+uniform float u_half_size_mm;
+out vec2 v_floor_mm;
+void main() {
+  v_floor_mm = u_center_mm + a_corner * u_half_size_mm;
+  gl_Position = u_clip_from_world * vec4(v_floor_mm, 0.0, 1.0);
+}
+)";
+
+constexpr const char* kFloorFragmentShader = R"(
+in vec2 v_floor_mm;
+uniform sampler2D u_pattern;
+uniform float u_period_mm;
+uniform float u_pattern_scale;
+uniform vec3 u_base;
+uniform vec3 u_camera_mm;
+uniform vec3 u_lamp_mm;
+uniform vec3 u_lamp_axis;
+uniform vec2 u_lamp_cone;  // cos of the outer and the inner cone
+uniform vec3 u_specular;   // the highlight's peak, per channel; 0 without gloss or lamp
+uniform float u_shininess;
+layout(location = 0) out vec4 o_color;
+void main() {
+  vec3 color = u_base * (u_pattern_scale * texture(u_pattern, v_floor_mm / u_period_mm).r);
+#if defined(GLOSS)
+  vec3 point = vec3(v_floor_mm, 0.0);
+  vec3 to_lamp = normalize(u_lamp_mm - point);
+  vec3 halfway = normalize(to_lamp + normalize(u_camera_mm - point));
+  float cone = smoothstep(u_lamp_cone.x, u_lamp_cone.y, dot(-to_lamp, u_lamp_axis));
+  color += u_specular * (cone * pow(max(halfway.z, 0.0), u_shininess));
+#endif
+  o_color = vec4(color, 1.0);
+}
+)";
+
+// The robot's own shadow (SceneRealism::robot_shadow_darkness): a soft capsule on the floor from
+// below the robot to where its top's shadow falls, a multiplicative decal like the light field.
+constexpr const char* kRobotShadowVertexShader = R"(
+layout(location = 0) in vec2 a_corner;
+uniform mat4 u_clip_from_world;
+uniform vec2 u_min_mm;
+uniform vec2 u_max_mm;
+uniform float u_z_mm;
+out vec2 v_floor_mm;
+void main() {
+  v_floor_mm = mix(u_min_mm, u_max_mm, a_corner * 0.5 + 0.5);
+  gl_Position = u_clip_from_world * vec4(v_floor_mm, u_z_mm, 1.0);
+}
+)";
+
+constexpr const char* kRobotShadowFragmentShader = R"(
+in vec2 v_floor_mm;
+uniform vec2 u_from_mm;
+uniform vec2 u_to_mm;
+uniform float u_radius_mm;
+uniform float u_penumbra_mm;
+uniform float u_darkness;
+layout(location = 0) out vec4 o_color;
+void main() {
+  vec2 along = u_to_mm - u_from_mm;
+  float t = clamp(dot(v_floor_mm - u_from_mm, along) / max(dot(along, along), 1e-6), 0.0, 1.0);
+  float outside_mm = length(v_floor_mm - (u_from_mm + t * along)) - u_radius_mm;
+  float transmission =
+      1.0 - u_darkness * (1.0 - smoothstep(-u_penumbra_mm, u_penumbra_mm, outside_mm));
+  o_color = vec4(vec3(0.5 * transmission), 1.0);
+}
+)";
+
+// The robot as its shadow sees it: a disc of this radius (a Pioneer's body is 455 x 381 mm) up to
+// the camera's height, the highest thing on it. The shadow's soft edge: a base plus a share of
+// its length (the farther the top's shadow falls, the softer).
+constexpr double kRobotShadowRadiusMm = 210.0;
+constexpr double kRobotShadowPenumbraBaseMm = 50.0;
+constexpr double kRobotShadowPenumbraPerLength = 0.15;
+// A lamp lower than this above the robot's top casts no shadow of it (the projection diverges).
+constexpr double kMinLampAboveRobotMm = 100.0;
+
 // LP_NUM_THREADS must be in the environment before llvmpipe's screen is created, i.e. before the
 // first context of the process; once is enough.
 void keepLlvmpipeOnCallingThread() {
@@ -148,6 +232,8 @@ GLuint linkProgram(const std::string& defines, const char* vertex_source,
 // Depth range of the render, millimetres from the camera.
 constexpr double kNearClipMm = 20.0;
 constexpr double kFarClipMm = 30000.0;
+// The textured floor's square reaches this far beyond the view's circle.
+constexpr double kFloorMarginMm = 100.0;
 
 // Floor area (mm^2) each pixel covers: the quadrilateral between the floor points of its four
 // corners (0 where a corner is at or above the horizon).
@@ -245,6 +331,8 @@ struct LabRenderer::Impl {
   GLuint decal_vertex_buffer = 0;
   GLuint decal_index_buffer = 0;
   FloorLightField light_field;
+  double floor_period_mm = 0.0;
+  double floor_pattern_scale = 1.0;
   bool light_field_valid = false;
   Lighting light_field_lighting;  // what light_field was built for
   // A circle on the floor containing everything the rendered frame can see (the view is the
@@ -260,13 +348,40 @@ struct LabRenderer::Impl {
   cv::Mat ids, pinhole_ids;
   SensorNoise sensor_noise;
   float clip_from_world[16] = {};
+  SceneRealism realism;
+  // The textured, glossy floor (floor_pass): its program, pattern texture and square.
+  bool floor_pass = false;
+  GLuint floor_program = 0;
+  GLint floor_clip_from_world = -1;
+  GLint floor_center = -1;
+  GLint floor_half_size = -1;
+  GLint floor_base = -1;
+  GLint floor_camera = -1;
+  GLint floor_lamp = -1;
+  GLint floor_lamp_axis = -1;
+  GLint floor_lamp_cone = -1;
+  GLint floor_specular = -1;
+  GLuint floor_texture = 0;
+  GLuint square_vertex_array = 0;  // a unit square (-1..1), for the floor and the robot's shadow
+  GLuint square_vertex_buffer = 0;
+  GLuint robot_shadow_program = 0;
+  GLint robot_shadow_clip_from_world = -1;
+  GLint robot_shadow_min = -1;
+  GLint robot_shadow_max = -1;
+  GLint robot_shadow_from = -1;
+  GLint robot_shadow_to = -1;
+  GLint robot_shadow_penumbra = -1;
+  SpotLamp lamp{};                 // the light field's lighting's lamp
+  double camera_world_mm[3] = {};  // this frame's lens position, map frame
 
-  Impl(const world::LabMap& lab, const robot::CameraModel& model)
+  Impl(const world::LabMap& lab, const robot::CameraModel& model, const SceneRealism& scene)
       : map(lab),
         camera(model),
         pinhole(pinholeRendering(model)),
         width_px(model.intrinsics().width_px),
-        height_px(model.intrinsics().height_px) {}
+        height_px(model.intrinsics().height_px),
+        realism(scene),
+        floor_pass(scene.floor_texture != FloorTexture::kFlat || scene.floor_gloss > 0.0) {}
 
   ~Impl() {
     if (context == nullptr) {
@@ -322,9 +437,10 @@ struct LabRenderer::Impl {
   }
 
   void uploadScene() {
-    const SceneMesh mesh = buildSceneMesh(map);
+    const SceneMesh mesh = buildSceneMesh(map, realism);
     const std::vector<SceneVertex>& vertices = mesh.vertices;
     scene_objects = mesh.objects;
+    green_area_mm2 = mesh.green_area_mm2;
     visible_first.reserve(scene_objects.size());
     visible_count.reserve(scene_objects.size());
     glGenVertexArrays(1, &scene_vertex_array);
@@ -359,24 +475,51 @@ struct LabRenderer::Impl {
     glVertexAttribPointer(
         1, 3, GL_FLOAT, GL_FALSE, decal_stride,
         reinterpret_cast<const void*>(offsetof(FloorLightField::Vertex, half_factor)));
+
+    if (floor_pass || realism.robot_shadow_darkness > 0.0) {
+      const float square[] = {-1.0f, -1.0f, 1.0f, -1.0f, 1.0f,  1.0f,
+                              -1.0f, -1.0f, 1.0f, 1.0f,  -1.0f, 1.0f};
+      glGenVertexArrays(1, &square_vertex_array);
+      glBindVertexArray(square_vertex_array);
+      glGenBuffers(1, &square_vertex_buffer);
+      glBindBuffer(GL_ARRAY_BUFFER, square_vertex_buffer);
+      glBufferData(GL_ARRAY_BUFFER, sizeof(square), square, GL_STATIC_DRAW);
+      glEnableVertexAttribArray(0);
+      glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 2 * sizeof(float), nullptr);
+    }
+    if (floor_pass) {
+      const FloorPattern pattern = buildFloorPattern(realism);
+      glGenTextures(1, &floor_texture);
+      glBindTexture(GL_TEXTURE_2D, floor_texture);
+      glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+      glTexImage2D(GL_TEXTURE_2D, 0, GL_R8, pattern.texels, pattern.texels, 0, GL_RED,
+                   GL_UNSIGNED_BYTE, pattern.scaled_factor.data());
+      glGenerateMipmap(GL_TEXTURE_2D);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+      floor_period_mm = pattern.period_mm;
+      floor_pattern_scale = pattern.factor_scale;
+    }
     glBindVertexArray(scene_vertex_array);
   }
 
   void buildPrograms() {
     double norm = 0.0;
-    for (double component : kLightDirection) {
+    for (double component : kRoomLightDirection) {
       norm += component * component;
     }
     norm = std::sqrt(norm);
-    const auto ambient = static_cast<float>(1.0 - kDiffuse * kLightDirection[2] / norm);
+    const auto ambient = static_cast<float>(1.0 - kDiffuse * kRoomLightDirection[2] / norm);
     scene_program = linkProgram("", kSceneVertexShader, kSceneFragmentShader);
     scene_clip_from_world = glGetUniformLocation(scene_program, "u_clip_from_world");
     scene_gain = glGetUniformLocation(scene_program, "u_gain");
     glUseProgram(scene_program);
     glUniform3f(glGetUniformLocation(scene_program, "u_light_direction"),
-                static_cast<float>(kLightDirection[0] / norm),
-                static_cast<float>(kLightDirection[1] / norm),
-                static_cast<float>(kLightDirection[2] / norm));
+                static_cast<float>(kRoomLightDirection[0] / norm),
+                static_cast<float>(kRoomLightDirection[1] / norm),
+                static_cast<float>(kRoomLightDirection[2] / norm));
     glUniform1f(glGetUniformLocation(scene_program, "u_ambient"), ambient);
     glUniform1f(glGetUniformLocation(scene_program, "u_diffuse"), static_cast<float>(kDiffuse));
 
@@ -384,6 +527,44 @@ struct LabRenderer::Impl {
     id_clip_from_world = glGetUniformLocation(id_program, "u_clip_from_world");
     decal_program = linkProgram("", kDecalVertexShader, kDecalFragmentShader);
     decal_clip_from_world = glGetUniformLocation(decal_program, "u_clip_from_world");
+    if (floor_pass) {
+      floor_program = linkProgram(realism.floor_gloss > 0.0 ? "#define GLOSS 1\n" : "",
+                                  kFloorVertexShader, kFloorFragmentShader);
+      floor_clip_from_world = glGetUniformLocation(floor_program, "u_clip_from_world");
+      floor_center = glGetUniformLocation(floor_program, "u_center_mm");
+      floor_half_size = glGetUniformLocation(floor_program, "u_half_size_mm");
+      floor_base = glGetUniformLocation(floor_program, "u_base");
+      floor_camera = glGetUniformLocation(floor_program, "u_camera_mm");
+      floor_lamp = glGetUniformLocation(floor_program, "u_lamp_mm");
+      floor_lamp_axis = glGetUniformLocation(floor_program, "u_lamp_axis");
+      floor_lamp_cone = glGetUniformLocation(floor_program, "u_lamp_cone");
+      floor_specular = glGetUniformLocation(floor_program, "u_specular");
+      glUseProgram(floor_program);
+      glUniform1i(glGetUniformLocation(floor_program, "u_pattern"), 0);
+      glUniform1f(glGetUniformLocation(floor_program, "u_period_mm"),
+                  static_cast<float>(floor_period_mm));
+      glUniform1f(glGetUniformLocation(floor_program, "u_pattern_scale"),
+                  static_cast<float>(floor_pattern_scale));
+      glUniform1f(glGetUniformLocation(floor_program, "u_shininess"),
+                  static_cast<float>(realism.floor_shininess));
+    }
+    if (realism.robot_shadow_darkness > 0.0) {
+      robot_shadow_program = linkProgram("", kRobotShadowVertexShader, kRobotShadowFragmentShader);
+      robot_shadow_clip_from_world =
+          glGetUniformLocation(robot_shadow_program, "u_clip_from_world");
+      robot_shadow_min = glGetUniformLocation(robot_shadow_program, "u_min_mm");
+      robot_shadow_max = glGetUniformLocation(robot_shadow_program, "u_max_mm");
+      robot_shadow_from = glGetUniformLocation(robot_shadow_program, "u_from_mm");
+      robot_shadow_to = glGetUniformLocation(robot_shadow_program, "u_to_mm");
+      robot_shadow_penumbra = glGetUniformLocation(robot_shadow_program, "u_penumbra_mm");
+      glUseProgram(robot_shadow_program);
+      glUniform1f(glGetUniformLocation(robot_shadow_program, "u_z_mm"),
+                  static_cast<float>(kLightFieldZMm));
+      glUniform1f(glGetUniformLocation(robot_shadow_program, "u_radius_mm"),
+                  static_cast<float>(kRobotShadowRadiusMm));
+      glUniform1f(glGetUniformLocation(robot_shadow_program, "u_darkness"),
+                  static_cast<float>(realism.robot_shadow_darkness));
+    }
   }
 
   void setUpState() {
@@ -463,6 +644,9 @@ struct LabRenderer::Impl {
     world_from_robot.linear() << ch, -sh, 0.0, sh, ch, 0.0, 0.0, 0.0, 1.0;
     world_from_robot.translation() << pose.x_mm, pose.y_mm, 0.0;
     const Eigen::Isometry3d world_from_camera = world_from_robot * pinhole.robotFromCamera();
+    for (int i = 0; i < 3; ++i) {
+      camera_world_mm[i] = world_from_camera.translation()[i];
+    }
     const Eigen::Vector2d view_center =
         (world_from_robot *
          Eigen::Vector3d(view_center_robot_mm.x(), view_center_robot_mm.y(), 0.0))
@@ -518,15 +702,91 @@ struct LabRenderer::Impl {
                  static_cast<float>(std::min(1.0, floor.g / 255.0 * gain[1])),
                  static_cast<float>(std::min(1.0, floor.b / 255.0 * gain[2])), 1.0f);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    if (floor_pass) {
+      drawFloor(gain, lighting);
+      glUseProgram(scene_program);
+    }
     drawVisibleObjects();
+  }
+
+  // The textured, glossy floor over the cleared frame, under everything (no depth): a square
+  // around the view's circle (to the far clip when the view reaches the horizon).
+  void drawFloor(const std::array<double, 3>& gain, const Lighting& lighting) {
+    updateLightField(lighting);
+    glUseProgram(floor_program);
+    glUniformMatrix4fv(floor_clip_from_world, 1, GL_FALSE, clip_from_world);
+    glUniform2f(floor_center, static_cast<float>(view_center_mm[0]),
+                static_cast<float>(view_center_mm[1]));
+    glUniform1f(floor_half_size,
+                static_cast<float>(std::min(view_radius_mm, kFarClipMm) + kFloorMarginMm));
+    const world::RgbColor floor = scene_style::kFloorColor;
+    glUniform3f(floor_base, static_cast<float>(floor.r / 255.0 * gain[0]),
+                static_cast<float>(floor.g / 255.0 * gain[1]),
+                static_cast<float>(floor.b / 255.0 * gain[2]));
+    glUniform3f(floor_camera, static_cast<float>(camera_world_mm[0]),
+                static_cast<float>(camera_world_mm[1]), static_cast<float>(camera_world_mm[2]));
+    glUniform3f(floor_lamp, static_cast<float>(lamp.position_mm[0]),
+                static_cast<float>(lamp.position_mm[1]), static_cast<float>(lamp.position_mm[2]));
+    glUniform3f(floor_lamp_axis, static_cast<float>(lamp.direction[0]),
+                static_cast<float>(lamp.direction[1]), static_cast<float>(lamp.direction[2]));
+    glUniform2f(floor_lamp_cone, static_cast<float>(lamp.cos_outer),
+                static_cast<float>(lamp.cos_inner));
+    const double peak = realism.floor_gloss * lighting.spot_intensity;
+    glUniform3f(floor_specular, static_cast<float>(peak * lamp.tint[0] * gain[0]),
+                static_cast<float>(peak * lamp.tint[1] * gain[1]),
+                static_cast<float>(peak * lamp.tint[2] * gain[2]));
+    glBindTexture(GL_TEXTURE_2D, floor_texture);
+    glBindVertexArray(square_vertex_array);
+    glDisable(GL_DEPTH_TEST);
+    glDepthMask(GL_FALSE);
+    glDrawArrays(GL_TRIANGLES, 0, 6);
+    glDepthMask(GL_TRUE);
+    glEnable(GL_DEPTH_TEST);
+    glBindVertexArray(scene_vertex_array);
+  }
+
+  // The robot's own shadow, from the lamp when it is on and higher than the robot, else from the
+  // room's light: a capsule from below the robot's centre to where its top's shadow falls.
+  void drawRobotShadow(const robot::Pose2D& pose, const Lighting& lighting) {
+    const double top_mm = camera.mount().height_mm;
+    world::Point2 to{pose.x_mm - kRoomLightDirection[0] / kRoomLightDirection[2] * top_mm,
+                     pose.y_mm - kRoomLightDirection[1] / kRoomLightDirection[2] * top_mm};
+    if (lighting.spot_intensity > 0.0 && lamp.position_mm[2] > top_mm + kMinLampAboveRobotMm) {
+      const double stretch = lamp.position_mm[2] / (lamp.position_mm[2] - top_mm);
+      to = {lamp.position_mm[0] + (pose.x_mm - lamp.position_mm[0]) * stretch,
+            lamp.position_mm[1] + (pose.y_mm - lamp.position_mm[1]) * stretch};
+    }
+    const double length_mm = std::hypot(to.x_mm - pose.x_mm, to.y_mm - pose.y_mm);
+    const double penumbra_mm =
+        kRobotShadowPenumbraBaseMm + kRobotShadowPenumbraPerLength * length_mm;
+    const double reach_mm = kRobotShadowRadiusMm + penumbra_mm;
+    glUseProgram(robot_shadow_program);
+    glUniformMatrix4fv(robot_shadow_clip_from_world, 1, GL_FALSE, clip_from_world);
+    glUniform2f(robot_shadow_min, static_cast<float>(std::min(pose.x_mm, to.x_mm) - reach_mm),
+                static_cast<float>(std::min(pose.y_mm, to.y_mm) - reach_mm));
+    glUniform2f(robot_shadow_max, static_cast<float>(std::max(pose.x_mm, to.x_mm) + reach_mm),
+                static_cast<float>(std::max(pose.y_mm, to.y_mm) + reach_mm));
+    glUniform2f(robot_shadow_from, static_cast<float>(pose.x_mm), static_cast<float>(pose.y_mm));
+    glUniform2f(robot_shadow_to, static_cast<float>(to.x_mm), static_cast<float>(to.y_mm));
+    glUniform1f(robot_shadow_penumbra, static_cast<float>(penumbra_mm));
+    glBindVertexArray(square_vertex_array);
+    glEnable(GL_BLEND);
+    glDepthMask(GL_FALSE);
+    glDrawArrays(GL_TRIANGLES, 0, 6);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_BLEND);
+    glBindVertexArray(scene_vertex_array);
   }
 
   void updateLightField(const Lighting& lighting) {
     if (light_field_valid && sameFloorLight(light_field_lighting, lighting)) {
       return;
     }
-    light_field = buildFloorLightField(map, lighting);
+    light_field = buildFloorLightField(map, lighting, realism.furniture_shadow_darkness);
+    lamp = spotLamp(map, lighting);
     glBindVertexArray(decal_vertex_array);
+    // The array buffer binding is not the vertex array's: name it.
+    glBindBuffer(GL_ARRAY_BUFFER, decal_vertex_buffer);
     glBufferData(
         GL_ARRAY_BUFFER,
         static_cast<GLsizeiptr>(light_field.vertices.size() * sizeof(FloorLightField::Vertex)),
@@ -651,12 +911,10 @@ struct LabRenderer::Impl {
   }
 };
 
-LabRenderer::LabRenderer(const world::LabMap& map, const robot::CameraModel& camera)
-    : impl_(std::make_unique<Impl>(map, camera)) {
+LabRenderer::LabRenderer(const world::LabMap& map, const robot::CameraModel& camera,
+                         const SceneRealism& realism)
+    : impl_((validate(realism), std::make_unique<Impl>(map, camera, realism))) {
   impl_->pixel_area_mm2 = floorAreaPerPixel(camera);
-  if (impl_->map.green) {
-    impl_->green_area_mm2 = impl_->map.green->area.length_mm * impl_->map.green->area.width_mm;
-  }
   impl_->computeViewFootprint();
   impl_->computeLensMaps();
   impl_->createContext();
@@ -689,6 +947,9 @@ void LabRenderer::renderInto(const robot::Pose2D& robot_pose, const Lighting& li
   impl.selectVisibleObjects();
   impl.drawScene(lighting);
   impl.drawLightField(lighting);
+  if (impl.realism.robot_shadow_darkness > 0.0) {
+    impl.drawRobotShadow(robot_pose, lighting);
+  }
   impl.readBack(output.image_bgr);
   if (want_truth) {
     impl.drawIds();
@@ -710,5 +971,6 @@ void LabRenderer::clearAndReadBack(cv::Mat& image_bgr) {
 
 const robot::CameraModel& LabRenderer::camera() const { return impl_->camera; }
 const world::LabMap& LabRenderer::map() const { return impl_->map; }
+const SceneRealism& LabRenderer::sceneRealism() const { return impl_->realism; }
 
 }  // namespace speedy::render

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -28,6 +29,24 @@ constexpr std::array<double, 3> kLampTint = {1.0, 0.90, 0.72};
 double smoothstep(double edge0, double edge1, double x) {
   const double t = std::clamp((x - edge0) / (edge1 - edge0), 0.0, 1.0);
   return t * t * (3.0 - 2.0 * t);
+}
+
+// A furniture shadow's soft edge: a base plus a share of the object's height (the ceiling's
+// light comes from a wide area, so the edge softens with the distance from the object).
+constexpr double kFurniturePenumbraBaseMm = 40.0;
+constexpr double kFurniturePenumbraPerHeight = 0.25;
+// The sweep is sampled at this many steps to find a point's distance to it.
+constexpr int kFurnitureSweepSteps = 8;
+
+// Distance from `point` to the box (0 inside).
+double distanceToBox(const world::OrientedBox& box, world::Point2 point) {
+  const double c = std::cos(box.heading_deg * kDegToRad);
+  const double s = std::sin(box.heading_deg * kDegToRad);
+  const double dx = point.x_mm - box.center.x_mm;
+  const double dy = point.y_mm - box.center.y_mm;
+  const double u = std::max(0.0, std::abs(c * dx + s * dy) - box.length_mm / 2.0);
+  const double v = std::max(0.0, std::abs(-s * dx + c * dy) - box.width_mm / 2.0);
+  return std::hypot(u, v);
 }
 
 }  // namespace
@@ -126,6 +145,53 @@ std::vector<ShadowPatch> shadowPatches(const world::LabMap& map, const Lighting&
     patches.push_back(patch);
   }
   return patches;
+}
+
+std::vector<FurnitureShadow> furnitureShadows(const world::LabMap& map, double darkness) {
+  std::vector<FurnitureShadow> shadows;
+  if (darkness <= 0.0) {
+    return shadows;
+  }
+  const auto add = [&](const world::OrientedBox& footprint, double height_mm) {
+    if (height_mm <= 0.0 || footprint.length_mm <= 0.0 || footprint.width_mm <= 0.0) {
+      return;
+    }
+    FurnitureShadow shadow;
+    shadow.footprint = footprint;
+    shadow.offset = {-kRoomLightDirection[0] / kRoomLightDirection[2] * height_mm,
+                     -kRoomLightDirection[1] / kRoomLightDirection[2] * height_mm};
+    shadow.penumbra_mm = kFurniturePenumbraBaseMm + kFurniturePenumbraPerHeight * height_mm;
+    shadow.darkness = darkness;
+    const double reach_mm =
+        std::hypot(footprint.length_mm, footprint.width_mm) / 2.0 + shadow.penumbra_mm;
+    shadow.min = {footprint.center.x_mm + std::min(0.0, shadow.offset.x_mm) - reach_mm,
+                  footprint.center.y_mm + std::min(0.0, shadow.offset.y_mm) - reach_mm};
+    shadow.max = {footprint.center.x_mm + std::max(0.0, shadow.offset.x_mm) + reach_mm,
+                  footprint.center.y_mm + std::max(0.0, shadow.offset.y_mm) + reach_mm};
+    shadows.push_back(shadow);
+  };
+  for (const world::BoxObstacle& obstacle : map.obstacles) {
+    add(obstacle.footprint, obstacle.height_mm);
+  }
+  for (const world::Distractor& distractor : map.distractors) {
+    add(distractor.footprint, distractor.height_mm);
+  }
+  return shadows;
+}
+
+double furnitureTransmission(const FurnitureShadow& shadow, world::Point2 point) {
+  if (point.x_mm < shadow.min.x_mm || point.x_mm > shadow.max.x_mm ||
+      point.y_mm < shadow.min.y_mm || point.y_mm > shadow.max.y_mm) {
+    return 1.0;
+  }
+  double distance_mm = std::numeric_limits<double>::infinity();
+  for (int step = 0; step <= kFurnitureSweepSteps; ++step) {
+    const double t = static_cast<double>(step) / kFurnitureSweepSteps;
+    const world::Point2 moved{point.x_mm - t * shadow.offset.x_mm,
+                              point.y_mm - t * shadow.offset.y_mm};
+    distance_mm = std::min(distance_mm, distanceToBox(shadow.footprint, moved));
+  }
+  return 1.0 - shadow.darkness * (1.0 - smoothstep(0.0, shadow.penumbra_mm, distance_mm));
 }
 
 double shadowTransmission(const ShadowPatch& patch, world::Point2 point) {

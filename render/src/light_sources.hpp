@@ -10,6 +10,10 @@
 
 namespace speedy::render {
 
+// The room's light: one directional light from above and a little to one side (towards the light,
+// not normalised; see lab_renderer.cpp for its shading).
+inline constexpr std::array<double, 3> kRoomLightDirection = {-0.35, -0.25, 0.90};
+
 struct SpotLamp {
   std::array<double, 3> position_mm;
   std::array<double, 3> direction;  // unit, the cone's axis
@@ -44,5 +48,23 @@ std::vector<ShadowPatch> shadowPatches(const world::LabMap& map, const Lighting&
 
 // The share of the light a patch lets through at `point`: 1 - darkness in its core, 1 outside.
 double shadowTransmission(const ShadowPatch& patch, world::Point2 point);
+
+// The shadow of one standing object (SceneRealism::furniture_shadow_darkness) under the room's
+// light: its footprint swept along `offset` (away from the light, by its height), fully dark
+// inside, fading to nothing over `penumbra_mm` outside.
+struct FurnitureShadow {
+  world::OrientedBox footprint;
+  world::Point2 offset;  // mm
+  double penumbra_mm;
+  double darkness;
+  world::Point2 min;  // the box beyond which it does not reach
+  world::Point2 max;
+};
+
+// The shadows of `map`'s obstacles and standing distractors; none when `darkness` is 0.
+std::vector<FurnitureShadow> furnitureShadows(const world::LabMap& map, double darkness);
+
+// The share of the light a furniture shadow lets through at `point`.
+double furnitureTransmission(const FurnitureShadow& shadow, world::Point2 point);
 
 }  // namespace speedy::render

@@ -4,6 +4,10 @@
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <random>
+#include <vector>
+
+#include "speedy/robot/random_stream.hpp"
 
 namespace speedy::render {
 
@@ -71,6 +75,26 @@ class MeshBuilder {
          {c[3].x_mm, c[3].y_mm, z_mm}, {0, 0, 1}, color, id);
   }
 
+  // A flat convex polygon facing up at height z_mm, its corners counter-clockwise seen from
+  // above: a fan of triangles.
+  void flatPolygon(const std::vector<world::Point2>& corners, double z_mm, world::RgbColor color,
+                   ObjectId id) {
+    for (std::size_t i = 1; i + 1 < corners.size(); ++i) {
+      for (const world::Point2* corner : {&corners[0], &corners[i], &corners[i + 1]}) {
+        SceneVertex vertex{};
+        vertex.position_mm[0] = static_cast<float>(corner->x_mm);
+        vertex.position_mm[1] = static_cast<float>(corner->y_mm);
+        vertex.position_mm[2] = static_cast<float>(z_mm);
+        vertex.normal[2] = 1.0f;
+        vertex.color[0] = color.r / 255.0f;
+        vertex.color[1] = color.g / 255.0f;
+        vertex.color[2] = color.b / 255.0f;
+        vertex.object_id = static_cast<float>(id);
+        vertices_.push_back(vertex);
+      }
+    }
+  }
+
   // A box standing on its footprint from bottom_mm to top_mm: four sides and the top.
   void box(const world::OrientedBox& footprint, double bottom_mm, double top_mm,
            world::RgbColor color, ObjectId id) {
@@ -135,7 +159,175 @@ std::array<world::OrientedBox, 2> splitAcross(const world::OrientedBox& box, dou
   return halves;
 }
 
+// The pieces of `box` left when a gap `gap_mm` long, centred `position` of the way along its
+// length (local x axis), is cut out; a piece of no length is left out.
+std::vector<world::OrientedBox> splitAlong(const world::OrientedBox& box, double position,
+                                           double gap_mm) {
+  const double start_mm = -box.length_mm / 2.0;
+  const double end_mm = box.length_mm / 2.0;
+  const double gap_center_mm = start_mm + position * box.length_mm;
+  const double gap_begin_mm = std::clamp(gap_center_mm - gap_mm / 2.0, start_mm, end_mm);
+  const double gap_end_mm = std::clamp(gap_center_mm + gap_mm / 2.0, start_mm, end_mm);
+  const double along_rad = box.heading_deg * std::numbers::pi / 180.0;
+  std::vector<world::OrientedBox> pieces;
+  for (const auto& [from_mm, to_mm] : {std::pair{start_mm, gap_begin_mm}, {gap_end_mm, end_mm}}) {
+    if (to_mm - from_mm <= 0.0) {
+      continue;
+    }
+    world::OrientedBox piece = box;
+    const double middle_mm = (from_mm + to_mm) / 2.0;
+    piece.center.x_mm += middle_mm * std::cos(along_rad);
+    piece.center.y_mm += middle_mm * std::sin(along_rad);
+    piece.length_mm = to_mm - from_mm;
+    pieces.push_back(piece);
+  }
+  return pieces;
+}
+
+// The green rectangle's outline, counter-clockwise, with the torn corner cut off: the corner
+// replaced by the two points `torn_mm` from it along its edges (at most 90 % of either edge).
+std::vector<world::Point2> tornOutline(const world::OrientedBox& box, double torn_mm,
+                                       int corner_index) {
+  const auto c = box.corners();
+  std::vector<world::Point2> outline;
+  for (int i = 0; i < 4; ++i) {
+    if (i != corner_index || torn_mm <= 0.0) {
+      outline.push_back(c[i]);
+      continue;
+    }
+    const world::Point2& corner = c[i];
+    const world::Point2& previous = c[(i + 3) % 4];
+    const world::Point2& next = c[(i + 1) % 4];
+    const auto toward = [&corner, torn_mm](const world::Point2& other) {
+      const double dx = other.x_mm - corner.x_mm;
+      const double dy = other.y_mm - corner.y_mm;
+      const double length = std::hypot(dx, dy);
+      const double t = std::min(torn_mm, 0.9 * length) / length;
+      return world::Point2{corner.x_mm + t * dx, corner.y_mm + t * dy};
+    };
+    outline.push_back(toward(previous));
+    outline.push_back(toward(next));
+  }
+  return outline;
+}
+
+double polygonArea(const std::vector<world::Point2>& outline) {
+  double twice_area = 0.0;
+  for (std::size_t i = 0; i < outline.size(); ++i) {
+    const world::Point2& a = outline[i];
+    const world::Point2& b = outline[(i + 1) % outline.size()];
+    twice_area += a.x_mm * b.y_mm - b.x_mm * a.y_mm;
+  }
+  return std::abs(twice_area) / 2.0;
+}
+
+// Whether `point` is inside the convex, counter-clockwise `outline`.
+bool insideConvex(const std::vector<world::Point2>& outline, world::Point2 point) {
+  for (std::size_t i = 0; i < outline.size(); ++i) {
+    const world::Point2& a = outline[i];
+    const world::Point2& b = outline[(i + 1) % outline.size()];
+    if ((b.x_mm - a.x_mm) * (point.y_mm - a.y_mm) - (b.y_mm - a.y_mm) * (point.x_mm - a.x_mm) <
+        0.0) {
+      return false;
+    }
+  }
+  return true;
+}
+
+std::vector<world::Point2> outlineOf(const world::OrientedBox& box) {
+  const auto c = box.corners();
+  return {c.begin(), c.end()};
+}
+
+// Scuffs on one tape: `count` octagons placed uniformly in `box` (tape stream `tape_index`),
+// kept only when they lie wholly on the tape (inside one of `pieces`).
+void addScuffs(MeshBuilder& mesh, const world::OrientedBox& box,
+               const std::vector<std::vector<world::Point2>>& pieces, const SceneRealism& realism,
+               std::uint64_t tape_index, double z_mm, world::RgbColor tape_color, ObjectId id) {
+  auto random = robot::makeRandomStream(realism.wear_seed, "tape-scuffs", tape_index);
+  const auto uniform = [&random](double low, double high) {
+    return std::uniform_real_distribution<double>(low, high)(random);
+  };
+  const double s = realism.scuff_strength;
+  const auto mix = [s](std::uint8_t tape, std::uint8_t dirt) {
+    return static_cast<std::uint8_t>(std::lround((1.0 - s) * tape + s * dirt));
+  };
+  const world::RgbColor color{mix(tape_color.r, scene_style::kScuffColor.r),
+                              mix(tape_color.g, scene_style::kScuffColor.g),
+                              mix(tape_color.b, scene_style::kScuffColor.b)};
+  const double heading_rad = box.heading_deg * std::numbers::pi / 180.0;
+  const double ch = std::cos(heading_rad);
+  const double sh = std::sin(heading_rad);
+  for (int i = 0; i < realism.scuff_count; ++i) {
+    // Every draw is made for every scuff, so scuff i's place does not depend on the tape's size.
+    const double along = uniform(-0.5, 0.5);
+    const double across = uniform(-0.5, 0.5);
+    const double radius_mm =
+        std::min(realism.scuff_size_mm * uniform(0.6, 1.2), box.width_mm * 0.9) / 2.0;
+    const double turn_rad = uniform(0.0, std::numbers::pi);
+    const double stretch = uniform(0.5, 1.0);
+    const double local_x = along * (box.length_mm - 2.0 * radius_mm);
+    const double local_y = across * (box.width_mm - 2.0 * radius_mm);
+    const world::Point2 center{box.center.x_mm + ch * local_x - sh * local_y,
+                               box.center.y_mm + sh * local_x + ch * local_y};
+    std::vector<world::Point2> octagon;
+    for (int k = 0; k < 8; ++k) {
+      const double angle = k * std::numbers::pi / 4.0;
+      const double u = radius_mm * std::cos(angle);
+      const double v = radius_mm * stretch * std::sin(angle);
+      octagon.push_back({center.x_mm + std::cos(turn_rad) * u - std::sin(turn_rad) * v,
+                         center.y_mm + std::sin(turn_rad) * u + std::cos(turn_rad) * v});
+    }
+    const bool on_tape = std::any_of(pieces.begin(), pieces.end(), [&octagon](const auto& piece) {
+      return std::all_of(octagon.begin(), octagon.end(),
+                         [&piece](world::Point2 p) { return insideConvex(piece, p); });
+    });
+    if (on_tape) {
+      mesh.flatPolygon(octagon, z_mm, color, id);
+    }
+  }
+}
+
 }  // namespace
+
+world::RgbColor shiftedColor(world::RgbColor color, const TapeColorShift& shift) {
+  if (shift == TapeColorShift{}) {
+    return color;
+  }
+  const double r = color.r / 255.0;
+  const double g = color.g / 255.0;
+  const double b = color.b / 255.0;
+  const double high = std::max({r, g, b});
+  const double low = std::min({r, g, b});
+  const double chroma = high - low;
+  double hue_deg = 0.0;
+  if (chroma > 0.0) {
+    if (high == r) {
+      hue_deg = 60.0 * std::fmod((g - b) / chroma + 6.0, 6.0);
+    } else if (high == g) {
+      hue_deg = 60.0 * ((b - r) / chroma + 2.0);
+    } else {
+      hue_deg = 60.0 * ((r - g) / chroma + 4.0);
+    }
+  }
+  const double saturation = high > 0.0 ? chroma / high : 0.0;
+  hue_deg = std::fmod(hue_deg + shift.hue_shift_deg + 360.0, 360.0);
+  const double new_saturation = std::clamp(saturation * shift.saturation_scale, 0.0, 1.0);
+  const double value = std::clamp(high * shift.value_scale, 0.0, 1.0);
+  const double new_chroma = value * new_saturation;
+  const double x = new_chroma * (1.0 - std::abs(std::fmod(hue_deg / 60.0, 2.0) - 1.0));
+  const double m = value - new_chroma;
+  double rgb[3] = {};
+  const int sector = std::min(5, static_cast<int>(hue_deg / 60.0));
+  static constexpr int kChroma[6] = {0, 1, 1, 2, 2, 0};  // which channel carries the chroma
+  static constexpr int kSecond[6] = {1, 0, 2, 1, 0, 2};  // which carries x
+  rgb[kChroma[sector]] = new_chroma;
+  rgb[kSecond[sector]] = x;
+  const auto level = [m](double channel) {
+    return static_cast<std::uint8_t>(std::clamp(std::lround((channel + m) * 255.0), 0L, 255L));
+  };
+  return {level(rgb[0]), level(rgb[1]), level(rgb[2])};
+}
 
 FloorBounds labBounds(const world::LabMap& map) {
   FloorBounds bounds{map.min_pos, map.max_pos};
@@ -163,7 +355,7 @@ FloorBounds labBounds(const world::LabMap& map) {
   return bounds;
 }
 
-SceneMesh buildSceneMesh(const world::LabMap& map) {
+SceneMesh buildSceneMesh(const world::LabMap& map, const SceneRealism& realism) {
   using namespace scene_style;
   SceneMesh scene;
   MeshBuilder mesh(scene);
@@ -197,11 +389,34 @@ SceneMesh buildSceneMesh(const world::LabMap& map) {
     mesh.endObject();
   }
   if (map.yellow) {
-    mesh.flat(map.yellow->asBox(), kYellowTapeZMm, map.yellow->color, ObjectId::kYellowTape);
+    world::OrientedBox strip = map.yellow->asBox();
+    strip.width_mm *= realism.tape_width_scale;
+    const world::RgbColor color = shiftedColor(map.yellow->color, realism.yellow_color);
+    std::vector<std::vector<world::Point2>> pieces;
+    for (const world::OrientedBox& piece :
+         realism.strip_gap_mm > 0.0
+             ? splitAlong(strip, realism.strip_gap_position, realism.strip_gap_mm)
+             : std::vector<world::OrientedBox>{strip}) {
+      mesh.flat(piece, kYellowTapeZMm, color, ObjectId::kYellowTape);
+      pieces.push_back(outlineOf(piece));
+    }
+    addScuffs(mesh, strip, pieces, realism, 0, kYellowScuffZMm, color, ObjectId::kYellowTape);
     mesh.endObject();
   }
   if (map.green) {
-    mesh.flat(map.green->area, kGreenTapeZMm, map.green->color, ObjectId::kGreenTape);
+    world::OrientedBox area = map.green->area;
+    area.heading_deg += realism.green_rotation_deg;
+    const world::RgbColor color = shiftedColor(map.green->color, realism.green_color);
+    std::vector<world::Point2> outline = outlineOf(area);
+    if (realism.torn_corner_mm > 0.0) {
+      outline = tornOutline(area, realism.torn_corner_mm, realism.torn_corner_index);
+      mesh.flatPolygon(outline, kGreenTapeZMm, color, ObjectId::kGreenTape);
+      scene.green_area_mm2 = polygonArea(outline);
+    } else {
+      mesh.flat(area, kGreenTapeZMm, color, ObjectId::kGreenTape);
+      scene.green_area_mm2 = area.length_mm * area.width_mm;
+    }
+    addScuffs(mesh, area, {outline}, realism, 1, kGreenScuffZMm, color, ObjectId::kGreenTape);
     mesh.endObject();
   }
   if (map.dock) {

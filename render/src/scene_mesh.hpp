@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "speedy/render/scene_realism.hpp"
 #include "speedy/world/lab_map.hpp"
 
 namespace speedy::render {
@@ -52,6 +53,11 @@ inline constexpr double kContactGapMm = 140.0;
 inline constexpr double kFlatDistractorZMm = 0.5;
 inline constexpr double kYellowTapeZMm = 1.0;
 inline constexpr double kGreenTapeZMm = 1.5;
+// Scuffs lie on their tape (SceneRealism::scuff_count), under the next thing up.
+inline constexpr double kYellowScuffZMm = 1.25;
+inline constexpr double kGreenScuffZMm = 1.75;
+// What a scuff's colour fades towards (SceneRealism::scuff_strength): dark grey dirt.
+inline constexpr world::RgbColor kScuffColor{62, 60, 57};
 // Walls are cut into pieces of at most this length, so that a frame draws only the pieces near
 // the camera.
 inline constexpr double kWallPieceMm = 1000.0;
@@ -78,10 +84,15 @@ struct SceneObject {
 struct SceneMesh {
   std::vector<SceneVertex> vertices;  // a triangle list: three vertices per triangle
   std::vector<SceneObject> objects;
+  double green_area_mm2 = 0.0;  // the green tape's area as built (a torn corner is missing)
 };
 
 // Every surface of the map but the floor, counter-clockwise seen from outside. Walls are two-sided;
-// boxes have no bottom face.
-SceneMesh buildSceneMesh(const world::LabMap& map);
+// boxes have no bottom face. The tape as `realism` alters it (colour, width, gap, torn corner,
+// rotation, scuffs); with realism off, exactly the map's.
+SceneMesh buildSceneMesh(const world::LabMap& map, const SceneRealism& realism = {});
+
+// A tape colour moved by `shift` in HSV (the colour itself when the shift is none).
+world::RgbColor shiftedColor(world::RgbColor color, const TapeColorShift& shift);
 
 }  // namespace speedy::render

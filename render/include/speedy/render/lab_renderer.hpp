@@ -24,6 +24,7 @@
 
 #include "speedy/render/ground_truth.hpp"
 #include "speedy/render/lighting.hpp"
+#include "speedy/render/scene_realism.hpp"
 #include "speedy/robot/camera_model.hpp"
 #include "speedy/robot/robot_status.hpp"
 #include "speedy/world/lab_map.hpp"
@@ -47,8 +48,11 @@ class LabRenderer {
   // camera model's: its mount (offset, height, tilt, yaw, roll) and intrinsics; a distorting lens
   // is rendered as a wider pinhole frame resampled through the lens (a precomputed cv::remap),
   // the ground truth's object ids with it. Throws RenderError when OSMesa cannot make a context
-  // of that size.
-  explicit LabRenderer(const world::LabMap& map, const robot::CameraModel& camera = {});
+  // of that size. `realism` alters the scene for the renderer's whole life (scene_realism.hpp);
+  // the default, every factor off, renders exactly the map. Throws std::invalid_argument when
+  // `realism` does not validate().
+  explicit LabRenderer(const world::LabMap& map, const robot::CameraModel& camera = {},
+                       const SceneRealism& realism = {});
   ~LabRenderer();
   LabRenderer(LabRenderer&&) noexcept;
   LabRenderer& operator=(LabRenderer&&) noexcept;
@@ -73,6 +77,7 @@ class LabRenderer {
 
   const robot::CameraModel& camera() const;
   const world::LabMap& map() const;
+  const SceneRealism& sceneRealism() const;
 
  private:
   struct Impl;

@@ -49,13 +49,12 @@ FloorLightField buildFloorLightField(const world::LabMap& map, const Lighting& l
   const std::vector<ShadowPatch> patches =
       shadowsOn(lighting) ? shadowPatches(map, lighting) : std::vector<ShadowPatch>{};
 
-  double wanted_cell_mm =
+  // Furniture shadows' penumbrae (light_sources.cpp) are 100 mm wide or more for anything 240 mm
+  // high or more: the coarsest cells do.
+  const double wanted_cell_mm =
       shadowsOn(lighting)
           ? std::clamp(lighting.shadow_size_mm / 10.0, kLightFieldMinCellMm, kLightFieldMaxCellMm)
           : kLightFieldMaxCellMm;
-  if (!furniture.empty()) {
-    wanted_cell_mm = std::min(wanted_cell_mm, kLightFieldFurnitureCellMm);
-  }
   const double cell_mm =
       std::max(wanted_cell_mm, std::sqrt(width_mm * height_mm / kLightFieldMaxPoints) * 1.01);
   field.cell_mm = cell_mm;

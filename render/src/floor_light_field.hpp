@@ -19,8 +19,6 @@ namespace speedy::render {
 // lamp's pool alone).
 inline constexpr double kLightFieldMinCellMm = 40.0;
 inline constexpr double kLightFieldMaxCellMm = 100.0;
-// With furniture shadows: their penumbrae are 40 mm and more.
-inline constexpr double kLightFieldFurnitureCellMm = 50.0;
 // At most this many grid points (about 60 MB of light factors): a map far larger than a room (its
 // bounds may reach 1 km) gets coarser cells instead of an unbounded grid; the lamp's light and the
 // shadows' penumbrae vary little over a cell at that scale.

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <limits>
 #include <mutex>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
@@ -23,7 +24,6 @@
 #include "image_effects.hpp"
 #include "light_sources.hpp"
 #include "scene_mesh.hpp"
-#include "scene_realism_floor.hpp"
 #include "speedy/robot/units.hpp"
 
 namespace speedy::render {
@@ -101,50 +101,9 @@ void main() {
 }
 )";
 
-// The textured, glossy floor of SceneRealism (drawn only when its texture or gloss is on; the
-// nominal floor is the clear colour): a square around the view, the pattern repeating over the
-// floor, and the lamp's Blinn-Phong highlight seen from the camera.
-constexpr const char* kFloorVertexShader = R"(
-layout(location = 0) in vec2 a_corner;
-uniform mat4 u_clip_from_world;
-uniform vec2 u_center_mm;
-uniform float u_half_size_mm;
-out vec2 v_floor_mm;
-void main() {
-  v_floor_mm = u_center_mm + a_corner * u_half_size_mm;
-  gl_Position = u_clip_from_world * vec4(v_floor_mm, 0.0, 1.0);
-}
-)";
-
-constexpr const char* kFloorFragmentShader = R"(
-in vec2 v_floor_mm;
-uniform sampler2D u_pattern;
-uniform float u_period_mm;
-uniform float u_pattern_scale;
-uniform vec3 u_base;
-uniform vec3 u_camera_mm;
-uniform vec3 u_lamp_mm;
-uniform vec3 u_lamp_axis;
-uniform vec2 u_lamp_cone;  // cos of the outer and the inner cone
-uniform vec3 u_specular;   // the highlight's peak, per channel; 0 without gloss or lamp
-uniform float u_shininess;
-layout(location = 0) out vec4 o_color;
-void main() {
-  vec3 color = u_base * (u_pattern_scale * texture(u_pattern, v_floor_mm / u_period_mm).r);
-#if defined(GLOSS)
-  vec3 point = vec3(v_floor_mm, 0.0);
-  vec3 to_lamp = normalize(u_lamp_mm - point);
-  vec3 halfway = normalize(to_lamp + normalize(u_camera_mm - point));
-  float cone = smoothstep(u_lamp_cone.x, u_lamp_cone.y, dot(-to_lamp, u_lamp_axis));
-  color += u_specular * (cone * pow(max(halfway.z, 0.0), u_shininess));
-#endif
-  o_color = vec4(color, 1.0);
-}
-)";
-
-// The robot's own shadow (SceneRealism::robot_shadow_darkness): a soft capsule on the floor from
-// below the robot to where its top's shadow falls, a multiplicative decal like the light field.
-constexpr const char* kRobotShadowVertexShader = R"(
+// The glossy floor's highlight of the lamp (SceneRealism::floor_gloss): Blinn-Phong, per pixel,
+// seen from the camera, added to what lies flat on the floor over a square around its peak.
+constexpr const char* kFloorDecalVertexShader = R"(
 layout(location = 0) in vec2 a_corner;
 uniform mat4 u_clip_from_world;
 uniform vec2 u_min_mm;
@@ -157,6 +116,26 @@ void main() {
 }
 )";
 
+constexpr const char* kHighlightFragmentShader = R"(
+in vec2 v_floor_mm;
+uniform vec3 u_camera_mm;
+uniform vec3 u_lamp_mm;
+uniform vec3 u_lamp_axis;
+uniform vec2 u_lamp_cone;  // cos of the outer and the inner cone
+uniform vec3 u_specular;   // the highlight's peak, per channel
+uniform float u_shininess;
+layout(location = 0) out vec4 o_color;
+void main() {
+  vec3 point = vec3(v_floor_mm, 0.0);
+  vec3 to_lamp = normalize(u_lamp_mm - point);
+  vec3 halfway = normalize(to_lamp + normalize(u_camera_mm - point));
+  float cone = smoothstep(u_lamp_cone.x, u_lamp_cone.y, dot(-to_lamp, u_lamp_axis));
+  o_color = vec4(u_specular * (cone * pow(max(halfway.z, 0.0), u_shininess)), 1.0);
+}
+)";
+
+// The robot's own shadow (SceneRealism::robot_shadow_darkness): a soft capsule on the floor from
+// below the robot to where its top's shadow falls, a multiplicative decal like the light field.
 constexpr const char* kRobotShadowFragmentShader = R"(
 in vec2 v_floor_mm;
 uniform vec2 u_from_mm;
@@ -232,8 +211,11 @@ GLuint linkProgram(const std::string& defines, const char* vertex_source,
 // Depth range of the render, millimetres from the camera.
 constexpr double kNearClipMm = 20.0;
 constexpr double kFarClipMm = 30000.0;
-// The textured floor's square reaches this far beyond the view's circle.
-constexpr double kFloorMarginMm = 100.0;
+// The highlight's square: marched out from its peak in these steps, no farther than the limit,
+// until the highlight is below this many 8-bit levels.
+constexpr double kHighlightStepMm = 25.0;
+constexpr double kMaxHighlightReachMm = 4000.0;
+constexpr double kHighlightNegligibleLevels = 0.5;
 
 // Floor area (mm^2) each pixel covers: the quadrilateral between the floor points of its four
 // corners (0 where a corner is at or above the horizon).
@@ -331,8 +313,6 @@ struct LabRenderer::Impl {
   GLuint decal_vertex_buffer = 0;
   GLuint decal_index_buffer = 0;
   FloorLightField light_field;
-  double floor_period_mm = 0.0;
-  double floor_pattern_scale = 1.0;
   bool light_field_valid = false;
   Lighting light_field_lighting;  // what light_field was built for
   // A circle on the floor containing everything the rendered frame can see (the view is the
@@ -349,20 +329,17 @@ struct LabRenderer::Impl {
   SensorNoise sensor_noise;
   float clip_from_world[16] = {};
   SceneRealism realism;
-  // The textured, glossy floor (floor_pass): its program, pattern texture and square.
-  bool floor_pass = false;
-  GLuint floor_program = 0;
-  GLint floor_clip_from_world = -1;
-  GLint floor_center = -1;
-  GLint floor_half_size = -1;
-  GLint floor_base = -1;
-  GLint floor_camera = -1;
-  GLint floor_lamp = -1;
-  GLint floor_lamp_axis = -1;
-  GLint floor_lamp_cone = -1;
-  GLint floor_specular = -1;
-  GLuint floor_texture = 0;
-  GLuint square_vertex_array = 0;  // a unit square (-1..1), for the floor and the robot's shadow
+  // The glossy floor's highlight.
+  GLuint highlight_program = 0;
+  GLint highlight_clip_from_world = -1;
+  GLint highlight_min = -1;
+  GLint highlight_max = -1;
+  GLint highlight_camera = -1;
+  GLint highlight_lamp = -1;
+  GLint highlight_lamp_axis = -1;
+  GLint highlight_lamp_cone = -1;
+  GLint highlight_specular = -1;
+  GLuint square_vertex_array = 0;  // a unit square (-1..1), for the highlight and the shadow
   GLuint square_vertex_buffer = 0;
   GLuint robot_shadow_program = 0;
   GLint robot_shadow_clip_from_world = -1;
@@ -380,8 +357,7 @@ struct LabRenderer::Impl {
         pinhole(pinholeRendering(model)),
         width_px(model.intrinsics().width_px),
         height_px(model.intrinsics().height_px),
-        realism(scene),
-        floor_pass(scene.floor_texture != FloorTexture::kFlat || scene.floor_gloss > 0.0) {}
+        realism(scene) {}
 
   ~Impl() {
     if (context == nullptr) {
@@ -476,7 +452,7 @@ struct LabRenderer::Impl {
         1, 3, GL_FLOAT, GL_FALSE, decal_stride,
         reinterpret_cast<const void*>(offsetof(FloorLightField::Vertex, half_factor)));
 
-    if (floor_pass || realism.robot_shadow_darkness > 0.0) {
+    if (realism.floor_gloss > 0.0 || realism.robot_shadow_darkness > 0.0) {
       const float square[] = {-1.0f, -1.0f, 1.0f, -1.0f, 1.0f,  1.0f,
                               -1.0f, -1.0f, 1.0f, 1.0f,  -1.0f, 1.0f};
       glGenVertexArrays(1, &square_vertex_array);
@@ -486,21 +462,6 @@ struct LabRenderer::Impl {
       glBufferData(GL_ARRAY_BUFFER, sizeof(square), square, GL_STATIC_DRAW);
       glEnableVertexAttribArray(0);
       glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 2 * sizeof(float), nullptr);
-    }
-    if (floor_pass) {
-      const FloorPattern pattern = buildFloorPattern(realism);
-      glGenTextures(1, &floor_texture);
-      glBindTexture(GL_TEXTURE_2D, floor_texture);
-      glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-      glTexImage2D(GL_TEXTURE_2D, 0, GL_R8, pattern.texels, pattern.texels, 0, GL_RED,
-                   GL_UNSIGNED_BYTE, pattern.scaled_factor.data());
-      glGenerateMipmap(GL_TEXTURE_2D);
-      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
-      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
-      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
-      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-      floor_period_mm = pattern.period_mm;
-      floor_pattern_scale = pattern.factor_scale;
     }
     glBindVertexArray(scene_vertex_array);
   }
@@ -527,29 +488,24 @@ struct LabRenderer::Impl {
     id_clip_from_world = glGetUniformLocation(id_program, "u_clip_from_world");
     decal_program = linkProgram("", kDecalVertexShader, kDecalFragmentShader);
     decal_clip_from_world = glGetUniformLocation(decal_program, "u_clip_from_world");
-    if (floor_pass) {
-      floor_program = linkProgram(realism.floor_gloss > 0.0 ? "#define GLOSS 1\n" : "",
-                                  kFloorVertexShader, kFloorFragmentShader);
-      floor_clip_from_world = glGetUniformLocation(floor_program, "u_clip_from_world");
-      floor_center = glGetUniformLocation(floor_program, "u_center_mm");
-      floor_half_size = glGetUniformLocation(floor_program, "u_half_size_mm");
-      floor_base = glGetUniformLocation(floor_program, "u_base");
-      floor_camera = glGetUniformLocation(floor_program, "u_camera_mm");
-      floor_lamp = glGetUniformLocation(floor_program, "u_lamp_mm");
-      floor_lamp_axis = glGetUniformLocation(floor_program, "u_lamp_axis");
-      floor_lamp_cone = glGetUniformLocation(floor_program, "u_lamp_cone");
-      floor_specular = glGetUniformLocation(floor_program, "u_specular");
-      glUseProgram(floor_program);
-      glUniform1i(glGetUniformLocation(floor_program, "u_pattern"), 0);
-      glUniform1f(glGetUniformLocation(floor_program, "u_period_mm"),
-                  static_cast<float>(floor_period_mm));
-      glUniform1f(glGetUniformLocation(floor_program, "u_pattern_scale"),
-                  static_cast<float>(floor_pattern_scale));
-      glUniform1f(glGetUniformLocation(floor_program, "u_shininess"),
+    if (realism.floor_gloss > 0.0) {
+      highlight_program = linkProgram("", kFloorDecalVertexShader, kHighlightFragmentShader);
+      highlight_clip_from_world = glGetUniformLocation(highlight_program, "u_clip_from_world");
+      highlight_min = glGetUniformLocation(highlight_program, "u_min_mm");
+      highlight_max = glGetUniformLocation(highlight_program, "u_max_mm");
+      highlight_camera = glGetUniformLocation(highlight_program, "u_camera_mm");
+      highlight_lamp = glGetUniformLocation(highlight_program, "u_lamp_mm");
+      highlight_lamp_axis = glGetUniformLocation(highlight_program, "u_lamp_axis");
+      highlight_lamp_cone = glGetUniformLocation(highlight_program, "u_lamp_cone");
+      highlight_specular = glGetUniformLocation(highlight_program, "u_specular");
+      glUseProgram(highlight_program);
+      glUniform1f(glGetUniformLocation(highlight_program, "u_z_mm"),
+                  static_cast<float>(kLightFieldZMm));
+      glUniform1f(glGetUniformLocation(highlight_program, "u_shininess"),
                   static_cast<float>(realism.floor_shininess));
     }
     if (realism.robot_shadow_darkness > 0.0) {
-      robot_shadow_program = linkProgram("", kRobotShadowVertexShader, kRobotShadowFragmentShader);
+      robot_shadow_program = linkProgram("", kFloorDecalVertexShader, kRobotShadowFragmentShader);
       robot_shadow_clip_from_world =
           glGetUniformLocation(robot_shadow_program, "u_clip_from_world");
       robot_shadow_min = glGetUniformLocation(robot_shadow_program, "u_min_mm");
@@ -702,46 +658,83 @@ struct LabRenderer::Impl {
                  static_cast<float>(std::min(1.0, floor.g / 255.0 * gain[1])),
                  static_cast<float>(std::min(1.0, floor.b / 255.0 * gain[2])), 1.0f);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    if (floor_pass) {
-      drawFloor(gain, lighting);
-      glUseProgram(scene_program);
-    }
     drawVisibleObjects();
   }
 
-  // The textured, glossy floor over the cleared frame, under everything (no depth): a square
-  // around the view's circle (to the far clip when the view reaches the horizon).
-  void drawFloor(const std::array<double, 3>& gain, const Lighting& lighting) {
-    updateLightField(lighting);
-    glUseProgram(floor_program);
-    glUniformMatrix4fv(floor_clip_from_world, 1, GL_FALSE, clip_from_world);
-    glUniform2f(floor_center, static_cast<float>(view_center_mm[0]),
-                static_cast<float>(view_center_mm[1]));
-    glUniform1f(floor_half_size,
-                static_cast<float>(std::min(view_radius_mm, kFarClipMm) + kFloorMarginMm));
-    const world::RgbColor floor = scene_style::kFloorColor;
-    glUniform3f(floor_base, static_cast<float>(floor.r / 255.0 * gain[0]),
-                static_cast<float>(floor.g / 255.0 * gain[1]),
-                static_cast<float>(floor.b / 255.0 * gain[2]));
-    glUniform3f(floor_camera, static_cast<float>(camera_world_mm[0]),
-                static_cast<float>(camera_world_mm[1]), static_cast<float>(camera_world_mm[2]));
-    glUniform3f(floor_lamp, static_cast<float>(lamp.position_mm[0]),
-                static_cast<float>(lamp.position_mm[1]), static_cast<float>(lamp.position_mm[2]));
-    glUniform3f(floor_lamp_axis, static_cast<float>(lamp.direction[0]),
-                static_cast<float>(lamp.direction[1]), static_cast<float>(lamp.direction[2]));
-    glUniform2f(floor_lamp_cone, static_cast<float>(lamp.cos_outer),
-                static_cast<float>(lamp.cos_inner));
+  // The lamp's highlight on the glossy floor, seen from the camera (Blinn-Phong), added over
+  // the square around its peak where it is at least half a level.
+  void drawHighlight(const Lighting& lighting) {
     const double peak = realism.floor_gloss * lighting.spot_intensity;
-    glUniform3f(floor_specular, static_cast<float>(peak * lamp.tint[0] * gain[0]),
+    if (peak <= 0.0) {
+      return;
+    }
+    const std::array<double, 3> gain = channelGains(lighting);
+    const Eigen::Vector3d lamp_mm(lamp.position_mm[0], lamp.position_mm[1], lamp.position_mm[2]);
+    const Eigen::Vector3d camera_mm(camera_world_mm[0], camera_world_mm[1], camera_world_mm[2]);
+    const Eigen::Vector3d axis(lamp.direction[0], lamp.direction[1], lamp.direction[2]);
+    const auto highlight = [&](double x_mm, double y_mm) {
+      const Eigen::Vector3d point(x_mm, y_mm, 0.0);
+      const Eigen::Vector3d to_lamp = (lamp_mm - point).normalized();
+      const Eigen::Vector3d to_camera = (camera_mm - point).normalized();
+      const double t = std::clamp(
+          (-to_lamp.dot(axis) - lamp.cos_outer) / (lamp.cos_inner - lamp.cos_outer), 0.0, 1.0);
+      const double cone = t * t * (3.0 - 2.0 * t);
+      const double up = std::max(0.0, (to_lamp + to_camera).normalized().z());
+      return peak * cone * std::pow(up, realism.floor_shininess);
+    };
+    // The mirror point of the lamp seen from the camera, then how far the highlight reaches from
+    // it (marching out in eight directions), within the view.
+    const double share = camera_mm.z() / (camera_mm.z() + lamp_mm.z());
+    const double peak_x = camera_mm.x() + share * (lamp_mm.x() - camera_mm.x());
+    const double peak_y = camera_mm.y() + share * (lamp_mm.y() - camera_mm.y());
+    double low[2] = {peak_x, peak_y};
+    double high[2] = {peak_x, peak_y};
+    const double reach_limit_mm = std::min(view_radius_mm, kMaxHighlightReachMm);
+    for (int k = 0; k < 8; ++k) {
+      const double c = std::cos(k * std::numbers::pi / 4.0);
+      const double s = std::sin(k * std::numbers::pi / 4.0);
+      double reach_mm = 0.0;
+      while (reach_mm < reach_limit_mm &&
+             highlight(peak_x + reach_mm * c, peak_y + reach_mm * s) * 255.0 >=
+                 kHighlightNegligibleLevels) {
+        reach_mm += kHighlightStepMm;
+      }
+      low[0] = std::min(low[0], peak_x + reach_mm * c);
+      low[1] = std::min(low[1], peak_y + reach_mm * s);
+      high[0] = std::max(high[0], peak_x + reach_mm * c);
+      high[1] = std::max(high[1], peak_y + reach_mm * s);
+    }
+    // The square, clipped to the view's bounding square.
+    for (int i = 0; i < 2; ++i) {
+      low[i] = std::max(low[i], view_center_mm[i] - view_radius_mm);
+      high[i] = std::min(high[i], view_center_mm[i] + view_radius_mm);
+    }
+    if (high[0] <= low[0] || high[1] <= low[1]) {
+      return;
+    }
+    glUseProgram(highlight_program);
+    glUniformMatrix4fv(highlight_clip_from_world, 1, GL_FALSE, clip_from_world);
+    glUniform2f(highlight_min, static_cast<float>(low[0]), static_cast<float>(low[1]));
+    glUniform2f(highlight_max, static_cast<float>(high[0]), static_cast<float>(high[1]));
+    glUniform3f(highlight_camera, static_cast<float>(camera_mm.x()),
+                static_cast<float>(camera_mm.y()), static_cast<float>(camera_mm.z()));
+    glUniform3f(highlight_lamp, static_cast<float>(lamp_mm.x()), static_cast<float>(lamp_mm.y()),
+                static_cast<float>(lamp_mm.z()));
+    glUniform3f(highlight_lamp_axis, static_cast<float>(axis.x()), static_cast<float>(axis.y()),
+                static_cast<float>(axis.z()));
+    glUniform2f(highlight_lamp_cone, static_cast<float>(lamp.cos_outer),
+                static_cast<float>(lamp.cos_inner));
+    glUniform3f(highlight_specular, static_cast<float>(peak * lamp.tint[0] * gain[0]),
                 static_cast<float>(peak * lamp.tint[1] * gain[1]),
                 static_cast<float>(peak * lamp.tint[2] * gain[2]));
-    glBindTexture(GL_TEXTURE_2D, floor_texture);
     glBindVertexArray(square_vertex_array);
-    glDisable(GL_DEPTH_TEST);
+    glEnable(GL_BLEND);
+    glBlendFunc(GL_ONE, GL_ONE);
     glDepthMask(GL_FALSE);
     glDrawArrays(GL_TRIANGLES, 0, 6);
     glDepthMask(GL_TRUE);
-    glEnable(GL_DEPTH_TEST);
+    glBlendFunc(GL_DST_COLOR, GL_SRC_COLOR);
+    glDisable(GL_BLEND);
     glBindVertexArray(scene_vertex_array);
   }
 
@@ -949,6 +942,10 @@ void LabRenderer::renderInto(const robot::Pose2D& robot_pose, const Lighting& li
   impl.drawLightField(lighting);
   if (impl.realism.robot_shadow_darkness > 0.0) {
     impl.drawRobotShadow(robot_pose, lighting);
+  }
+  if (impl.realism.floor_gloss > 0.0) {
+    impl.updateLightField(lighting);
+    impl.drawHighlight(lighting);
   }
   impl.readBack(output.image_bgr);
   if (want_truth) {

@@ -7,6 +7,7 @@
 #include <random>
 #include <vector>
 
+#include "scene_realism_floor.hpp"
 #include "speedy/robot/random_stream.hpp"
 
 namespace speedy::render {
@@ -439,6 +440,18 @@ SceneMesh buildSceneMesh(const world::LabMap& map, const SceneRealism& realism) 
     for (const world::OrientedBox& pad :
          splitAcross(dock.contacts, std::min(kContactGapMm, dock.contacts.width_mm / 2.0))) {
       mesh.box(pad, kContactBottomMm, kContactTopMm, kContactColor, ObjectId::kDock);
+    }
+    mesh.endObject();
+  }
+  const FloorBounds bounds = labBounds(map);
+  for (const FloorPatternChunk& chunk : buildFloorPattern(realism, bounds.min, bounds.max)) {
+    for (const FloorMark& mark : chunk.marks) {
+      const auto level = [&mark](std::uint8_t channel) {
+        return static_cast<std::uint8_t>(std::clamp(std::lround(channel * mark.factor), 0L, 255L));
+      };
+      mesh.flatPolygon(mark.outline, mark.z_mm,
+                       {level(kFloorColor.r), level(kFloorColor.g), level(kFloorColor.b)},
+                       ObjectId::kFloor);
     }
     mesh.endObject();
   }

@@ -88,8 +88,8 @@ int integerAt(const nlohmann::json& value, std::string_view key) {
 
 std::uint64_t seedAt(const nlohmann::json& value, std::string_view key) {
   if (!value.is_number_unsigned()) {
-    throw std::invalid_argument(
-        fmt::format("scene realism {}: expected a non-negative integer, got {}", key, value.dump()));
+    throw std::invalid_argument(fmt::format(
+        "scene realism {}: expected a non-negative integer, got {}", key, value.dump()));
   }
   return value.get<std::uint64_t>();
 }
@@ -118,14 +118,10 @@ TapeColorShift shiftFromJson(const nlohmann::json& json, std::string_view key) {
 
 std::string_view floorTextureName(FloorTexture texture) {
   switch (texture) {
-    case FloorTexture::kFlat:
-      return "flat";
-    case FloorTexture::kLinoleum:
-      return "linoleum";
-    case FloorTexture::kTiles:
-      return "tiles";
-    case FloorTexture::kConcrete:
-      return "concrete";
+    case FloorTexture::kFlat: return "flat";
+    case FloorTexture::kLinoleum: return "linoleum";
+    case FloorTexture::kTiles: return "tiles";
+    case FloorTexture::kConcrete: return "concrete";
   }
   return "flat";
 }
@@ -360,8 +356,8 @@ SceneRealism sampleSceneRealism(const SceneRealismRanges& ranges, std::uint64_t 
   }
   if (on(SceneRealismFactor::kFurnitureShadows)) {
     std::mt19937_64 random = streamFor(seed, SceneRealismFactor::kFurnitureShadows);
-    realism.furniture_shadow_darkness = uniform(random, ranges.furniture_shadow_darkness_min,
-                                                ranges.furniture_shadow_darkness_max);
+    realism.furniture_shadow_darkness =
+        uniform(random, ranges.furniture_shadow_darkness_min, ranges.furniture_shadow_darkness_max);
   }
   if (on(SceneRealismFactor::kRobotShadow)) {
     std::mt19937_64 random = streamFor(seed, SceneRealismFactor::kRobotShadow);

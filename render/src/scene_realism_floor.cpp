@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include "speedy/robot/random_stream.hpp"
@@ -10,134 +11,141 @@ namespace speedy::render {
 
 namespace {
 
-// Smooth noise in -1..1 over a lattice of `cells` x `cells` that wraps around the pattern.
-class PeriodicNoise {
- public:
-  PeriodicNoise(std::uint64_t seed, std::uint64_t octave, int cells)
-      : cells_(cells), values_(static_cast<std::size_t>(cells) * cells) {
-    auto random = robot::makeRandomStream(seed, "floor-pattern", octave);
-    std::uniform_real_distribution<double> uniform(-1.0, 1.0);
-    for (double& value : values_) {
-      value = uniform(random);
-    }
-  }
-
-  // At (u, v) in 0..1 of the pattern.
-  double at(double u, double v) const {
-    const double x = u * cells_;
-    const double y = v * cells_;
-    const int x0 = static_cast<int>(std::floor(x));
-    const int y0 = static_cast<int>(std::floor(y));
-    const double fx = smooth(x - x0);
-    const double fy = smooth(y - y0);
-    const double top = mix(value(x0, y0), value(x0 + 1, y0), fx);
-    const double bottom = mix(value(x0, y0 + 1), value(x0 + 1, y0 + 1), fx);
-    return mix(top, bottom, fy);
-  }
-
- private:
-  static double smooth(double t) { return t * t * (3.0 - 2.0 * t); }
-  static double mix(double a, double b, double t) { return a + (b - a) * t; }
-  double value(int x, int y) const {
-    const int wrapped_x = ((x % cells_) + cells_) % cells_;
-    const int wrapped_y = ((y % cells_) + cells_) % cells_;
-    return values_[static_cast<std::size_t>(wrapped_y) * cells_ + wrapped_x];
-  }
-
-  int cells_;
-  std::vector<double> values_;
+// Marks per chunk (1 m^2) and their sizes (diameters, mm), and how strongly each kind varies the
+// floor as a multiple of the realism's contrast.
+struct MarkKind {
+  int per_chunk;
+  double size_min_mm;
+  double size_max_mm;
+  double contrast_share;
+  int corners;  // 4: a fleck (a turned quad), more: a blotch
+  double z_mm;
 };
+constexpr MarkKind kLinoleumBlotches{4, 80.0, 250.0, 0.6, 6, kFloorBroadMarkZMm};
+constexpr MarkKind kLinoleumFlecks{30, 4.0, 12.0, 1.5, 4, kFloorFineMarkZMm};
+constexpr MarkKind kConcreteBlotches{6, 150.0, 400.0, 0.7, 6, kFloorBroadMarkZMm};
+constexpr MarkKind kConcreteGrit{60, 3.0, 8.0, 1.5, 4, kFloorFineMarkZMm};
+// Tiles whose own shade differs by more than this share of the contrast get a shade mark (the
+// rest keep the floor's colour: fewer pixels drawn).
+constexpr double kTileShadeThreshold = 0.3;
 
-// The share of the texel [begin, begin + size) that lies within half_width of a multiple of
-// `period` (a grout line), all in mm.
-double groutCoverage(double begin, double size, double period, double half_width) {
-  if (half_width <= 0.0) {
-    return 0.0;
+void addMarks(std::vector<FloorMark>& marks, const MarkKind& kind, double contrast,
+              world::Point2 low, std::mt19937_64& random) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int i = 0; i < kind.per_chunk; ++i) {
+    const world::Point2 center{low.x_mm + unit(random) * kFloorPatternChunkMm,
+                               low.y_mm + unit(random) * kFloorPatternChunkMm};
+    const double radius_mm =
+        (kind.size_min_mm + unit(random) * (kind.size_max_mm - kind.size_min_mm)) / 2.0;
+    const double turn_rad = unit(random) * std::numbers::pi;
+    const double stretch = 0.5 + 0.5 * unit(random);
+    const double sign = unit(random) < 0.5 ? -1.0 : 1.0;
+    FloorMark mark;
+    mark.factor = 1.0 + sign * contrast * kind.contrast_share * (0.5 + 0.5 * unit(random));
+    mark.z_mm = kind.z_mm;
+    for (int k = 0; k < kind.corners; ++k) {
+      const double angle = 2.0 * std::numbers::pi * k / kind.corners;
+      const double u = radius_mm * std::cos(angle);
+      const double v = radius_mm * stretch * std::sin(angle);
+      mark.outline.push_back({center.x_mm + std::cos(turn_rad) * u - std::sin(turn_rad) * v,
+                              center.y_mm + std::sin(turn_rad) * u + std::cos(turn_rad) * v});
+    }
+    marks.push_back(std::move(mark));
   }
-  const double nearest = std::round((begin + size / 2.0) / period) * period;
-  const double low = std::max(begin, nearest - half_width);
-  const double high = std::min(begin + size, nearest + half_width);
-  return std::clamp((high - low) / size, 0.0, 1.0);
 }
 
-std::uint8_t halfFactorByte(double factor) {
-  return static_cast<std::uint8_t>(std::lround(std::clamp(factor / 2.0, 0.0, 1.0) * 255.0));
+FloorMark rectangleMark(double x0, double y0, double x1, double y1, double factor, double z_mm) {
+  FloorMark mark;
+  mark.outline = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+  mark.factor = factor;
+  mark.z_mm = z_mm;
+  return mark;
+}
+
+// One tile's own shade, -1..1, the same whichever chunk asks.
+double tileShade(std::uint64_t seed, std::int64_t i, std::int64_t j) {
+  const std::uint64_t index =
+      (static_cast<std::uint64_t>(i) * 0x9E3779B97F4A7C15ull) ^ static_cast<std::uint64_t>(j);
+  auto random = robot::makeRandomStream(seed, "floor-tile", index);
+  return std::uniform_real_distribution<double>(-1.0, 1.0)(random);
+}
+
+void addTiles(std::vector<FloorMark>& marks, const SceneRealism& realism, world::Point2 low) {
+  const double tile = realism.tile_size_mm;
+  const double half_grout = realism.grout_width_mm / 2.0;
+  const double x_end = low.x_mm + kFloorPatternChunkMm;
+  const double y_end = low.y_mm + kFloorPatternChunkMm;
+  // The tiles whose lower-left corner lies in the chunk: their shade, and the grout along their
+  // lower and left edges, over their whole length.
+  const auto first_i = static_cast<std::int64_t>(std::ceil(low.x_mm / tile));
+  const auto first_j = static_cast<std::int64_t>(std::ceil(low.y_mm / tile));
+  const double grout_factor = 1.0 - realism.grout_darkness;
+  for (std::int64_t i = first_i; i * tile < x_end; ++i) {
+    for (std::int64_t j = first_j; j * tile < y_end; ++j) {
+      const double x0 = i * tile;
+      const double y0 = j * tile;
+      const double shade = tileShade(realism.floor_seed, i, j);
+      if (realism.floor_contrast > 0.0 && std::abs(shade) > kTileShadeThreshold) {
+        marks.push_back(rectangleMark(x0 + half_grout, y0 + half_grout, x0 + tile - half_grout,
+                                      y0 + tile - half_grout, 1.0 + realism.floor_contrast * shade,
+                                      kFloorBroadMarkZMm));
+      }
+      if (half_grout > 0.0 && grout_factor < 1.0) {
+        marks.push_back(rectangleMark(x0 - half_grout, y0 - half_grout, x0 + tile - half_grout,
+                                      y0 + half_grout, grout_factor, kFloorFineMarkZMm));
+        marks.push_back(rectangleMark(x0 - half_grout, y0 + half_grout, x0 + half_grout,
+                                      y0 + tile - half_grout, grout_factor, kFloorFineMarkZMm));
+      }
+    }
+  }
 }
 
 }  // namespace
 
-FloorPattern buildFloorPattern(const SceneRealism& realism) {
-  FloorPattern pattern;
-  if (realism.floor_texture == FloorTexture::kFlat) {
-    pattern.texels = 1;
-    pattern.period_mm = kFloorPatternPeriodMm;
-    pattern.scaled_factor = {255};
-    pattern.factor_scale = 1.0;
-    return pattern;
+std::vector<FloorPatternChunk> buildFloorPattern(const SceneRealism& realism, world::Point2 min,
+                                                 world::Point2 max) {
+  std::vector<FloorPatternChunk> chunks;
+  if (realism.floor_texture == FloorTexture::kFlat || max.x_mm <= min.x_mm ||
+      max.y_mm <= min.y_mm) {
+    return chunks;
   }
-  const int n = kFloorPatternTexels;
-  pattern.texels = n;
-  pattern.period_mm = kFloorPatternPeriodMm;
-  int tiles = 1;
-  if (realism.floor_texture == FloorTexture::kTiles) {
-    tiles = std::max(1, static_cast<int>(std::lround(kFloorPatternPeriodMm / realism.tile_size_mm)));
-    pattern.period_mm = tiles * realism.tile_size_mm;
-  }
-  pattern.scaled_factor.resize(static_cast<std::size_t>(n) * n);
-  const std::uint64_t seed = realism.floor_seed;
-  const double contrast = realism.floor_contrast;
-  const PeriodicNoise broad(seed, 0, 6);
-  const PeriodicNoise middle(seed, 1, 24);
-  const PeriodicNoise fine(seed, 2, 128);
-  auto grit = robot::makeRandomStream(seed, "floor-grit");
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  // Tiles: each its own shade.
-  std::vector<double> tile_shade(static_cast<std::size_t>(tiles) * tiles);
-  auto shades = robot::makeRandomStream(seed, "floor-tile-shades");
-  for (double& shade : tile_shade) {
-    shade = unit(shades);
-  }
-  const double texel_mm = pattern.period_mm / n;
-  for (int y = 0; y < n; ++y) {
-    for (int x = 0; x < n; ++x) {
-      const double u = (x + 0.5) / n;
-      const double v = (y + 0.5) / n;
-      const double speck = unit(grit);
-      double variation = 0.0;
-      double factor = 1.0;
+  // At most kMaxFloorPatternChunks, centred on the bounds.
+  const int side = static_cast<int>(std::sqrt(static_cast<double>(kMaxFloorPatternChunks)));
+  const double center_x = (min.x_mm + max.x_mm) / 2.0;
+  const double center_y = (min.y_mm + max.y_mm) / 2.0;
+  const double half_mm = side * kFloorPatternChunkMm / 2.0;
+  const double x_begin = std::max(min.x_mm, center_x - half_mm);
+  const double y_begin = std::max(min.y_mm, center_y - half_mm);
+  const double x_end = std::min(max.x_mm, center_x + half_mm);
+  const double y_end = std::min(max.y_mm, center_y + half_mm);
+  // Chunks on a grid through the origin, so a mark's place does not depend on the bounds.
+  const auto first_x = static_cast<std::int64_t>(std::floor(x_begin / kFloorPatternChunkMm));
+  const auto first_y = static_cast<std::int64_t>(std::floor(y_begin / kFloorPatternChunkMm));
+  for (std::int64_t cx = first_x; cx * kFloorPatternChunkMm < x_end; ++cx) {
+    for (std::int64_t cy = first_y; cy * kFloorPatternChunkMm < y_end; ++cy) {
+      const world::Point2 low{cx * kFloorPatternChunkMm, cy * kFloorPatternChunkMm};
+      FloorPatternChunk chunk;
+      const std::uint64_t index =
+          (static_cast<std::uint64_t>(cx) * 0x9E3779B97F4A7C15ull) ^ static_cast<std::uint64_t>(cy);
+      auto random = robot::makeRandomStream(realism.floor_seed, "floor-pattern", index);
       switch (realism.floor_texture) {
         case FloorTexture::kLinoleum:
-          // Soft mottling, and a fleck in one texel of ten.
-          variation = 0.6 * broad.at(u, v) + 0.3 * middle.at(u, v) + 0.1 * fine.at(u, v) +
-                      (std::abs(speck) > 0.9 ? 8.0 * speck * (std::abs(speck) - 0.9) : 0.0);
-          factor = 1.0 + contrast * variation;
+          addMarks(chunk.marks, kLinoleumBlotches, realism.floor_contrast, low, random);
+          addMarks(chunk.marks, kLinoleumFlecks, realism.floor_contrast, low, random);
           break;
         case FloorTexture::kConcrete:
-          // Blotches and grit.
-          variation = 0.45 * broad.at(u, v) + 0.3 * middle.at(u, v) + 0.25 * speck;
-          factor = 1.0 + contrast * variation;
+          addMarks(chunk.marks, kConcreteBlotches, realism.floor_contrast, low, random);
+          addMarks(chunk.marks, kConcreteGrit, realism.floor_contrast, low, random);
           break;
-        case FloorTexture::kTiles: {
-          const int tile_x = std::min(tiles - 1, static_cast<int>(u * tiles));
-          const int tile_y = std::min(tiles - 1, static_cast<int>(v * tiles));
-          variation = 0.7 * tile_shade[static_cast<std::size_t>(tile_y) * tiles + tile_x] +
-                      0.3 * fine.at(u, v);
-          const double half_grout_mm = realism.grout_width_mm / 2.0;
-          const double across_x =
-              groutCoverage(x * texel_mm, texel_mm, realism.tile_size_mm, half_grout_mm);
-          const double across_y =
-              groutCoverage(y * texel_mm, texel_mm, realism.tile_size_mm, half_grout_mm);
-          const double grout = across_x + across_y - across_x * across_y;
-          factor = (1.0 + contrast * variation) * (1.0 - realism.grout_darkness * grout);
-          break;
-        }
-        case FloorTexture::kFlat:
-          break;
+        case FloorTexture::kTiles: addTiles(chunk.marks, realism, low); break;
+        case FloorTexture::kFlat: break;
       }
-      pattern.scaled_factor[static_cast<std::size_t>(y) * n + x] = halfFactorByte(factor);
+      if (!chunk.marks.empty()) {
+        chunks.push_back(std::move(chunk));
+      }
     }
   }
-  return pattern;
+  return chunks;
 }
 
 }  // namespace speedy::render

@@ -1,30 +1,38 @@
 #pragma once
-// The procedural floor textures of SceneRealism (linoleum, tiles, concrete): a repeating square
-// of light factors, generated in code from the realism's floor seed, that the floor pass
-// multiplies onto the floor's colour. Pure arithmetic, no GL, so it can be tested alone.
+// The procedural floor patterns of SceneRealism (linoleum, tiles, concrete) as flat marks on the
+// floor, generated in code from the realism's floor seed: grout lines and tile shades, flecks and
+// blotches. They are geometry, not a texture: on llvmpipe a full-frame textured pass costs ten
+// times a whole nominal frame, while marks cost only the pixels they cover (the rest of the
+// floor is the cleared colour). Pure geometry, no GL, so it can be tested alone.
 
-#include <cstdint>
 #include <vector>
 
 #include "speedy/render/scene_realism.hpp"
+#include "speedy/world/lab_map.hpp"
 
 namespace speedy::render {
 
-// Texels a side of the pattern (2 mm a texel over the default period).
-inline constexpr int kFloorPatternTexels = 1024;
-// The pattern's period on the floor when it is not tiles (tiles: a whole number of tiles near it).
-inline constexpr double kFloorPatternPeriodMm = 2048.0;
+// Marks are made in square chunks of this size (one culling unit each), over the lab's bounds,
+// at most kMaxFloorPatternChunks of them (a huge map gets its pattern near its centre only).
+inline constexpr double kFloorPatternChunkMm = 1000.0;
+inline constexpr int kMaxFloorPatternChunks = 3600;
+// Marks lie on the floor under everything else flat: broad ones (tile shades, blotches) below the
+// fine ones (grout, flecks).
+inline constexpr double kFloorBroadMarkZMm = 0.1;
+inline constexpr double kFloorFineMarkZMm = 0.2;
 
-struct FloorPattern {
-  int texels = 0;          // a side; the pattern is texels x texels, row-major, x fastest
-  double period_mm = 0.0;  // the floor length one side covers; the pattern repeats beyond
-  // The light factor per texel divided by factor_scale, as 0..255 (the floor pass multiplies it
-  // back): 2 for patterns (factors 0..2), 1 for the flat floor (so that 255 is exactly 1).
-  std::vector<std::uint8_t> scaled_factor;
-  double factor_scale = 2.0;
+struct FloorMark {
+  std::vector<world::Point2> outline;  // convex, counter-clockwise seen from above
+  double factor = 1.0;                 // of the floor's colour
+  double z_mm = kFloorBroadMarkZMm;
 };
 
-// The pattern of `realism`'s floor texture; for FloorTexture::kFlat a single texel of factor 1.
-FloorPattern buildFloorPattern(const SceneRealism& realism);
+struct FloorPatternChunk {
+  std::vector<FloorMark> marks;
+};
+
+// The marks of `realism`'s floor texture over `bounds` (min, max); none for FloorTexture::kFlat.
+std::vector<FloorPatternChunk> buildFloorPattern(const SceneRealism& realism, world::Point2 min,
+                                                 world::Point2 max);
 
 }  // namespace speedy::render

@@ -11,8 +11,8 @@
 
 #include <gtest/gtest.h>
 
-#include "render_test_support.hpp"
 #include "../../render/src/scene_mesh.hpp"
+#include "render_test_support.hpp"
 #include "speedy/render/lab_renderer.hpp"
 
 namespace speedy::render {
@@ -284,9 +284,7 @@ TEST(SceneRealismRender, TilesShowDarkerGroutLinesWhereTheTileEdgesLie) {
       ASSERT_TRUE(floor.has_value());
       const double x = pose.x_mm + std::cos(heading) * floor->x() - std::sin(heading) * floor->y();
       const double y = pose.y_mm + std::sin(heading) * floor->x() + std::cos(heading) * floor->y();
-      const auto to_edge = [](double c) {
-        return std::abs(c - 300.0 * std::round(c / 300.0));
-      };
+      const auto to_edge = [](double c) { return std::abs(c - 300.0 * std::round(c / 300.0)); };
       const double edge_mm = std::min(to_edge(x), to_edge(y));
       if (edge_mm < 1.0) {
         on_sum += luminance(image.at<cv::Vec3b>(v, u));

@@ -8,13 +8,15 @@
 // one trial's values, for any subset of the factors.
 //
 // The models:
-// - Floor texture: a seeded procedural pattern multiplied onto the floor's colour
-//   (scene_style::kFloorColor): linoleum (soft mottling with fine speckle), tiles (each tile its
-//   own shade, darker grout lines between them) or concrete (blotches and grit). Generated in code
-//   once per renderer as a repeating luminance texture, 2 mm a texel, mipmapped.
+// - Floor texture: a seeded procedural pattern on the floor's colour (scene_style::kFloorColor):
+//   linoleum (blotches and flecks), tiles (darker grout lines, and tiles of their own shade) or
+//   concrete (blotches and grit); floor_contrast is the marks' typical relative change of the
+//   floor's brightness. Generated in code once per renderer as flat marks on the floor (geometry,
+//   so a frame pays only for the pixels they cover; render/src/scene_realism_floor.hpp).
 // - Floor gloss: a Blinn-Phong highlight of the lamp behind the station (Lighting::spot_intensity,
-//   spot_cone_deg) on the floor, per pixel, seen from the camera: floor_gloss times the lamp's
-//   intensity at the highlight's peak, in units of full white. No lamp, no highlight.
+//   spot_cone_deg), per pixel, seen from the camera, added to what lies flat on the floor (the
+//   tape too): floor_gloss times the lamp's intensity at its peak, in units of full white. No
+//   lamp, no highlight; the room's diffuse light gives none.
 // - Tape colour: each tape's map colour moved in HSV: hue by a shift in degrees, saturation and
 //   value scaled (value clamped at 255).
 // - Tape wear: scuffs (small dark, greyish marks on the tape; the tape is still there, so the
@@ -25,8 +27,10 @@
 // - Rectangle off square: the green rectangle turned about its centre.
 // - Furniture shadows: each obstacle (and each standing distractor) darkens the floor beside it:
 //   its footprint swept away from the room's overhead light by its height, with a soft edge.
-// - The robot's own shadow: a soft dark ellipse on the floor under and around the robot, moved
-//   away from the room's light, drawn each frame where the robot stands.
+// - The robot's own shadow: a soft capsule on the floor from under the robot (a disc of 210 mm up
+//   to the camera's height) to where its top's shadow falls: from the lamp when it is on, else
+//   from the room's light (then it falls short of the camera's view). It takes the same share of
+//   all the light there (a simplification: the lamp's shadow should take only the lamp's).
 
 #include <array>
 #include <cstdint>

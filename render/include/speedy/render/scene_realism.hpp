@@ -113,8 +113,8 @@ struct SceneRealismRanges {
   // Assumed: visible but mild patterns (a few per cent of the brightness).
   double floor_contrast_min = 0.03;
   double floor_contrast_max = 0.10;
-  // Common floor tiles are 300 mm (12 in); 200..600 mm covers the usual sizes; grout 2..6 mm is
-  // the tile setters' range for floor tiles. The grout's darkness is assumed.
+  // Assumed: typical floor tiles (300 mm, 12 in, the most common) and grout joints; the grout's
+  // darkness too. No measurement of the lab's floor.
   double tile_size_min_mm = 200.0;
   double tile_size_max_mm = 600.0;
   double grout_width_min_mm = 2.0;

@@ -5,7 +5,9 @@
 // colour, draws the objects whose bounding circles meet the view in one call, multiplies the lamp's
 // pool and the shadow patches onto the floor as a decal, reads the frame back (the projection flips
 // it so that no copy is needed to put the image's top row first), then applies blur and sensor
-// noise. See lab_renderer.cpp for why each step is done that way.
+// noise. See lab_renderer.cpp for why each step is done that way. Scene realism
+// (scene_realism.hpp), when on, is built into the scene (tape changes, floor marks, furniture
+// shadows in the decal) or drawn as two small decals per frame (the robot's shadow, the gloss).
 //
 // Threads: make one LabRenderer per thread and use it only from that thread. It owns one OSMesa
 // context, made current by each call (cheap when it already is). Before the first context of the

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <limits>
 #include <mutex>
+#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
@@ -21,6 +22,7 @@
 
 #include "floor_light_field.hpp"
 #include "image_effects.hpp"
+#include "light_sources.hpp"
 #include "scene_mesh.hpp"
 #include "speedy/robot/units.hpp"
 
@@ -28,11 +30,10 @@ namespace speedy::render {
 
 namespace {
 
-// The plain lab light: ambient plus one directional light from above and a little to one side.
-// The ambient term is chosen so that ambient + diffuse * cos = 1 for a horizontal surface, which
-// then shows exactly its own colour; vertical faces get 0.73 .. 0.86 depending on which way they
-// face.
-constexpr double kLightDirection[3] = {-0.35, -0.25, 0.90};  // towards the light, normalised below
+// The plain lab light: ambient plus one directional light from above and a little to one side
+// (kRoomLightDirection). The ambient term is chosen so that ambient + diffuse * cos = 1 for a
+// horizontal surface, which then shows exactly its own colour; vertical faces get 0.73 .. 0.86
+// depending on which way they face.
 constexpr double kDiffuse = 0.30;
 
 // The scene shader. Faces are flat (one colour and normal per face), so nothing needs
@@ -100,6 +101,68 @@ void main() {
 }
 )";
 
+// The glossy floor's highlight of the lamp (SceneRealism::floor_gloss): Blinn-Phong, per pixel,
+// seen from the camera, added to what lies flat on the floor over a square around its peak.
+constexpr const char* kFloorDecalVertexShader = R"(
+layout(location = 0) in vec2 a_corner;
+uniform mat4 u_clip_from_world;
+uniform vec2 u_min_mm;
+uniform vec2 u_max_mm;
+uniform float u_z_mm;
+out vec2 v_floor_mm;
+void main() {
+  v_floor_mm = mix(u_min_mm, u_max_mm, a_corner * 0.5 + 0.5);
+  gl_Position = u_clip_from_world * vec4(v_floor_mm, u_z_mm, 1.0);
+}
+)";
+
+constexpr const char* kHighlightFragmentShader = R"(
+in vec2 v_floor_mm;
+uniform vec3 u_camera_mm;
+uniform vec3 u_lamp_mm;
+uniform vec3 u_lamp_axis;
+uniform vec2 u_lamp_cone;  // cos of the outer and the inner cone
+uniform vec3 u_specular;   // the highlight's peak, per channel
+uniform float u_shininess;
+layout(location = 0) out vec4 o_color;
+void main() {
+  vec3 point = vec3(v_floor_mm, 0.0);
+  vec3 to_lamp = normalize(u_lamp_mm - point);
+  vec3 halfway = normalize(to_lamp + normalize(u_camera_mm - point));
+  float cone = smoothstep(u_lamp_cone.x, u_lamp_cone.y, dot(-to_lamp, u_lamp_axis));
+  o_color = vec4(u_specular * (cone * pow(max(halfway.z, 0.0), u_shininess)), 1.0);
+}
+)";
+
+// The robot's own shadow (SceneRealism::robot_shadow_darkness): a soft capsule on the floor from
+// below the robot to where its top's shadow falls, a multiplicative decal like the light field.
+constexpr const char* kRobotShadowFragmentShader = R"(
+in vec2 v_floor_mm;
+uniform vec2 u_from_mm;
+uniform vec2 u_to_mm;
+uniform float u_radius_mm;
+uniform float u_penumbra_mm;
+uniform float u_darkness;
+layout(location = 0) out vec4 o_color;
+void main() {
+  vec2 along = u_to_mm - u_from_mm;
+  float t = clamp(dot(v_floor_mm - u_from_mm, along) / max(dot(along, along), 1e-6), 0.0, 1.0);
+  float outside_mm = length(v_floor_mm - (u_from_mm + t * along)) - u_radius_mm;
+  float transmission =
+      1.0 - u_darkness * (1.0 - smoothstep(-u_penumbra_mm, u_penumbra_mm, outside_mm));
+  o_color = vec4(vec3(0.5 * transmission), 1.0);
+}
+)";
+
+// The robot as its shadow sees it: a disc of this radius (a Pioneer's body is 455 x 381 mm) up to
+// the camera's height, the highest thing on it. The shadow's soft edge: a base plus a share of
+// its length (the farther the top's shadow falls, the softer).
+constexpr double kRobotShadowRadiusMm = 210.0;
+constexpr double kRobotShadowPenumbraBaseMm = 50.0;
+constexpr double kRobotShadowPenumbraPerLength = 0.15;
+// A lamp lower than this above the robot's top casts no shadow of it (the projection diverges).
+constexpr double kMinLampAboveRobotMm = 100.0;
+
 // LP_NUM_THREADS must be in the environment before llvmpipe's screen is created, i.e. before the
 // first context of the process; once is enough.
 void keepLlvmpipeOnCallingThread() {
@@ -148,6 +211,11 @@ GLuint linkProgram(const std::string& defines, const char* vertex_source,
 // Depth range of the render, millimetres from the camera.
 constexpr double kNearClipMm = 20.0;
 constexpr double kFarClipMm = 30000.0;
+// The highlight's square: marched out from its peak in these steps, no farther than the limit,
+// until the highlight is below this many 8-bit levels.
+constexpr double kHighlightStepMm = 25.0;
+constexpr double kMaxHighlightReachMm = 4000.0;
+constexpr double kHighlightNegligibleLevels = 0.5;
 
 // Floor area (mm^2) each pixel covers: the quadrilateral between the floor points of its four
 // corners (0 where a corner is at or above the horizon).
@@ -260,13 +328,36 @@ struct LabRenderer::Impl {
   cv::Mat ids, pinhole_ids;
   SensorNoise sensor_noise;
   float clip_from_world[16] = {};
+  SceneRealism realism;
+  // The glossy floor's highlight.
+  GLuint highlight_program = 0;
+  GLint highlight_clip_from_world = -1;
+  GLint highlight_min = -1;
+  GLint highlight_max = -1;
+  GLint highlight_camera = -1;
+  GLint highlight_lamp = -1;
+  GLint highlight_lamp_axis = -1;
+  GLint highlight_lamp_cone = -1;
+  GLint highlight_specular = -1;
+  GLuint square_vertex_array = 0;  // a unit square (-1..1), for the highlight and the shadow
+  GLuint square_vertex_buffer = 0;
+  GLuint robot_shadow_program = 0;
+  GLint robot_shadow_clip_from_world = -1;
+  GLint robot_shadow_min = -1;
+  GLint robot_shadow_max = -1;
+  GLint robot_shadow_from = -1;
+  GLint robot_shadow_to = -1;
+  GLint robot_shadow_penumbra = -1;
+  SpotLamp lamp{};                 // the light field's lighting's lamp
+  double camera_world_mm[3] = {};  // this frame's lens position, map frame
 
-  Impl(const world::LabMap& lab, const robot::CameraModel& model)
+  Impl(const world::LabMap& lab, const robot::CameraModel& model, const SceneRealism& scene)
       : map(lab),
         camera(model),
         pinhole(pinholeRendering(model)),
         width_px(model.intrinsics().width_px),
-        height_px(model.intrinsics().height_px) {}
+        height_px(model.intrinsics().height_px),
+        realism(scene) {}
 
   ~Impl() {
     if (context == nullptr) {
@@ -322,9 +413,10 @@ struct LabRenderer::Impl {
   }
 
   void uploadScene() {
-    const SceneMesh mesh = buildSceneMesh(map);
+    const SceneMesh mesh = buildSceneMesh(map, realism);
     const std::vector<SceneVertex>& vertices = mesh.vertices;
     scene_objects = mesh.objects;
+    green_area_mm2 = mesh.green_area_mm2;
     visible_first.reserve(scene_objects.size());
     visible_count.reserve(scene_objects.size());
     glGenVertexArrays(1, &scene_vertex_array);
@@ -359,24 +451,36 @@ struct LabRenderer::Impl {
     glVertexAttribPointer(
         1, 3, GL_FLOAT, GL_FALSE, decal_stride,
         reinterpret_cast<const void*>(offsetof(FloorLightField::Vertex, half_factor)));
+
+    if (realism.floor_gloss > 0.0 || realism.robot_shadow_darkness > 0.0) {
+      const float square[] = {-1.0f, -1.0f, 1.0f, -1.0f, 1.0f,  1.0f,
+                              -1.0f, -1.0f, 1.0f, 1.0f,  -1.0f, 1.0f};
+      glGenVertexArrays(1, &square_vertex_array);
+      glBindVertexArray(square_vertex_array);
+      glGenBuffers(1, &square_vertex_buffer);
+      glBindBuffer(GL_ARRAY_BUFFER, square_vertex_buffer);
+      glBufferData(GL_ARRAY_BUFFER, sizeof(square), square, GL_STATIC_DRAW);
+      glEnableVertexAttribArray(0);
+      glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 2 * sizeof(float), nullptr);
+    }
     glBindVertexArray(scene_vertex_array);
   }
 
   void buildPrograms() {
     double norm = 0.0;
-    for (double component : kLightDirection) {
+    for (double component : kRoomLightDirection) {
       norm += component * component;
     }
     norm = std::sqrt(norm);
-    const auto ambient = static_cast<float>(1.0 - kDiffuse * kLightDirection[2] / norm);
+    const auto ambient = static_cast<float>(1.0 - kDiffuse * kRoomLightDirection[2] / norm);
     scene_program = linkProgram("", kSceneVertexShader, kSceneFragmentShader);
     scene_clip_from_world = glGetUniformLocation(scene_program, "u_clip_from_world");
     scene_gain = glGetUniformLocation(scene_program, "u_gain");
     glUseProgram(scene_program);
     glUniform3f(glGetUniformLocation(scene_program, "u_light_direction"),
-                static_cast<float>(kLightDirection[0] / norm),
-                static_cast<float>(kLightDirection[1] / norm),
-                static_cast<float>(kLightDirection[2] / norm));
+                static_cast<float>(kRoomLightDirection[0] / norm),
+                static_cast<float>(kRoomLightDirection[1] / norm),
+                static_cast<float>(kRoomLightDirection[2] / norm));
     glUniform1f(glGetUniformLocation(scene_program, "u_ambient"), ambient);
     glUniform1f(glGetUniformLocation(scene_program, "u_diffuse"), static_cast<float>(kDiffuse));
 
@@ -384,6 +488,39 @@ struct LabRenderer::Impl {
     id_clip_from_world = glGetUniformLocation(id_program, "u_clip_from_world");
     decal_program = linkProgram("", kDecalVertexShader, kDecalFragmentShader);
     decal_clip_from_world = glGetUniformLocation(decal_program, "u_clip_from_world");
+    if (realism.floor_gloss > 0.0) {
+      highlight_program = linkProgram("", kFloorDecalVertexShader, kHighlightFragmentShader);
+      highlight_clip_from_world = glGetUniformLocation(highlight_program, "u_clip_from_world");
+      highlight_min = glGetUniformLocation(highlight_program, "u_min_mm");
+      highlight_max = glGetUniformLocation(highlight_program, "u_max_mm");
+      highlight_camera = glGetUniformLocation(highlight_program, "u_camera_mm");
+      highlight_lamp = glGetUniformLocation(highlight_program, "u_lamp_mm");
+      highlight_lamp_axis = glGetUniformLocation(highlight_program, "u_lamp_axis");
+      highlight_lamp_cone = glGetUniformLocation(highlight_program, "u_lamp_cone");
+      highlight_specular = glGetUniformLocation(highlight_program, "u_specular");
+      glUseProgram(highlight_program);
+      glUniform1f(glGetUniformLocation(highlight_program, "u_z_mm"),
+                  static_cast<float>(kLightFieldZMm));
+      glUniform1f(glGetUniformLocation(highlight_program, "u_shininess"),
+                  static_cast<float>(realism.floor_shininess));
+    }
+    if (realism.robot_shadow_darkness > 0.0) {
+      robot_shadow_program = linkProgram("", kFloorDecalVertexShader, kRobotShadowFragmentShader);
+      robot_shadow_clip_from_world =
+          glGetUniformLocation(robot_shadow_program, "u_clip_from_world");
+      robot_shadow_min = glGetUniformLocation(robot_shadow_program, "u_min_mm");
+      robot_shadow_max = glGetUniformLocation(robot_shadow_program, "u_max_mm");
+      robot_shadow_from = glGetUniformLocation(robot_shadow_program, "u_from_mm");
+      robot_shadow_to = glGetUniformLocation(robot_shadow_program, "u_to_mm");
+      robot_shadow_penumbra = glGetUniformLocation(robot_shadow_program, "u_penumbra_mm");
+      glUseProgram(robot_shadow_program);
+      glUniform1f(glGetUniformLocation(robot_shadow_program, "u_z_mm"),
+                  static_cast<float>(kLightFieldZMm));
+      glUniform1f(glGetUniformLocation(robot_shadow_program, "u_radius_mm"),
+                  static_cast<float>(kRobotShadowRadiusMm));
+      glUniform1f(glGetUniformLocation(robot_shadow_program, "u_darkness"),
+                  static_cast<float>(realism.robot_shadow_darkness));
+    }
   }
 
   void setUpState() {
@@ -463,6 +600,9 @@ struct LabRenderer::Impl {
     world_from_robot.linear() << ch, -sh, 0.0, sh, ch, 0.0, 0.0, 0.0, 1.0;
     world_from_robot.translation() << pose.x_mm, pose.y_mm, 0.0;
     const Eigen::Isometry3d world_from_camera = world_from_robot * pinhole.robotFromCamera();
+    for (int i = 0; i < 3; ++i) {
+      camera_world_mm[i] = world_from_camera.translation()[i];
+    }
     const Eigen::Vector2d view_center =
         (world_from_robot *
          Eigen::Vector3d(view_center_robot_mm.x(), view_center_robot_mm.y(), 0.0))
@@ -521,12 +661,125 @@ struct LabRenderer::Impl {
     drawVisibleObjects();
   }
 
+  // The lamp's highlight on the glossy floor, seen from the camera (Blinn-Phong), added over
+  // the square around its peak where it is at least half a level.
+  void drawHighlight(const Lighting& lighting) {
+    const double peak = realism.floor_gloss * lighting.spot_intensity;
+    if (peak <= 0.0) {
+      return;
+    }
+    const std::array<double, 3> gain = channelGains(lighting);
+    const Eigen::Vector3d lamp_mm(lamp.position_mm[0], lamp.position_mm[1], lamp.position_mm[2]);
+    const Eigen::Vector3d camera_mm(camera_world_mm[0], camera_world_mm[1], camera_world_mm[2]);
+    const Eigen::Vector3d axis(lamp.direction[0], lamp.direction[1], lamp.direction[2]);
+    const auto highlight = [&](double x_mm, double y_mm) {
+      const Eigen::Vector3d point(x_mm, y_mm, 0.0);
+      const Eigen::Vector3d to_lamp = (lamp_mm - point).normalized();
+      const Eigen::Vector3d to_camera = (camera_mm - point).normalized();
+      const double t = std::clamp(
+          (-to_lamp.dot(axis) - lamp.cos_outer) / (lamp.cos_inner - lamp.cos_outer), 0.0, 1.0);
+      const double cone = t * t * (3.0 - 2.0 * t);
+      const double up = std::max(0.0, (to_lamp + to_camera).normalized().z());
+      return peak * cone * std::pow(up, realism.floor_shininess);
+    };
+    // The mirror point of the lamp seen from the camera, then how far the highlight reaches from
+    // it (marching out in eight directions), within the view.
+    const double share = camera_mm.z() / (camera_mm.z() + lamp_mm.z());
+    const double peak_x = camera_mm.x() + share * (lamp_mm.x() - camera_mm.x());
+    const double peak_y = camera_mm.y() + share * (lamp_mm.y() - camera_mm.y());
+    double low[2] = {peak_x, peak_y};
+    double high[2] = {peak_x, peak_y};
+    const double reach_limit_mm = std::min(view_radius_mm, kMaxHighlightReachMm);
+    for (int k = 0; k < 8; ++k) {
+      const double c = std::cos(k * std::numbers::pi / 4.0);
+      const double s = std::sin(k * std::numbers::pi / 4.0);
+      double reach_mm = 0.0;
+      while (reach_mm < reach_limit_mm &&
+             highlight(peak_x + reach_mm * c, peak_y + reach_mm * s) * 255.0 >=
+                 kHighlightNegligibleLevels) {
+        reach_mm += kHighlightStepMm;
+      }
+      low[0] = std::min(low[0], peak_x + reach_mm * c);
+      low[1] = std::min(low[1], peak_y + reach_mm * s);
+      high[0] = std::max(high[0], peak_x + reach_mm * c);
+      high[1] = std::max(high[1], peak_y + reach_mm * s);
+    }
+    // The square, clipped to the view's bounding square.
+    for (int i = 0; i < 2; ++i) {
+      low[i] = std::max(low[i], view_center_mm[i] - view_radius_mm);
+      high[i] = std::min(high[i], view_center_mm[i] + view_radius_mm);
+    }
+    if (high[0] <= low[0] || high[1] <= low[1]) {
+      return;
+    }
+    glUseProgram(highlight_program);
+    glUniformMatrix4fv(highlight_clip_from_world, 1, GL_FALSE, clip_from_world);
+    glUniform2f(highlight_min, static_cast<float>(low[0]), static_cast<float>(low[1]));
+    glUniform2f(highlight_max, static_cast<float>(high[0]), static_cast<float>(high[1]));
+    glUniform3f(highlight_camera, static_cast<float>(camera_mm.x()),
+                static_cast<float>(camera_mm.y()), static_cast<float>(camera_mm.z()));
+    glUniform3f(highlight_lamp, static_cast<float>(lamp_mm.x()), static_cast<float>(lamp_mm.y()),
+                static_cast<float>(lamp_mm.z()));
+    glUniform3f(highlight_lamp_axis, static_cast<float>(axis.x()), static_cast<float>(axis.y()),
+                static_cast<float>(axis.z()));
+    glUniform2f(highlight_lamp_cone, static_cast<float>(lamp.cos_outer),
+                static_cast<float>(lamp.cos_inner));
+    glUniform3f(highlight_specular, static_cast<float>(peak * lamp.tint[0] * gain[0]),
+                static_cast<float>(peak * lamp.tint[1] * gain[1]),
+                static_cast<float>(peak * lamp.tint[2] * gain[2]));
+    glBindVertexArray(square_vertex_array);
+    glEnable(GL_BLEND);
+    glBlendFunc(GL_ONE, GL_ONE);
+    glDepthMask(GL_FALSE);
+    glDrawArrays(GL_TRIANGLES, 0, 6);
+    glDepthMask(GL_TRUE);
+    glBlendFunc(GL_DST_COLOR, GL_SRC_COLOR);
+    glDisable(GL_BLEND);
+    glBindVertexArray(scene_vertex_array);
+  }
+
+  // The robot's own shadow, from the lamp when it is on and higher than the robot, else from the
+  // room's light: a capsule from below the robot's centre to where its top's shadow falls.
+  void drawRobotShadow(const robot::Pose2D& pose, const Lighting& lighting) {
+    const double top_mm = camera.mount().height_mm;
+    world::Point2 to{pose.x_mm - kRoomLightDirection[0] / kRoomLightDirection[2] * top_mm,
+                     pose.y_mm - kRoomLightDirection[1] / kRoomLightDirection[2] * top_mm};
+    if (lighting.spot_intensity > 0.0 && lamp.position_mm[2] > top_mm + kMinLampAboveRobotMm) {
+      const double stretch = lamp.position_mm[2] / (lamp.position_mm[2] - top_mm);
+      to = {lamp.position_mm[0] + (pose.x_mm - lamp.position_mm[0]) * stretch,
+            lamp.position_mm[1] + (pose.y_mm - lamp.position_mm[1]) * stretch};
+    }
+    const double length_mm = std::hypot(to.x_mm - pose.x_mm, to.y_mm - pose.y_mm);
+    const double penumbra_mm =
+        kRobotShadowPenumbraBaseMm + kRobotShadowPenumbraPerLength * length_mm;
+    const double reach_mm = kRobotShadowRadiusMm + penumbra_mm;
+    glUseProgram(robot_shadow_program);
+    glUniformMatrix4fv(robot_shadow_clip_from_world, 1, GL_FALSE, clip_from_world);
+    glUniform2f(robot_shadow_min, static_cast<float>(std::min(pose.x_mm, to.x_mm) - reach_mm),
+                static_cast<float>(std::min(pose.y_mm, to.y_mm) - reach_mm));
+    glUniform2f(robot_shadow_max, static_cast<float>(std::max(pose.x_mm, to.x_mm) + reach_mm),
+                static_cast<float>(std::max(pose.y_mm, to.y_mm) + reach_mm));
+    glUniform2f(robot_shadow_from, static_cast<float>(pose.x_mm), static_cast<float>(pose.y_mm));
+    glUniform2f(robot_shadow_to, static_cast<float>(to.x_mm), static_cast<float>(to.y_mm));
+    glUniform1f(robot_shadow_penumbra, static_cast<float>(penumbra_mm));
+    glBindVertexArray(square_vertex_array);
+    glEnable(GL_BLEND);
+    glDepthMask(GL_FALSE);
+    glDrawArrays(GL_TRIANGLES, 0, 6);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_BLEND);
+    glBindVertexArray(scene_vertex_array);
+  }
+
   void updateLightField(const Lighting& lighting) {
     if (light_field_valid && sameFloorLight(light_field_lighting, lighting)) {
       return;
     }
-    light_field = buildFloorLightField(map, lighting);
+    light_field = buildFloorLightField(map, lighting, realism.furniture_shadow_darkness);
+    lamp = spotLamp(map, lighting);
     glBindVertexArray(decal_vertex_array);
+    // The array buffer binding is not the vertex array's: name it.
+    glBindBuffer(GL_ARRAY_BUFFER, decal_vertex_buffer);
     glBufferData(
         GL_ARRAY_BUFFER,
         static_cast<GLsizeiptr>(light_field.vertices.size() * sizeof(FloorLightField::Vertex)),
@@ -651,12 +904,10 @@ struct LabRenderer::Impl {
   }
 };
 
-LabRenderer::LabRenderer(const world::LabMap& map, const robot::CameraModel& camera)
-    : impl_(std::make_unique<Impl>(map, camera)) {
+LabRenderer::LabRenderer(const world::LabMap& map, const robot::CameraModel& camera,
+                         const SceneRealism& realism)
+    : impl_((validate(realism), std::make_unique<Impl>(map, camera, realism))) {
   impl_->pixel_area_mm2 = floorAreaPerPixel(camera);
-  if (impl_->map.green) {
-    impl_->green_area_mm2 = impl_->map.green->area.length_mm * impl_->map.green->area.width_mm;
-  }
   impl_->computeViewFootprint();
   impl_->computeLensMaps();
   impl_->createContext();
@@ -689,6 +940,13 @@ void LabRenderer::renderInto(const robot::Pose2D& robot_pose, const Lighting& li
   impl.selectVisibleObjects();
   impl.drawScene(lighting);
   impl.drawLightField(lighting);
+  if (impl.realism.robot_shadow_darkness > 0.0) {
+    impl.drawRobotShadow(robot_pose, lighting);
+  }
+  if (impl.realism.floor_gloss > 0.0) {
+    impl.updateLightField(lighting);
+    impl.drawHighlight(lighting);
+  }
   impl.readBack(output.image_bgr);
   if (want_truth) {
     impl.drawIds();
@@ -710,5 +968,6 @@ void LabRenderer::clearAndReadBack(cv::Mat& image_bgr) {
 
 const robot::CameraModel& LabRenderer::camera() const { return impl_->camera; }
 const world::LabMap& LabRenderer::map() const { return impl_->map; }
+const SceneRealism& LabRenderer::sceneRealism() const { return impl_->realism; }
 
 }  // namespace speedy::render

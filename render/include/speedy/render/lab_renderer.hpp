@@ -5,7 +5,9 @@
 // colour, draws the objects whose bounding circles meet the view in one call, multiplies the lamp's
 // pool and the shadow patches onto the floor as a decal, reads the frame back (the projection flips
 // it so that no copy is needed to put the image's top row first), then applies blur and sensor
-// noise. See lab_renderer.cpp for why each step is done that way.
+// noise. See lab_renderer.cpp for why each step is done that way. Scene realism
+// (scene_realism.hpp), when on, is built into the scene (tape changes, floor marks, furniture
+// shadows in the decal) or drawn as two small decals per frame (the robot's shadow, the gloss).
 //
 // Threads: make one LabRenderer per thread and use it only from that thread. It owns one OSMesa
 // context, made current by each call (cheap when it already is). Before the first context of the
@@ -24,6 +26,7 @@
 
 #include "speedy/render/ground_truth.hpp"
 #include "speedy/render/lighting.hpp"
+#include "speedy/render/scene_realism.hpp"
 #include "speedy/robot/camera_model.hpp"
 #include "speedy/robot/robot_status.hpp"
 #include "speedy/world/lab_map.hpp"
@@ -47,8 +50,11 @@ class LabRenderer {
   // camera model's: its mount (offset, height, tilt, yaw, roll) and intrinsics; a distorting lens
   // is rendered as a wider pinhole frame resampled through the lens (a precomputed cv::remap),
   // the ground truth's object ids with it. Throws RenderError when OSMesa cannot make a context
-  // of that size.
-  explicit LabRenderer(const world::LabMap& map, const robot::CameraModel& camera = {});
+  // of that size. `realism` alters the scene for the renderer's whole life (scene_realism.hpp);
+  // the default, every factor off, renders exactly the map. Throws std::invalid_argument when
+  // `realism` does not validate().
+  explicit LabRenderer(const world::LabMap& map, const robot::CameraModel& camera = {},
+                       const SceneRealism& realism = {});
   ~LabRenderer();
   LabRenderer(LabRenderer&&) noexcept;
   LabRenderer& operator=(LabRenderer&&) noexcept;
@@ -73,6 +79,7 @@ class LabRenderer {
 
   const robot::CameraModel& camera() const;
   const world::LabMap& map() const;
+  const SceneRealism& sceneRealism() const;
 
  private:
   struct Impl;

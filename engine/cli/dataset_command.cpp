@@ -23,6 +23,8 @@
 #include "speedy/render/dataset_label.hpp"
 #include "speedy/render/dataset_poses.hpp"
 #include "speedy/render/lab_renderer.hpp"
+#include "speedy/render/sim_camera.hpp"
+#include "speedy/robot/random_stream.hpp"
 #include "speedy/world/map_loader.hpp"
 
 namespace speedy::cli {
@@ -33,10 +35,28 @@ struct DatasetOptions {
   std::uint64_t count = 0;
   std::uint64_t seed = 0;
   std::string lighting = "nominal";
+  RealismOptions realism;
+  bool ablation = false;
   std::string out_dir;
   bool resume = false;
   std::string config_path;
 };
+
+// The plan of an image set: only the factors that change an image (a still frame has no use for the
+// robot's and the sonar's); dropped and repeated frames are left out too, since every image is a
+// frame that came.
+engine::RealismPlan imagePlan(const RealismOptions& options, bool ablation) {
+  engine::RealismPlan plan = realismPlan(options, ablation);
+  if (plan.nominal()) return plan;
+  plan.factors.sim = world::kNoSimRealismFactors;
+  plan.factors.camera &= ~(render::factorBit(render::CameraRealismFactor::kDroppedFrames));
+  if (plan.factors.empty()) {
+    throw std::invalid_argument(
+        "--realism-factors: none of the factors given changes a camera image (the robot's and "
+        "the sonar's do not, nor do dropped frames)");
+  }
+  return plan;
+}
 
 // The number of complete label lines of an interrupted set, after cutting off a partial last line.
 std::uint64_t completeLabels(const std::filesystem::path& labels_path) {
@@ -83,6 +103,7 @@ int runDataset(const DatasetOptions& options) {
                                 "': expected nominal or random");
   }
   const engine::Config config = engine::loadConfigOrDefaults(options.config_path);
+  const engine::RealismPlan realism = imagePlan(options.realism, options.ablation);
   const std::string config_hash = engine::configHash(config);
   const world::LabMap map = world::loadMap(options.map_path);
   const std::filesystem::path out_dir(options.out_dir);
@@ -126,7 +147,25 @@ int runDataset(const DatasetOptions& options) {
     if (options.lighting == "random") {
       lighting = render::randomLighting(options.seed, index, config.lighting);
     }
-    renderer.renderInto(sampled.pose, lighting, index, true, frame);
+    const engine::TrialRealism drawn = engine::drawTrialRealism(
+        realism, config.realism, robot::deriveSeed(options.seed, "dataset-realism", index), index);
+    std::unique_ptr<render::LabRenderer> true_view;
+    if (render::changesGeometry(drawn.camera) || !render::isNominal(drawn.scene)) {
+      true_view = std::make_unique<render::LabRenderer>(
+          map, robot::CameraModel(render::trueCamera(config.camera, drawn.camera)), drawn.scene);
+    }
+    render::LabRenderer& view = true_view ? *true_view : renderer;
+    view.renderInto(sampled.pose, lighting, index, true, frame);
+    if (!render::isNominal(drawn.camera.sensor)) {
+      // A still frame through the webcam's sensor: the robot stands at the pose.
+      render::SimCamera camera(
+          view, [&sampled](double) { return sampled.pose; }, [] { return 0.0; }, lighting,
+          drawn.camera.sensor, robot::deriveSeed(options.seed, "dataset-sensor", index));
+      const robot::CameraFrame sensed = camera.grab();
+      if (!sensed.ok)
+        throw std::runtime_error("image " + std::to_string(index) + ": " + sensed.error);
+      frame.image_bgr = sensed.image_bgr;
+    }
 
     const std::string name = fmt::format("{:06d}.png", index);
     const std::filesystem::path temporary = images_dir / ("." + name + ".part.png");
@@ -142,6 +181,7 @@ int runDataset(const DatasetOptions& options) {
     label.lighting = lighting;
     label.truth = *frame.truth;
     label.config_hash = config_hash;
+    if (!realism.nominal()) label.realism = engine::toJson(drawn);
     const std::string line = render::toJson(label).dump() + "\n";
     if (std::fwrite(line.data(), 1, line.size(), labels) != line.size() ||
         std::fflush(labels) != 0) {
@@ -171,6 +211,10 @@ const CommandRegistration kRegistration{
       command->add_option("--seed", options->seed, "Seed of the poses and lightings")->required();
       command->add_option("--lighting", options->lighting, "nominal, or random (one per image)")
           ->capture_default_str();
+      addRealismOptions(command, options->realism);
+      command->add_flag("--ablation", options->ablation,
+                        "With --realism randomized: spread the images over every factor together "
+                        "and each factor alone (for vision-eval --by-factor)");
       command->add_option("--out", options->out_dir, "Output directory")->required();
       command->add_flag("--resume", options->resume,
                         "Continue an interrupted set in --out (same --map, --seed, --lighting)");

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -41,12 +42,15 @@ struct EvalOptions {
   double min_green_visible = 0.05;
   int min_yellow_pixels = 100;
   int show_misses = 0;
+  bool by_factor = false;
   std::string config_path;
 };
 
 struct LabelLine {
   std::string file;
   ImageTruth truth;
+  // The image's realism group ("all", a factor alone, or "nominal": speedy dataset --realism).
+  std::string realism_group = "nominal";
 };
 
 // One labels.jsonl line; throws std::invalid_argument naming the key that is missing or wrong.
@@ -73,6 +77,9 @@ LabelLine parseLabel(const std::string& text) {
   label.truth.yellow_pixels = need(yellow, "pixels", " in \"truth.yellow\"").get<int>();
   label.truth.yellow.pixel_count = label.truth.yellow_pixels;
   label.truth.distractor_pixels = truth.value("distractor_pixels", 0);
+  if (json.contains("realism")) {
+    label.realism_group = need(json["realism"], "group", " in \"realism\"").get<std::string>();
+  }
   return label;
 }
 
@@ -97,6 +104,7 @@ int runVisionEval(const EvalOptions& options) {
   // Only the improved detector reports the blobs it weighed (--show-misses).
   const auto* improved = dynamic_cast<const LandmarkDetector*>(detector.get());
   VisionScorer scorer(options.min_green_visible, options.min_yellow_pixels);
+  std::map<std::string, VisionScorer> by_group;
   std::vector<Miss> misses;
   double detect_s = 0.0;
   std::string text;
@@ -125,6 +133,8 @@ int runVisionEval(const EvalOptions& options) {
     }
     detect_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     scorer.add(label.truth, detection);
+    by_group.try_emplace(label.realism_group, options.min_green_visible, options.min_yellow_pixels)
+        .first->second.add(label.truth, detection);
 
     if (options.show_misses > 0) {
       const ImageTruth& truth = label.truth;
@@ -181,6 +191,14 @@ int runVisionEval(const EvalOptions& options) {
   const VisionScore score = scorer.score();
   if (score.images == 0) throw std::runtime_error(labels_path.string() + ": no labels");
   const double detect_ms = 1000.0 * detect_s / static_cast<double>(score.images);
+  // The groups in the realism table's order: all, each factor alone, then any other.
+  std::vector<std::string> group_order{"nominal", "all"};
+  for (const std::string& name : speedy::engine::realismFactorNames()) group_order.push_back(name);
+  for (const auto& [group, unused] : by_group) {
+    if (std::find(group_order.begin(), group_order.end(), group) == group_order.end()) {
+      group_order.push_back(group);
+    }
+  }
 
   if (options.json) {
     const nlohmann::json out = {{"detector", options.detector},
@@ -205,7 +223,25 @@ int runVisionEval(const EvalOptions& options) {
                                 {"min_yellow_pixels", options.min_yellow_pixels},
                                 {"detect_ms_mean", detect_ms},
                                 {"config_hash", speedy::engine::configHash(config)}};
-    std::printf("%s\n", out.dump().c_str());
+    nlohmann::json json = out;
+    if (options.by_factor) {
+      json["by_factor"] = nlohmann::json::object();
+      for (const std::string& group : group_order) {
+        const auto found = by_group.find(group);
+        if (found == by_group.end()) continue;
+        const VisionScore part = found->second.score();
+        json["by_factor"][group] = {{"images", part.images},
+                                    {"green_positives", part.green_positives},
+                                    {"green_recall", part.green_recall},
+                                    {"green_p95_px", part.green_error_px.p95},
+                                    {"yellow_positives", part.yellow_positives},
+                                    {"yellow_recall", part.yellow_recall},
+                                    {"yellow_p95", part.yellow_error_units.p95},
+                                    {"empty_images", part.empty_images},
+                                    {"false_positive_rate", part.false_positive_rate}};
+      }
+    }
+    std::printf("%s\n", json.dump().c_str());
   } else {
     std::printf("vision-eval: %zu images in %s, %s detector\n", score.images,
                 options.data_dir.c_str(), options.detector.c_str());
@@ -233,6 +269,19 @@ int runVisionEval(const EvalOptions& options) {
         100.0 * score.yellow_false_positive_rate, score.yellow_false, score.yellow_absent);
     std::printf("  detection %.4f ms per frame (mean, one thread, image decoding excluded)\n",
                 detect_ms);
+    if (options.by_factor) {
+      std::printf(
+          "  by realism group      images  green recall  P95 px  yellow recall  P95  false pos.\n");
+      for (const std::string& group : group_order) {
+        const auto found = by_group.find(group);
+        if (found == by_group.end()) continue;
+        const VisionScore part = found->second.score();
+        std::printf("  %-20s %7zu  %10.2f %%  %6.2f  %11.2f %%  %3.0f  %8.2f %%\n", group.c_str(),
+                    part.images, 100.0 * part.green_recall, part.green_error_px.p95,
+                    100.0 * part.yellow_recall, part.yellow_error_units.p95,
+                    100.0 * part.false_positive_rate);
+      }
+    }
   }
   if (options.show_misses > 0) {
     std::stable_sort(misses.begin(), misses.end(),
@@ -253,6 +302,9 @@ const speedy::cli::CommandRegistration kRegistration{
           ->required();
       speedy::cli::addDetectorOption(command, options->detector);
       command->add_flag("--json", options->json, "Print one JSON object");
+      command->add_flag("--by-factor", options->by_factor,
+                        "Also score each realism group apart (a set made with speedy dataset "
+                        "--realism randomized --ablation: every factor together, each alone)");
       command
           ->add_option("--min-visible", options->min_green_visible,
                        "Green counts for recall from this visible share (default 0.05)")

@@ -25,6 +25,16 @@ const std::vector<FactorEntry>& factorTable() {
       alone.sim = world::factorBit(entry.factor);
       entries.push_back({entry.name, alone});
     }
+    for (const render::CameraRealismFactorName& entry : render::kCameraRealismFactorNames) {
+      RealismFactorSet alone;
+      alone.camera = render::factorBit(entry.factor);
+      entries.push_back({entry.name, alone});
+    }
+    for (const render::SceneRealismFactorName& entry : render::kSceneRealismFactorNames) {
+      RealismFactorSet alone;
+      alone.scene = render::factorBit(entry.factor);
+      entries.push_back({entry.name, alone});
+    }
     return entries;
   }();
   return table;
@@ -33,11 +43,14 @@ const std::vector<FactorEntry>& factorTable() {
 RealismFactorSet unite(const RealismFactorSet& a, const RealismFactorSet& b) {
   RealismFactorSet both;
   both.sim = a.sim | b.sim;
+  both.camera = a.camera | b.camera;
+  both.scene = a.scene | b.scene;
   return both;
 }
 
 bool contains(const RealismFactorSet& set, const RealismFactorSet& factor) {
-  return (set.sim & factor.sim) == factor.sim;
+  return (set.sim & factor.sim) == factor.sim && (set.camera & factor.camera) == factor.camera &&
+         (set.scene & factor.scene) == factor.scene;
 }
 
 std::string knownFactors() {
@@ -167,6 +180,8 @@ TrialRealism drawTrialRealism(const RealismPlan& plan, const RealismRanges& rang
   }
   const std::uint64_t seed = robot::deriveSeed(trial_seed, "realism", 0);
   realism.sim = world::sampleSimRealism(ranges.sim, seed, factors.sim);
+  realism.camera = render::sampleCameraRealism(ranges.camera, seed, factors.camera);
+  realism.scene = render::sampleSceneRealism(ranges.scene, seed, factors.scene);
   return realism;
 }
 
@@ -179,13 +194,18 @@ nlohmann::json toJson(const TrialRealism& realism) {
       sim[std::string(field.name)] = realism.sim.*field.flag;
     }
   }
-  return {{"group", realism.group}, {"sim", sim}};
+  return {{"group", realism.group},
+          {"sim", sim},
+          {"camera", render::toJson(realism.camera)},
+          {"scene", render::toJson(realism.scene)}};
 }
 
 TrialRealism trialRealismFromJson(const nlohmann::json& json) {
   if (!json.is_object()) throw std::invalid_argument("realism: not a JSON object");
   for (const auto& [key, value] : json.items()) {
-    if (key != "group" && key != "sim") badKey(key, "is not a realism key");
+    if (key != "group" && key != "sim" && key != "camera" && key != "scene") {
+      badKey(key, "is not a realism key");
+    }
   }
   TrialRealism realism;
   const auto group = json.find("group");
@@ -195,6 +215,20 @@ TrialRealism trialRealismFromJson(const nlohmann::json& json) {
   const auto sim = json.find("sim");
   if (sim == json.end()) badKey("sim", "is missing");
   realism.sim = simRealismFromJson(*sim);
+  const auto camera = json.find("camera");
+  if (camera == json.end()) badKey("camera", "is missing");
+  try {
+    realism.camera = render::cameraRealismFromJson(*camera);
+  } catch (const std::invalid_argument& error) {
+    throw std::invalid_argument(std::string("realism: camera: ") + error.what());
+  }
+  const auto scene = json.find("scene");
+  if (scene == json.end()) badKey("scene", "is missing");
+  try {
+    realism.scene = render::sceneRealismFromJson(*scene);
+  } catch (const std::invalid_argument& error) {
+    throw std::invalid_argument(std::string("realism: scene: ") + error.what());
+  }
   return realism;
 }
 

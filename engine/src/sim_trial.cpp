@@ -35,23 +35,43 @@ class RecordingCamera : public robot::Camera {
   cv::VideoWriter& video_;
 };
 
+// The trial's webcam: the configured one, or with sensor effects when the realism draw has any.
+render::SimCamera makeSimCamera(render::LabRenderer& renderer, world::SimWorld& world,
+                                const TrialSetup& setup) {
+  const render::Lighting lighting =
+      setup.lighting == LightingMode::kRandom
+          ? render::randomLighting(setup.seed, 0, setup.config.lighting)
+          : render::Lighting{};
+  const render::SensorEffects& effects = setup.realism.camera.sensor;
+  if (render::isNominal(effects)) {
+    return render::SimCamera(
+        renderer, [&world] { return world.truePose(); }, [&world] { return world.timeS(); },
+        lighting);
+  }
+  return render::SimCamera(
+      renderer, [&world](double time_s) { return world.truePoseAt(time_s); },
+      [&world] { return world.timeS(); }, lighting, effects,
+      robot::deriveSeed(setup.seed, "sim-camera-sensor"));
+}
+
 // The in-process simulator: the Box2D world, its rendered camera and in-process vision, judged from
 // the world's true pose and contacts.
 class SimulatedBackend : public TrialBackend {
  public:
   SimulatedBackend(const TrialSetup& setup, const robot::Pose2D& start)
       : map_(*setup.map),
-        owned_renderer_(setup.renderer ? nullptr
-                                       : std::make_unique<render::LabRenderer>(
-                                             map_, cameraModel(setup.config))),
+        owned_renderer_(setup.renderer && !render::changesGeometry(setup.realism.camera) &&
+                                render::isNominal(setup.realism.scene)
+                            ? nullptr
+                            : std::make_unique<render::LabRenderer>(
+                                  map_,
+                                  robot::CameraModel(render::trueCamera(setup.config.camera,
+                                                                        setup.realism.camera)),
+                                  setup.realism.scene)),
         world_(map_, start, setup.seed, simConfig(setup.config, map_, setup.realism)),
         base_(world_),
         camera_(
-            setup.renderer ? *setup.renderer : *owned_renderer_,
-            [this] { return world_.truePose(); }, [this] { return world_.timeS(); },
-            setup.lighting == LightingMode::kRandom
-                ? render::randomLighting(setup.seed, 0, setup.config.lighting)
-                : render::Lighting{}) {
+            makeSimCamera(owned_renderer_ ? *owned_renderer_ : *setup.renderer, world_, setup)) {
     if (setup.video_path) {
       video_.open(setup.video_path->string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10.0,
                   cv::Size(robot::kImageWidthPx, robot::kImageHeightPx));

@@ -126,12 +126,15 @@ void validate(const SensorEffects& effects) {
   requireIn(effects.repeated_frame_probability, 0.0, 1.0, kWhere, "repeated_frame_probability");
 }
 
+bool changesGeometry(const CameraRealism& realism) {
+  return realism.tilt_error_deg != 0.0 || realism.height_error_mm != 0.0 ||
+         realism.yaw_error_deg != 0.0 || realism.roll_error_deg != 0.0 ||
+         realism.lateral_error_mm != 0.0 || realism.distortion_k1 != 0.0 ||
+         realism.distortion_k2 != 0.0 || realism.focal_length_error != 0.0;
+}
+
 bool isNominal(const CameraRealism& realism) {
-  return realism.tilt_error_deg == 0.0 && realism.height_error_mm == 0.0 &&
-         realism.yaw_error_deg == 0.0 && realism.roll_error_deg == 0.0 &&
-         realism.lateral_error_mm == 0.0 && realism.distortion_k1 == 0.0 &&
-         realism.distortion_k2 == 0.0 && realism.focal_length_error == 0.0 &&
-         isNominal(realism.sensor);
+  return !changesGeometry(realism) && isNominal(realism.sensor);
 }
 
 robot::CameraParams trueCamera(const robot::CameraParams& believed, const CameraRealism& realism) {

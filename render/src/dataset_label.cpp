@@ -45,6 +45,7 @@ nlohmann::json toJson(const DatasetLabel& label) {
       {"truth", toJson(label.truth)},
   };
   if (!label.config_hash.empty()) json["config_hash"] = label.config_hash;
+  if (!label.realism.is_null()) json["realism"] = label.realism;
   return json;
 }
 
@@ -79,6 +80,13 @@ DatasetLabel datasetLabelFromJson(const nlohmann::json& json) {
       throw std::invalid_argument("label: \"config_hash\" must be a string");
     }
     label.config_hash = json["config_hash"].get<std::string>();
+  }
+  if (json.contains("realism")) {
+    if (!json["realism"].is_object() || !json["realism"].contains("group") ||
+        !json["realism"]["group"].is_string()) {
+      throw std::invalid_argument("label: \"realism\" must be an object with a \"group\" string");
+    }
+    label.realism = json["realism"];
   }
   return label;
 }

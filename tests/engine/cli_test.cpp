@@ -241,6 +241,62 @@ TEST(Cli, DatasetWritesImagesAndLabelsAndVisionEvalScoresThem) {
   EXPECT_TRUE(contains(missing.output, "is not a folder")) << missing.output;
 }
 
+// --realism: a randomized image set records each image's draw, an ablation spreads the images
+// over its groups, and vision-eval scores each group apart; dock records its draw; an unknown
+// factor is a clear error.
+TEST(Cli, RealismIsDrawnPerImageAndTrialAndScoredByFactor) {
+  const auto dir = freshDir("realism");
+  const CommandRun made = speedy("dataset --map " + kLabMap +
+                                 " --count 6 --seed 4 --realism randomized --ablation "
+                                 "--realism-factors mount_tilt,mjpeg,motor_lag --out " +
+                                 dir.string());
+  ASSERT_EQ(made.status, 0) << made.output;
+  std::ifstream labels(dir / "labels.jsonl");
+  std::vector<std::string> groups;
+  for (std::string line; std::getline(labels, line);) {
+    const nlohmann::json label = nlohmann::json::parse(line);
+    groups.push_back(label["realism"]["group"]);
+    const nlohmann::json& camera = label["realism"]["camera"];
+    if (groups.back() == "mjpeg") {
+      EXPECT_EQ(camera["tilt_error_deg"], 0.0);
+      EXPECT_GT(camera["mjpeg_quality"].get<int>(), 0);
+    }
+    if (groups.back() == "mount_tilt") {
+      EXPECT_NE(camera["tilt_error_deg"], 0.0);
+    }
+  }
+  EXPECT_EQ(groups,
+            (std::vector<std::string>{"all", "mount_tilt", "mjpeg", "all", "mount_tilt", "mjpeg"}))
+      << "motor_lag changes no image: left out of the set's groups";
+
+  const CommandRun scored = speedy("vision-eval --json --by-factor --data " + dir.string());
+  ASSERT_EQ(scored.status, 0) << scored.output;
+  const nlohmann::json by_factor = firstJson(scored.output)["by_factor"];
+  ASSERT_TRUE(by_factor.is_object()) << scored.output;
+  EXPECT_EQ(by_factor.size(), 3u);
+  EXPECT_EQ(by_factor["mjpeg"]["images"], 2);
+
+  const CommandRun docked =
+      speedy("dock --map " + kLabMap + " --max-time 3 --json --realism randomized");
+  const nlohmann::json result = firstJson(docked.output);
+  ASSERT_TRUE(result.contains("realism")) << docked.output;
+  EXPECT_EQ(result["realism"]["group"], "all");
+  EXPECT_NE(result["realism"]["camera"]["latency_s"], 0.0);
+  EXPECT_NE(result["realism"]["sim"]["wheel_track_error"], 0.0);
+
+  const CommandRun unknown = speedy(
+      "batch --trials 1 --realism randomized --realism-factors "
+      "glare --out " +
+      (dir / "batch").string());
+  EXPECT_NE(unknown.status, 0);
+  EXPECT_TRUE(contains(unknown.output, "unknown realism factor 'glare'")) << unknown.output;
+  const CommandRun nominal_ablation =
+      speedy("batch --trials 1 --ablation --out " + (dir / "batch").string());
+  EXPECT_NE(nominal_ablation.status, 0);
+  EXPECT_TRUE(contains(nominal_ablation.output, "ablation needs --realism randomized"))
+      << nominal_ablation.output;
+}
+
 TEST(Cli, CompareRunsBothProfilesFromTheSameStarts) {
   const auto dir = freshDir("compare");
   const CommandRun good = speedy("compare --map " + kLabMap +

@@ -20,6 +20,8 @@
 //   [lighting]                  render::RandomLightingRanges (what `--lighting random` draws)
 //   [realism.sim]               world::SimRealismRanges (what `--realism randomized` draws for
 //                               the simulated robot and sonar)
+//   [realism.camera]            render::CameraRealismRanges (... for the webcam)
+//   [realism.scene]             render::SceneRealismRanges (... for the floor and the tape)
 //
 // Strict: an unknown section or key, a value of the wrong type, or one outside its range is a
 // ConfigError naming the file, the line and the key.

@@ -6,7 +6,8 @@
 // trial (trials.jsonl, labels.jsonl).
 //
 // Factors are named one by one across their groups (docs/realism.md lists them with their ranges
-// and sources): the simulated robot and sonar (world/sim_realism.hpp). `--realism-factors a,b`
+// and sources): the simulated robot and sonar (world/sim_realism.hpp), the webcam's mount, lens and
+// sensor (render/camera_realism.hpp), the floor and the tape (render/scene_realism.hpp). `--realism-factors a,b`
 // selects some of them; a batch with `--ablation` spreads its trials over "all" (every selected
 // factor together) and each selected factor alone, and its summary gives each group's success
 // rate and median time.
@@ -19,6 +20,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "speedy/render/camera_realism.hpp"
+#include "speedy/render/scene_realism.hpp"
 #include "speedy/world/sim_realism.hpp"
 
 namespace speedy::engine {
@@ -31,13 +34,20 @@ std::string toString(RealismMode mode);
 // What the [realism.*] sections of the configuration file set: the ranges each factor draws from.
 struct RealismRanges {
   world::SimRealismRanges sim;
+  render::CameraRealismRanges camera;
+  render::SceneRealismRanges scene;
 };
 
 // A set of factors, one mask per group.
 struct RealismFactorSet {
   world::SimRealismFactors sim = world::kNoSimRealismFactors;
+  render::CameraRealismFactors camera = render::kNoCameraRealismFactors;
+  render::SceneRealismFactors scene = render::kNoSceneRealismFactors;
 
-  bool empty() const { return sim == world::kNoSimRealismFactors; }
+  bool empty() const {
+    return sim == world::kNoSimRealismFactors && camera == render::kNoCameraRealismFactors &&
+           scene == render::kNoSceneRealismFactors;
+  }
   bool operator==(const RealismFactorSet&) const = default;
 };
 RealismFactorSet allRealismFactors();
@@ -67,6 +77,11 @@ void validate(const RealismPlan& plan);
 struct TrialRealism {
   std::string group = "nominal";
   world::SimRealism sim;
+  // The webcam as it really is (render::trueCamera of the believed one) and its sensor effects;
+  // the detector keeps believing the configured camera.
+  render::CameraRealism camera;
+  // The floor and the tape as they really are (the detector knows only the map).
+  render::SceneRealism scene;
 
   bool operator==(const TrialRealism&) const = default;
 };
@@ -80,7 +95,8 @@ TrialRealism drawTrialRealism(const RealismPlan& plan, const RealismRanges& rang
 // The groups an ablation of `plan` spreads its trials over, in trial order ("all" first).
 std::vector<std::string> ablationGroups(const RealismPlan& plan);
 
-// {"group": ..., "sim": {"left_wheel_diameter_error": ..., ...}}: every value by name.
+// {"group": ..., "sim": {"left_wheel_diameter_error": ..., ...}, "camera": {...}, "scene": {...}}: every
+// value by name.
 nlohmann::json toJson(const TrialRealism& realism);
 // The inverse of toJson. Throws std::invalid_argument naming the key that is missing, unknown or
 // of the wrong type.

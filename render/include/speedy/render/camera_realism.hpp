@@ -52,6 +52,8 @@ struct SensorEffects {
   // repeated_frame_probability the previous frame again (its image and stamp).
   double dropped_frame_probability = 0.0;
   double repeated_frame_probability = 0.0;
+
+  bool operator==(const SensorEffects&) const = default;
 };
 
 // Every effect off: what SensorEffects{} switches.
@@ -73,10 +75,15 @@ struct CameraRealism {
   double focal_length_error = 0.0;  // true / believed - 1
 
   SensorEffects sensor;
+
+  bool operator==(const CameraRealism&) const = default;
 };
 
 // Every factor off.
 bool isNominal(const CameraRealism& realism);
+// True when the draw moves the camera or changes its lens (not only its sensor): its frames need a
+// renderer of their own, drawing through trueCamera().
+bool changesGeometry(const CameraRealism& realism);
 
 // The camera the renderer draws with: `believed` with the realism's mount errors added, its k1 and
 // k2 increased by the realism's, fx and fy scaled by (1 + focal_length_error) (the principal point

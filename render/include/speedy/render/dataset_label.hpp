@@ -6,10 +6,13 @@
 //    "lighting":{...every Lighting field, see toJson(Lighting)...},
 //    "truth":{"green":{"x":int,"y":int,"pixels":int,"visible_fraction":float},
 //             "yellow":{"x":int,"y":int,"pixels":int},"distractor_pixels":int},
-//    "config_hash":"0123456789abcdef"}
+//    "config_hash":"0123456789abcdef",
+//    "realism":{"group":"all","sim":{...},"camera":{...}}}
 // `file` is relative to the labels file's directory; `pose` is the robot's (not the camera's)
 // true pose in the map frame. `config_hash` is the hash of the effective configuration the image
-// was rendered under (the engine's configHash), left out when empty.
+// was rendered under (the engine's configHash), left out when empty. `realism` is the image's draw
+// of the real world's departures (`speedy dataset --realism randomized`, the engine's TrialRealism
+// as JSON), left out for a nominal image.
 
 #include <cstdint>
 #include <string>
@@ -29,6 +32,7 @@ struct DatasetLabel {
   Lighting lighting;
   GroundTruth truth;
   std::string config_hash;  // empty: not recorded
+  nlohmann::json realism;   // null: a nominal image
 };
 
 nlohmann::json toJson(const DatasetLabel& label);

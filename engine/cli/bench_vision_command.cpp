@@ -138,7 +138,8 @@ int runBenchVision(const BenchOptions& options) {
   cv::setNumThreads(1);
 
   // Detection: whole passes over the frame set until min_seconds have gone by.
-  LandmarkDetector detector(speedy::engine::detectorParams(config));
+  const speedy::world::LabMap map = speedy::world::loadMap(options.map_path);
+  LandmarkDetector detector(speedy::engine::detectorParams(config, map));
   for (const cv::Mat& frame : frames) detector.detect(frame, 0.0);  // warm-up
   std::vector<double> frame_ms;
   const auto bench_start = Clock::now();
@@ -161,7 +162,8 @@ int runBenchVision(const BenchOptions& options) {
 
   // Round trip: the real server and client over loopback, alternating green and yellow.
   FrameListCamera camera(frames);
-  CameraVision camera_vision(camera, speedy::engine::makeDetector(config, DetectorKind::kImproved));
+  CameraVision camera_vision(camera,
+                             speedy::engine::makeDetector(config, DetectorKind::kImproved, map));
   VisionServerConfig server_config;
   server_config.port = 0;
   VisionServer server(camera_vision, server_config);

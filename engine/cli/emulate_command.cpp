@@ -88,8 +88,8 @@ int runEmulate(const EmulateOptions& options) {
     camera = std::make_unique<engine::EmulatedCamera>(map, robot, lighting,
                                                       engine::cameraModel(effective));
     camera_vision = std::make_unique<controller::vision::CameraVision>(
-        *camera,
-        engine::makeDetector(effective, controller::vision::parseDetectorKind(options.detector)));
+        *camera, engine::makeDetector(
+                     effective, controller::vision::parseDetectorKind(options.detector), map));
     hw::VisionServerConfig vision_config;
     vision_config.bind_address = options.bind_address;
     vision_config.port = options.vision_port;

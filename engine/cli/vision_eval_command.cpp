@@ -26,6 +26,7 @@
 #include "speedy/controller/vision/seed_detector.hpp"
 #include "speedy/controller/vision/vision_evaluation.hpp"
 #include "speedy/engine/config.hpp"
+#include "speedy/world/map_loader.hpp"
 
 namespace {
 
@@ -42,6 +43,7 @@ struct EvalOptions {
   int min_yellow_pixels = 100;
   int show_misses = 0;
   std::string config_path;
+  std::string map_path;
 };
 
 struct LabelLine {
@@ -92,8 +94,8 @@ int runVisionEval(const EvalOptions& options) {
 
   const speedy::engine::Config config = speedy::engine::loadConfigOrDefaults(options.config_path);
   cv::setNumThreads(1);  // detection is measured as it runs in a trial: one core
-  const std::unique_ptr<Detector> detector =
-      speedy::engine::makeDetector(config, parseDetectorKind(options.detector));
+  const std::unique_ptr<Detector> detector = speedy::engine::makeDetector(
+      config, parseDetectorKind(options.detector), speedy::world::loadMap(options.map_path));
   // Only the improved detector reports the blobs it weighed (--show-misses).
   const auto* improved = dynamic_cast<const LandmarkDetector*>(detector.get());
   VisionScorer scorer(options.min_green_visible, options.min_yellow_pixels);
@@ -137,9 +139,10 @@ int runVisionEval(const EvalOptions& options) {
           if (blob.landmark != landmark) continue;
           text += fmt::format(
               "\n      blob at ({},{}) {}x{} px, {} px, floor {:.0f}x{:.0f} mm "
-              "{:.0f} cm2: {}",
+              "{:.0f} cm2{}: {}",
               blob.box_px.x, blob.box_px.y, blob.box_px.width, blob.box_px.height, blob.area_px,
-              blob.floor_long_mm, blob.floor_short_mm, blob.floor_area_mm2 / 100.0, blob.verdict);
+              blob.floor_long_mm, blob.floor_short_mm, blob.floor_area_mm2 / 100.0,
+              blob.hue >= 0.0 ? fmt::format(", hue {:.3f}", blob.hue) : "", blob.verdict);
         }
         return text;
       };
@@ -184,6 +187,7 @@ int runVisionEval(const EvalOptions& options) {
 
   if (options.json) {
     const nlohmann::json out = {{"detector", options.detector},
+                                {"map", options.map_path},
                                 {"images", score.images},
                                 {"green_positives", score.green_positives},
                                 {"green_recall", score.green_recall},
@@ -207,8 +211,8 @@ int runVisionEval(const EvalOptions& options) {
                                 {"config_hash", speedy::engine::configHash(config)}};
     std::printf("%s\n", out.dump().c_str());
   } else {
-    std::printf("vision-eval: %zu images in %s, %s detector\n", score.images,
-                options.data_dir.c_str(), options.detector.c_str());
+    std::printf("vision-eval: %zu images in %s, %s detector, tapes of %s\n", score.images,
+                options.data_dir.c_str(), options.detector.c_str(), options.map_path.c_str());
     std::printf(
         "  green   recall %6.2f %% (%zu of %zu with >= %.0f %% visible)   error px    "
         "P50 %.2f  P95 %.2f  max %.2f\n",
@@ -266,6 +270,11 @@ const speedy::cli::CommandRegistration kRegistration{
                        "List up to N misses, large errors and false positives on stderr")
           ->check(CLI::NonNegativeNumber);
       speedy::cli::addConfigOption(command, options->config_path);
+      options->map_path = speedy::cli::defaultMapPath().string();
+      command
+          ->add_option("--map", options->map_path,
+                       "The map the set shows (speedy dataset --map): its tape colours and sizes")
+          ->capture_default_str();
       command->callback([options, &exit_code] { exit_code = runVisionEval(*options); });
     }};
 

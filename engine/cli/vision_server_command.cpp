@@ -17,6 +17,7 @@
 #include "speedy/hw/capture_camera.hpp"
 #include "speedy/hw/shutdown_signal.hpp"
 #include "speedy/hw/vision_server.hpp"
+#include "speedy/world/map_loader.hpp"
 
 namespace {
 
@@ -32,6 +33,7 @@ struct ServerOptions {
   bool exit_on_finish = false;
   std::string config_path;
   std::string detector = "improved";
+  std::string map_path;
 };
 
 int runVisionServer(const ServerOptions& options) {
@@ -41,7 +43,8 @@ int runVisionServer(const ServerOptions& options) {
   // The detector on the camera, one frame per sample.
   speedy::controller::vision::CameraVision detection(
       *camera, speedy::engine::makeDetector(
-                   effective, speedy::controller::vision::parseDetectorKind(options.detector)));
+                   effective, speedy::controller::vision::parseDetectorKind(options.detector),
+                   speedy::world::loadMap(options.map_path)));
 
   VisionServerConfig config;
   config.port = options.port;
@@ -99,6 +102,11 @@ const speedy::cli::CommandRegistration kRegistration{
                         "Stop when a client sends \"2\" (the original vision program ended then)");
       speedy::cli::addConfigOption(command, options->config_path);
       speedy::cli::addDetectorOption(command, options->detector);
+      options->map_path = speedy::cli::defaultMapPath().string();
+      command
+          ->add_option("--map", options->map_path,
+                       "The lab's map (ARIA .map): the tape colours and sizes to look for")
+          ->capture_default_str();
       command->callback([options, &exit_code] { exit_code = runVisionServer(*options); });
     }};
 

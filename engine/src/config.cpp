@@ -356,15 +356,17 @@ hw::PioneerClientConfig pioneerClientConfig(const Config& config) {
 
 robot::CameraModel cameraModel(const Config& config) { return robot::CameraModel(config.camera); }
 
-controller::vision::DetectorParams detectorParams(const Config& config) {
-  controller::vision::DetectorParams detector = config.detector;
+controller::vision::DetectorParams detectorParams(const Config& config, const world::LabMap& map) {
+  controller::vision::DetectorParams detector =
+      controller::vision::useMapLandmarks(config.detector, map);
   detector.camera = cameraModel(config);
   return detector;
 }
 
 std::unique_ptr<controller::vision::Detector> makeDetector(const Config& config,
-                                                           controller::vision::DetectorKind kind) {
-  return controller::vision::makeDetector(kind, detectorParams(config), config.seed_detector);
+                                                           controller::vision::DetectorKind kind,
+                                                           const world::LabMap& map) {
+  return controller::vision::makeDetector(kind, detectorParams(config, map), config.seed_detector);
 }
 
 controller::ControllerConfig controllerConfig(const Config& config, controller::Profile profile) {

@@ -28,7 +28,9 @@ class RobotBackend : public TrialBackend {
     if (spec.vision.kind == VisionSpec::Kind::kInProcess) {
       camera_ = hw::openCamera(spec.camera.text);
       vision_ = std::make_unique<controller::vision::CameraVision>(
-          *camera_, makeDetector(setup.config, setup.detector), &hw::hostClockS);
+          *camera_,
+          makeDetector(setup.config, setup.detector, setup.map ? *setup.map : world::LabMap{}),
+          &hw::hostClockS);
     } else {
       hw::VisionClientConfig client = setup.config.link.vision;
       client.host = spec.vision.host;

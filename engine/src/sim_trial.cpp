@@ -63,7 +63,8 @@ class SimulatedBackend : public TrialBackend {
     robot::Camera& camera = recording_camera_ ? static_cast<robot::Camera&>(*recording_camera_)
                                               : static_cast<robot::Camera&>(camera_);
     vision_ = std::make_unique<controller::vision::CameraVision>(
-        camera, makeDetector(setup.config, setup.detector), [this] { return world_.timeS(); });
+        camera, makeDetector(setup.config, setup.detector, map_),
+        [this] { return world_.timeS(); });
   }
 
   robot::RobotBase& base() override { return base_; }

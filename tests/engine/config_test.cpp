@@ -241,7 +241,7 @@ TEST(Config, TheCameraReachesTheDetectorAndTheController) {
       "320.0\n",
       "camera.toml");
   for (const robot::CameraModel& camera :
-       {cameraModel(config), detectorParams(config).camera,
+       {cameraModel(config), detectorParams(config, world::LabMap{}).camera,
         controllerConfig(config, controller::Profile::kImproved).camera}) {
     EXPECT_EQ(camera.mount().tilt_down_deg, 36.0);
     EXPECT_EQ(camera.mount().height_mm, 335.0);

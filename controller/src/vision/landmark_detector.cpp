@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -140,10 +142,75 @@ double floorMmPerPixelRow(const robot::CameraModel& camera, cv::Point2d image_px
   return std::hypot(here.x - below.x, here.y - below.y);
 }
 
+std::string colourText(const world::RgbColor& color) {
+  char text[16];
+  std::snprintf(text, sizeof text, "0x%02x%02x%02x", color.r, color.g, color.b);
+  return text;
+}
+
+// (b, g, r) of `color` as the white balance leaves it: the floor's channels brought to their mean.
+cv::Vec3d balancedBgr(const world::RgbColor& color, const cv::Vec3d& floor_bgr) {
+  const double floor_level = (floor_bgr[0] + floor_bgr[1] + floor_bgr[2]) / 3.0;
+  return {color.b * floor_level / floor_bgr[0], color.g * floor_level / floor_bgr[1],
+          color.r * floor_level / floor_bgr[2]};
+}
+
 }  // namespace
 
+ColourGates colourGates(const DetectorParams& params) {
+  const cv::Vec3d floor_bgr(params.floor_blue_level, params.floor_green_level,
+                            params.floor_red_level);
+  if (floor_bgr[0] <= 0.0 || floor_bgr[1] <= 0.0 || floor_bgr[2] <= 0.0) {
+    throw std::invalid_argument("the floor colour needs every channel above 0, got red " +
+                                std::to_string(params.floor_red_level) + ", green " +
+                                std::to_string(params.floor_green_level) + ", blue " +
+                                std::to_string(params.floor_blue_level));
+  }
+  ColourGates gates;
+  gates.green_expected_bgr = balancedBgr(params.green_tape_color, floor_bgr);
+  gates.yellow_expected_bgr = balancedBgr(params.yellow_tape_color, floor_bgr);
+  const cv::Vec3d& green = gates.green_expected_bgr;
+  const cv::Vec3d& yellow = gates.yellow_expected_bgr;
+  if (green[1] <= std::max(green[0], green[2])) {
+    throw std::invalid_argument("the green tape colour " + colourText(params.green_tape_color) +
+                                " is not green on this floor: its green must exceed its red and "
+                                "blue once the floor is balanced to grey");
+  }
+  const double yellow_red_green = (yellow[1] + yellow[2]) / 2.0;
+  if (yellow[0] >= std::min(yellow[1], yellow[2])) {
+    throw std::invalid_argument("the yellow tape colour " + colourText(params.yellow_tape_color) +
+                                " is not yellow on this floor: its blue must be below its red and "
+                                "green once the floor is balanced to grey");
+  }
+  // Saturation kept: 1 - ratio becomes min_saturation_share * (1 - ratio).
+  const double share = params.min_saturation_share;
+  gates.green_max_other_to_green = 1.0 - share * (1.0 - std::max(green[0], green[2]) / green[1]);
+  gates.green_expected_hue = (green[0] - green[2]) / (green[1] - green[2]);
+  gates.green_min_hue = gates.green_expected_hue - params.green_hue_warm_tolerance;
+  gates.green_max_hue = gates.green_expected_hue + params.green_hue_cold_tolerance;
+  gates.yellow_max_blue_to_red_green = 1.0 - share * (1.0 - yellow[0] / yellow_red_green);
+  gates.yellow_min_green_to_red = yellow[1] / yellow[2] * (1.0 - params.yellow_orange_tolerance);
+  gates.yellow_min_red_to_green = yellow[2] / yellow[1] * (1.0 - params.yellow_green_tolerance);
+  return gates;
+}
+
+DetectorParams useMapLandmarks(DetectorParams params, const world::LabMap& map) {
+  if (map.green) {
+    params.green_tape_color = map.green->color;
+    params.green_length_mm = map.green->area.length_mm;
+    params.green_depth_mm = map.green->area.width_mm;
+  }
+  if (map.yellow) {
+    params.yellow_tape_color = map.yellow->color;
+    params.yellow_width_mm = map.yellow->width_mm;
+  }
+  return params;
+}
+
 LandmarkDetector::LandmarkDetector(DetectorParams params)
-    : params_(params), open_kernel_(cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3))) {}
+    : params_(params),
+      gates_(colourGates(params_)),
+      open_kernel_(cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3))) {}
 
 LandmarkDetection LandmarkDetector::detect(const cv::Mat& image_bgr, double taken_at_s) {
   if (image_bgr.type() != CV_8UC3 || image_bgr.cols != kFullWidthPx ||
@@ -231,7 +298,7 @@ LandmarkDetector::Footprint LandmarkDetector::footprint(const std::vector<cv::Po
 Observation LandmarkDetector::findGreen(double taken_at_s) {
   // Three tests on (b, g, r, 1) with the gains folded in, each to be passed by the margin:
   //   q g' - r' , q g' - b' , g' - level (the last one shifted so that its margin is the level).
-  const double q = params_.green_max_other_to_green;
+  const double q = gates_.green_max_other_to_green;
   const double gb = gains_bgr_[0], gg = gains_bgr_[1], gr = gains_bgr_[2];
   const double margin = params_.colour_margin_levels;
   const double level = params_.green_min_level_fraction * mean_level_;
@@ -318,9 +385,12 @@ Observation LandmarkDetector::findGreen(double taken_at_s) {
           std::abs(cv::contourArea(contour)) + cv::arcLength(contour, true) / 2.0 + 1.0;
       if (candidate.blob.area_px < params_.green_min_solidity * outline_area_px) {
         report.verdict = "hollow";
-      } else if (greenHue(candidate.box) > params_.green_max_hue) {
+      } else if (const std::optional<double> hue = greenHue(candidate.box);
+                 hue && (*hue < gates_.green_min_hue || *hue > gates_.green_max_hue)) {
+        report.hue = *hue;
         report.verdict = "not the tape's hue";
       } else {
+        if (hue) report.hue = *hue;
         candidate.plausible = true;
       }
     }
@@ -416,12 +486,12 @@ Observation LandmarkDetector::findGreen(double taken_at_s) {
   return green;
 }
 
-double LandmarkDetector::greenHue(const cv::Rect& half_box) {
+std::optional<double> LandmarkDetector::greenHue(const cv::Rect& half_box) {
   // blob_scratch_ holds the blob's pixels within `half_box` (blobMoments).
   cv::extractChannel(half_bgr_(half_box), hue_green_, 1);
   double brightest_green = 0.0;
   cv::minMaxLoc(hue_green_, nullptr, &brightest_green, nullptr, nullptr, blob_scratch_);
-  if (brightest_green >= params_.green_hue_saturation_level) return 0.0;
+  if (brightest_green >= params_.green_hue_saturation_level) return std::nullopt;
   const cv::Scalar mean = cv::mean(half_bgr_(half_box), blob_scratch_);
   const double blue = mean[0] * gains_bgr_[0];
   const double green = mean[1] * gains_bgr_[1];
@@ -442,9 +512,9 @@ bool LandmarkDetector::touchesGreenAbove(const cv::Rect& full_box) const {
 Observation LandmarkDetector::findYellow(const cv::Mat& image_bgr, double taken_at_s) {
   // Three tests on (b, g, r, 1) with the gains folded in, each to be passed by the margin:
   //   p (r' + g') / 2 - b' , g' - a r' , r' - c g'.
-  const double p = params_.yellow_max_blue_to_red_green;
-  const double a = params_.yellow_min_green_to_red;
-  const double c = params_.yellow_min_red_to_green;
+  const double p = gates_.yellow_max_blue_to_red_green;
+  const double a = gates_.yellow_min_green_to_red;
+  const double c = gates_.yellow_min_red_to_green;
   const double gb = gains_bgr_[0], gg = gains_bgr_[1], gr = gains_bgr_[2];
   const double margin = params_.colour_margin_levels;
   const cv::Matx34d tests(-gb, p * gg / 2.0, p * gr / 2.0, 0.0, 0.0, gg, -a * gr, 0.0, 0.0, -c * gg,
@@ -506,9 +576,9 @@ Observation LandmarkDetector::findYellow(const cv::Mat& image_bgr, double taken_
       report.floor_long_mm = floor.long_mm;
       report.floor_short_mm = floor.short_mm;
       report.floor_area_mm2 = floor.area_mm2;
-      if (floor.short_mm > params_.yellow_max_floor_width_mm) {
+      if (floor.short_mm > params_.yellow_width_mm + params_.yellow_width_margin_mm) {
         report.verdict = "wider on the floor than the tape";
-      } else if (floor.short_mm < params_.yellow_min_floor_width_mm &&
+      } else if (floor.short_mm < params_.yellow_min_width_share * params_.yellow_width_mm &&
                  !touchesGreenAbove(box + cv::Point(0, band_top))) {
         report.verdict = "thinner on the floor than the tape";
       }

@@ -174,14 +174,14 @@ SyntheticFrame renderSyntheticScene(const SyntheticScene& scene, const robot::Ca
   if (scene.yellow) {
     const auto corners = projectedCorners(*scene.yellow, camera);
     if (corners.size() >= 3) {
-      fillPolygon(frame.image_bgr, corners, kSyntheticYellowBgr);
+      fillPolygon(frame.image_bgr, corners, scene.yellow_bgr);
       fillPolygon(yellow_mask, corners, cv::Scalar(255));
     }
   }
   if (scene.green) {
     const auto corners = projectedCorners(*scene.green, camera);
     if (corners.size() >= 3) {
-      fillPolygon(frame.image_bgr, corners, kSyntheticGreenBgr);
+      fillPolygon(frame.image_bgr, corners, scene.green_bgr);
       fillPolygon(green_mask, corners, cv::Scalar(255));
       fillPolygon(yellow_mask, corners, cv::Scalar(0));
       const std::vector<cv::Point2f> corners_f(corners.begin(), corners.end());

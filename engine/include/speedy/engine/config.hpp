@@ -117,11 +117,15 @@ std::uint64_t fnv1a64(std::string_view bytes);
 world::SimConfig simConfig(const Config& config);
 // The [camera] sections as a camera model (parseConfig has checked that they make one).
 robot::CameraModel cameraModel(const Config& config);
-// The [detector] section with the camera of cameraModel().
-controller::vision::DetectorParams detectorParams(const Config& config);
-// The detector `kind` names, with its section's settings ([detector] or [detector.seed]).
+// The [detector] section with the camera of cameraModel() and the tape colours and sizes of `map`
+// (controller::vision::useMapLandmarks).
+controller::vision::DetectorParams detectorParams(const Config& config, const world::LabMap& map);
+// The detector `kind` names, with its section's settings ([detector] and the map's tapes, or
+// [detector.seed]). Throws std::invalid_argument when the map's tape colours cannot be told from
+// the [detector] floor colour (controller::vision::colourGates).
 std::unique_ptr<controller::vision::Detector> makeDetector(const Config& config,
-                                                           controller::vision::DetectorKind kind);
+                                                           controller::vision::DetectorKind kind,
+                                                           const world::LabMap& map);
 hw::PioneerClientConfig pioneerClientConfig(const Config& config);
 // The controller for `profile`: [robot], [controller.stall_recover], [controller.avoid_front], and
 // for the improved profile the [controller] settings.

@@ -13,7 +13,8 @@
 //      (the floor, not the tape), so a colour-temperature shift or a tinted lamp is undone before
 //      any colour test.
 //   3. Each pixel is classified by homogeneous linear tests on the white-balanced channels (for
-//      green: red and blue both below a fraction of green). A test of that form does not change when
+//      green: red and blue both below a fraction of green), derived from the tape colours the map
+//      gives and tolerances the configuration sets (colourGates). A test of that form does not change when
 //      the whole pixel is scaled, so the classification survives brightness changes; a margin in
 //      8-bit levels keeps sensor noise on the grey floor out. The white balance is folded into the
 //      coefficients of one cv::transform, whose saturating output a second transform and a
@@ -31,6 +32,7 @@
 //      look like the rectangle's far part; those are this detector's remaining false positives.
 //   6. Pieces an occluder cut off the rectangle are joined to it when together they still fit.
 
+#include <optional>
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
@@ -39,22 +41,53 @@
 #include "speedy/controller/vision/detector.hpp"
 #include "speedy/controller/vision_types.hpp"
 #include "speedy/robot/camera_model.hpp"
+#include "speedy/world/lab_map.hpp"
 
 namespace speedy::controller::vision {
 
 struct DetectorParams {
-  // --- Colour tests, on white-balanced channels (ratios are brightness-invariant) ---
-  // Green: red and blue each at most this fraction of green.
-  double green_max_other_to_green = 0.72;
+  // --- What the colour tests expect: the tapes' colours (from the map) and the floor's ---
+  // Every colour test is derived from these (colourGates): a detector told another tape colour
+  // looks for that colour, and nothing in it was picked from a rendered image.
+  // The tapes' colours as the map gives them (SpeedyGreenTape / SpeedyYellowTape Color=;
+  // useMapLandmarks), under the light in which the floor has the floor colour below.
+  world::RgbColor green_tape_color = world::GreenTape{}.color;
+  world::RgbColor yellow_tape_color = world::YellowStrip{}.color;
+  // The floor's colour in the same light (the map has none; the default is the simulated lab's
+  // grey-beige linoleum, render::scene_style::kFloorColor). The white balance makes the floor grey,
+  // so a tape is expected at its colour relative to the floor's.
+  int floor_red_level = 126;
+  int floor_green_level = 122;
+  int floor_blue_level = 114;
+
+  // --- Colour tolerances, on white-balanced channels (all ratios: brightness-invariant) ---
+  // A tape pixel keeps at least this share of its expected saturation (green: 1 - max(r, b) / g,
+  // yellow: 1 - b / mean(r, g)): the rest may be lost to a lamp's glare, which adds white light,
+  // and to blur mixing the tape's edge with the grey floor.
+  double min_saturation_share = 0.47;
   // Green: the green level at least this fraction of the frame's mean level (deep-shadow noise).
   double green_min_level_fraction = 0.12;
-  // Yellow: blue at most this fraction of mean(red, green).
-  double yellow_max_blue_to_red_green = 0.6;
-  // Yellow: green at least this fraction of red (not orange: the tape has 0.87, orange things
-  // about 0.6), red at least this fraction of green (not yellow-green).
-  double yellow_min_green_to_red = 0.7;
-  double yellow_min_red_to_green = 0.6;
-  // Every colour test must be passed by this many 8-bit levels (keeps floor noise out).
+  // A green blob's hue, (b - r) / (g - r) of its mean white-balanced colour, from the tape's
+  // expected hue minus the warm tolerance to it plus the cold one. The hue is unchanged by
+  // brightness and by added white light; what the tolerances absorb is the tape's own variation
+  // within its colour family, sensor noise, and what the frame-wide white balance leaves of a
+  // lamp's tint where the lamp falls on the tape: a warm lamp's pool (red up, blue down) lowers the
+  // hue, and a warm lamp is the common case, hence the larger warm side. (On 2,000 randomly lit
+  // rendered frames the lab's tape measures 0.18..0.29 around its expected 0.27, a teal tape
+  // 0.45..0.54 around 0.52.) The one test that tells a green object of another hue, cut by the
+  // image's top border to the tape's floor footprint, from the tape: a lab sets it from its own
+  // tape and lamps. Skipped when the blob's green reaches `green_hue_saturation_level` (8-bit): a
+  // clipped channel is no measure of hue.
+  double green_hue_warm_tolerance = 0.09;
+  double green_hue_cold_tolerance = 0.03;
+  int green_hue_saturation_level = 250;
+  // Yellow: green / red at least the tape's own ratio times (1 - yellow_orange_tolerance), and
+  // red / green at least the tape's times (1 - yellow_green_tolerance): the tape's hue within its
+  // family and a white-balance residual move it along the red-green axis, towards orange by a warm
+  // residual, towards yellow-green by a cold one.
+  double yellow_orange_tolerance = 0.22;
+  double yellow_green_tolerance = 0.46;
+  // Every colour test must be passed by this many 8-bit levels (sensor noise on the grey floor).
   double colour_margin_levels = 4.0;
 
   // --- White balance ---
@@ -62,12 +95,14 @@ struct DetectorParams {
   // "balance" a frame filled by one coloured object to grey.
   double max_white_balance_gain = 1.45;
 
-  // --- Floor geometry and the landmarks' real sizes (SPEC section 1, maps/lab.map) ---
+  // --- Floor geometry and the landmarks' real sizes (from the map: useMapLandmarks) ---
   // The camera the frames come from: where each pixel looks at the floor (Speedy's webcam unless
   // told otherwise; give another camera its own).
   robot::CameraModel camera;
+  // Without a map: the lab's tape, SPEC section 1.
   double green_length_mm = 420.0;  // across the approach line
   double green_depth_mm = 180.0;
+  double yellow_width_mm = world::YellowStrip{}.width_mm;
   // A green blob's floor footprint may exceed the rectangle by this much (pixel quantisation at
   // 1.4 m, blur, the half-resolution mask): its width at most depth + margin, its diameter at most
   // the diagonal + margin, its area at most (length + margin) x (depth + margin).
@@ -75,11 +110,12 @@ struct DetectorParams {
   // ... plus this many full-resolution pixels' worth of floor at the blob's far edge: far away a
   // pixel spans about 2 cm of floor, and blur and the half-resolution mask add about a pixel.
   double footprint_margin_px = 1.0;
-  // The yellow strip's footprint above the band at most this wide (the tape is 50 mm; a mat or a
-  // box is wider), and at least this wide unless it runs into green (a thin line along the image's
-  // lower edge is an edge of something else; the strip's stub under the rectangle is not).
-  double yellow_max_floor_width_mm = 65.0;
-  double yellow_min_floor_width_mm = 12.0;
+  // The yellow strip's footprint above the band at most the tape's width plus this (quantisation
+  // and blur; a mat or a box is wider), and at least this share of the tape's width unless it runs
+  // into green (a thin line along the image's lower edge is an edge of something else; the strip's
+  // stub under the rectangle is not).
+  double yellow_width_margin_mm = 15.0;
+  double yellow_min_width_share = 0.24;
 
   // --- Green size and shape ---
   // Smallest blob (full-resolution pixels) taken for a piece of the landmark, and its smallest
@@ -91,14 +127,6 @@ struct DetectorParams {
   double green_min_isolated_floor_share = 0.25;
   // Area / convex-hull area; a floor rectangle stays convex in perspective and under clipping.
   double green_min_solidity = 0.8;
-  // The hue of the blob's mean white-balanced colour, (b - r) / (g - r): unchanged by brightness
-  // and by added white light (a lamp's glare). The rendered tape measures 0.18..0.29, the green
-  // storage box 0.32..0.34 (`speedy vision-eval --show-misses` on 2,000 frames): the one test that
-  // tells the box's face, cut by the image's top border, from the tape. Calibrate it for a real
-  // tape. Skipped when the blob's green reaches `green_hue_saturation_level` (8-bit): clipping
-  // raises the hue (bright, cold light lifted the tape's to 0.46).
-  double green_max_hue = 0.30;
-  int green_hue_saturation_level = 250;
 
   // --- Yellow in the bottom band (full-resolution pixels) ---
   int yellow_min_width_px = 4;
@@ -110,6 +138,33 @@ struct DetectorParams {
   int yellow_context_rows = 80;
 };
 
+// The colour tests DetectorParams' colours and tolerances make, on white-balanced channels.
+struct ColourGates {
+  // Green pixels: red and blue each at most this fraction of green.
+  double green_max_other_to_green = 0.0;
+  // Green blobs: the hue (b - r) / (g - r) of the mean colour within [min, max].
+  double green_min_hue = 0.0;
+  double green_max_hue = 0.0;
+  // Yellow pixels: blue at most this fraction of mean(red, green); green at least this fraction
+  // of red (not orange), red at least this fraction of green (not yellow-green).
+  double yellow_max_blue_to_red_green = 0.0;
+  double yellow_min_green_to_red = 0.0;
+  double yellow_min_red_to_green = 0.0;
+  // The tapes' expected white-balanced colours as (b, g, r), their levels relative to the
+  // floor's mean level, and the green tape's expected hue.
+  cv::Vec3d green_expected_bgr;
+  cv::Vec3d yellow_expected_bgr;
+  double green_expected_hue = 0.0;
+};
+// Throws std::invalid_argument naming the colour when a tape's colour cannot be told from the
+// floor by these tests: a "green" tape whose green is not above its red and blue, a "yellow" one
+// whose blue is not below its red and green, or a floor level of 0.
+ColourGates colourGates(const DetectorParams& params);
+
+// `params` with the map's tape colours and landmark sizes (SpeedyGreenTape, SpeedyYellowTape); a
+// map without one of the tapes leaves that tape's defaults.
+DetectorParams useMapLandmarks(DetectorParams params, const world::LabMap& map);
+
 // Why a blob was or was not taken, for tools and tests (LandmarkDetector::lastBlobs()).
 struct BlobReport {
   Landmark landmark = Landmark::kGreen;
@@ -119,6 +174,7 @@ struct BlobReport {
   double floor_short_mm = 0.0;  // and width (smallest extent over all directions)
   double floor_area_mm2 = 0.0;
   const char* verdict = "";  // "landmark", "piece", or the first check it failed
+  double hue = -1.0;         // green: the hue tested (ColourGates), -1 when not tested
 };
 
 struct LandmarkDetection {
@@ -129,6 +185,7 @@ struct LandmarkDetection {
 // Not thread-safe: a detector reuses its buffers between frames; give each thread its own.
 class LandmarkDetector : public Detector {
  public:
+  // Throws std::invalid_argument as colourGates does.
   explicit LandmarkDetector(DetectorParams params = {});
 
   // image_bgr: 320x240 CV_8UC3 in BGR order; anything else throws std::invalid_argument naming the
@@ -136,6 +193,7 @@ class LandmarkDetector : public Detector {
   LandmarkDetection detect(const cv::Mat& image_bgr, double taken_at_s = 0.0) override;
 
   const DetectorParams& params() const { return params_; }
+  const ColourGates& gates() const { return gates_; }
   // The colour masks of the last detect() after the opening, for tools and tests: green at 160x120,
   // yellow for the bottom band at 320x20.
   const cv::Mat& lastGreenMask() const { return green_mask_; }
@@ -158,11 +216,12 @@ class LandmarkDetector : public Detector {
   // True when the green mask shows green right above `full_box` (full-resolution pixels): a strip
   // stub ending at the rectangle's near edge.
   bool touchesGreenAbove(const cv::Rect& full_box) const;
-  // The hue (DetectorParams::green_max_hue) of the blob in blob_scratch_ within `half_box`
-  // (half-resolution pixels); 0 when its green saturates.
-  double greenHue(const cv::Rect& half_box);
+  // The hue (ColourGates::green_min_hue) of the blob in blob_scratch_ within `half_box`
+  // (half-resolution pixels); none when its green saturates.
+  std::optional<double> greenHue(const cv::Rect& half_box);
 
   DetectorParams params_;
+  ColourGates gates_;
   cv::Vec3d gains_bgr_{1.0, 1.0, 1.0};
   double mean_level_ = 0.0;
   // Buffers reused across frames.

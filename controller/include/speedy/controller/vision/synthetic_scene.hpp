@@ -57,10 +57,12 @@ inline const cv::Scalar kSyntheticGreenBgr{60, 160, 30};
 inline const cv::Scalar kSyntheticYellowBgr{30, 200, 230};
 
 struct SyntheticScene {
-  std::optional<FloorRect> green;       // the green rectangle (42 x 18 cm by default)
-  std::optional<FloorRect> yellow;      // the yellow strip (5 cm wide)
-  std::vector<ImageShape> distractors;  // drawn over the tape
-  std::vector<ImageShape> occluders;    // drawn last: they hide tape and distractors
+  std::optional<FloorRect> green;             // the green rectangle (42 x 18 cm by default)
+  std::optional<FloorRect> yellow;            // the yellow strip (5 cm wide)
+  std::vector<ImageShape> distractors;        // drawn over the tape
+  std::vector<ImageShape> occluders;          // drawn last: they hide tape and distractors
+  cv::Scalar green_bgr = kSyntheticGreenBgr;  // the tapes' colours
+  cv::Scalar yellow_bgr = kSyntheticYellowBgr;
   SyntheticLighting lighting;
   std::uint64_t seed = 1;  // floor texture, noise and shadow placement
 };

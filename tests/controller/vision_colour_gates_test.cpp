@@ -1,0 +1,190 @@
+// The improved detector's colour tests follow the tape colours it is told (the map's Color=) and the
+// [detector] tolerances: a teal tape is found when the map says teal and not with the default
+// lab's gates, and the other way round; a tolerance changes the result; colours that cannot be told
+// from the floor are refused. On rendered frames of a teal-taped lab too
+// (tests/controller/data/vision/rendered_teal: `speedy dataset --map
+// tests/controller/data/vision/teal_tape.map --lighting random --seed 1`, frames picked from it).
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "speedy/controller/vision/landmark_detector.hpp"
+#include "speedy/controller/vision/synthetic_scene.hpp"
+#include "speedy/world/map_loader.hpp"
+#include "vision_test_support.hpp"
+
+namespace speedy::controller::vision {
+namespace {
+
+using testing::landmarksAhead;
+
+constexpr world::RgbColor kTeal{0x00, 0xa6, 0x51};
+
+cv::Scalar bgrOf(const world::RgbColor& color) { return {1.0 * color.b, 1.0 * color.g, 1.0 * color.r}; }
+
+DetectorParams tealParams() {
+  DetectorParams params;
+  params.green_tape_color = kTeal;
+  return params;
+}
+
+SyntheticScene tealScene(double distance_cm) {
+  SyntheticScene scene = landmarksAhead(distance_cm);
+  scene.green_bgr = bgrOf(kTeal);
+  scene.lighting.noise_sigma = 3.0;
+  return scene;
+}
+
+TEST(ColourGates, FollowTheTapeColour) {
+  const ColourGates lab = colourGates(DetectorParams{});
+  const ColourGates teal = colourGates(tealParams());
+  // Teal's blue is a larger share of its green: a looser pixel test and a hue window further up,
+  // each window as wide as the tolerance says.
+  EXPECT_GT(teal.green_max_other_to_green, lab.green_max_other_to_green);
+  EXPECT_GT(teal.green_min_hue, lab.green_max_hue);
+  EXPECT_DOUBLE_EQ(lab.green_max_hue - lab.green_min_hue,
+                   DetectorParams{}.green_hue_warm_tolerance +
+                       DetectorParams{}.green_hue_cold_tolerance);
+  // The expected hue is the tape's own once the floor is balanced to grey: on a grey floor, the
+  // map colour's hue.
+  DetectorParams grey_floor = tealParams();
+  grey_floor.floor_red_level = grey_floor.floor_green_level = grey_floor.floor_blue_level = 120;
+  EXPECT_NEAR(colourGates(grey_floor).green_expected_hue, (0x51 - 0x00) / (0xa6 - 0.0), 1e-12);
+}
+
+TEST(ColourGates, TealTapeIsFoundWithTealGatesAndNotWithTheLabs) {
+  for (const double distance_cm : {60.0, 90.0, 120.0}) {
+    const SyntheticFrame frame = renderSyntheticScene(tealScene(distance_cm));
+    LandmarkDetector teal(tealParams());
+    const LandmarkDetection found = teal.detect(frame.image_bgr);
+    ASSERT_TRUE(found.green.seen()) << distance_cm << " cm";
+    EXPECT_LE(std::hypot(found.green.x - frame.green_truth.x, found.green.y - frame.green_truth.y),
+              2.0)
+        << distance_cm << " cm";
+    LandmarkDetector lab;
+    EXPECT_FALSE(lab.detect(frame.image_bgr).green.seen()) << distance_cm << " cm";
+  }
+}
+
+TEST(ColourGates, LabTapeIsNotFoundWithTealGates) {
+  SyntheticScene scene = landmarksAhead(90.0);
+  scene.lighting.noise_sigma = 3.0;
+  const SyntheticFrame frame = renderSyntheticScene(scene);
+  LandmarkDetector lab;
+  ASSERT_TRUE(lab.detect(frame.image_bgr).green.seen());
+  LandmarkDetector teal(tealParams());
+  EXPECT_FALSE(teal.detect(frame.image_bgr).green.seen());
+  // Rejected for its hue: the blob is there, the colour is not the tape's.
+  bool rejected_for_hue = false;
+  for (const BlobReport& blob : teal.lastBlobs()) {
+    rejected_for_hue |= std::string(blob.verdict) == "not the tape's hue";
+  }
+  EXPECT_TRUE(rejected_for_hue);
+}
+
+TEST(ColourGates, TheHueToleranceDecides) {
+  const SyntheticFrame frame = renderSyntheticScene(tealScene(90.0));
+  // The lab's gates with a cold tolerance wide enough for teal's hue take it; the default does not.
+  DetectorParams wide;
+  wide.green_hue_cold_tolerance = 0.35;
+  LandmarkDetector widened(wide);
+  EXPECT_TRUE(widened.detect(frame.image_bgr).green.seen());
+  LandmarkDetector lab;
+  EXPECT_FALSE(lab.detect(frame.image_bgr).green.seen());
+}
+
+TEST(ColourGates, AnOrangeYellowTapeIsFoundWhenTheMapSaysSo) {
+  constexpr world::RgbColor kAmber{230, 150, 30};
+  SyntheticScene scene = landmarksAhead(90.0);
+  scene.yellow_bgr = bgrOf(kAmber);
+  scene.lighting.noise_sigma = 3.0;
+  const SyntheticFrame frame = renderSyntheticScene(scene);
+  ASSERT_TRUE(frame.yellow_truth.seen());
+  LandmarkDetector lab;
+  EXPECT_FALSE(lab.detect(frame.image_bgr).yellow.seen());
+  DetectorParams amber;
+  amber.yellow_tape_color = kAmber;
+  LandmarkDetector told(amber);
+  const LandmarkDetection found = told.detect(frame.image_bgr);
+  ASSERT_TRUE(found.yellow.seen());
+  EXPECT_LE(std::abs(found.yellow.x - frame.yellow_truth.x), 1);
+}
+
+TEST(ColourGates, RefuseColoursThatAreNotTheirTapes) {
+  DetectorParams grey_green;
+  grey_green.green_tape_color = {150, 150, 150};
+  try {
+    LandmarkDetector detector(grey_green);
+    FAIL() << "a grey green tape was accepted";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_NE(std::string(error.what()).find("0x969696"), std::string::npos) << error.what();
+  }
+  DetectorParams blue_yellow;
+  blue_yellow.yellow_tape_color = {200, 200, 220};
+  EXPECT_THROW(colourGates(blue_yellow), std::invalid_argument);
+  DetectorParams black_floor;
+  black_floor.floor_blue_level = 0;
+  EXPECT_THROW(colourGates(black_floor), std::invalid_argument);
+}
+
+TEST(ColourGates, TheMapGivesColoursAndSizes) {
+  const world::LabMap map =
+      world::loadMap(std::string(SPEEDY_TEST_DATA_DIR) + "/vision/teal_tape.map");
+  const DetectorParams params = useMapLandmarks(DetectorParams{}, map);
+  EXPECT_EQ(params.green_tape_color.r, kTeal.r);
+  EXPECT_EQ(params.green_tape_color.g, kTeal.g);
+  EXPECT_EQ(params.green_tape_color.b, kTeal.b);
+  EXPECT_EQ(params.green_length_mm, map.green->area.length_mm);
+  EXPECT_EQ(params.green_depth_mm, map.green->area.width_mm);
+  EXPECT_EQ(params.yellow_width_mm, map.yellow->width_mm);
+  EXPECT_EQ(params.yellow_tape_color.r, map.yellow->color.r);
+  // A map without tape leaves the defaults.
+  const DetectorParams untouched = useMapLandmarks(DetectorParams{}, world::LabMap{});
+  EXPECT_EQ(untouched.green_tape_color.g, DetectorParams{}.green_tape_color.g);
+  EXPECT_EQ(untouched.green_length_mm, DetectorParams{}.green_length_mm);
+}
+
+// Rendered frames of the teal-taped lab: every landmark found with the map's colours, none of the
+// green with the default lab's.
+TEST(ColourGatesRendered, TealLabFramesNeedTheTealMap) {
+  const std::string dir = std::string(SPEEDY_TEST_DATA_DIR) + "/vision/rendered_teal";
+  const world::LabMap map =
+      world::loadMap(std::string(SPEEDY_TEST_DATA_DIR) + "/vision/teal_tape.map");
+  LandmarkDetector teal(useMapLandmarks(DetectorParams{}, map));
+  LandmarkDetector lab;
+  std::ifstream labels(dir + "/labels.jsonl");
+  std::string line;
+  int green_frames = 0, found_by_lab = 0;
+  while (std::getline(labels, line)) {
+    const nlohmann::json json = nlohmann::json::parse(line);
+    const std::string file = dir + "/" + json.at("file").get<std::string>();
+    const cv::Mat image = cv::imread(file, cv::IMREAD_COLOR);
+    ASSERT_FALSE(image.empty()) << file;
+    const auto& green = json.at("truth").at("green");
+    const LandmarkDetection found = teal.detect(image);
+    if (green.at("x").get<int>() == 999) {
+      EXPECT_FALSE(found.green.seen()) << file;
+      continue;
+    }
+    if (green.at("visible_fraction").get<double>() < 0.05) continue;
+    ++green_frames;
+    ASSERT_TRUE(found.green.seen()) << file;
+    EXPECT_LE(std::hypot(found.green.x - green.at("x").get<int>(),
+                         found.green.y - green.at("y").get<int>()),
+              3.0)
+        << file;
+    if (lab.detect(image).green.seen()) ++found_by_lab;
+  }
+  EXPECT_GE(green_frames, 8);
+  EXPECT_EQ(found_by_lab, 0);
+}
+
+}  // namespace
+}  // namespace speedy::controller::vision

@@ -124,7 +124,8 @@ TEST(RealismSummary, GivesEachGroupItsRateAndMedianTime) {
   const auto add = [&](const std::string& group, Outcome outcome, double time_s) {
     TrialRecord record;
     record.index = records.size();
-    record.realism = TrialRealism{group, {}};
+    record.realism = TrialRealism{};
+    record.realism->group = group;
     record.result.outcome = outcome;
     if (outcome == Outcome::kDocked) record.result.time_to_dock_s = time_s;
     records.push_back(record);

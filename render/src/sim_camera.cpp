@@ -24,8 +24,16 @@ constexpr double kNegligibleTurnPx = 1e-3;
 // costs a remap of the frame.
 constexpr double kMaxBlurSampleSpacingPx = 2.0;
 constexpr int kMaxBlurSamples = 16;
+// Auto-exposure changes the exposure itself (before the sensor clips, as a webcam does), so it
+// renders at brightness x gain, within what render::validate(Lighting) accepts.
 constexpr double kMinExposureGain = 1.0 / 8.0;
 constexpr double kMaxExposureGain = 8.0;
+// The first frame is metered at most this many times, until the gain changes by less than this
+// share.
+constexpr int kFirstFrameMeterings = 6;
+constexpr double kSettledExposureChange = 0.01;
+constexpr double kMinRenderBrightness = 0.3;
+constexpr double kMaxRenderBrightness = 2.0;
 constexpr double kMinWhiteBalanceGain = 0.5;
 constexpr double kMaxWhiteBalanceGain = 2.0;
 
@@ -90,9 +98,17 @@ robot::CameraFrame SimCamera::grab() {
   }
   frame.captured_at_s = now_s - effects_.latency_s;
   try {
-    frame.image_bgr =
-        renderer_.render(true_pose_at_s_(frame.captured_at_s), lighting_, frame_index, false)
-            .image_bgr;
+    const robot::Pose2D pose = true_pose_at_s_(frame.captured_at_s);
+    frame.image_bgr = renderer_.render(pose, exposedLighting(), frame_index, false).image_bgr;
+    // The camera settles on its first frame: it meters and exposes it again until the exposure
+    // holds (clipped light makes a frame meter darker than it is, so once is not enough).
+    for (int metering = 0;
+         effects_.auto_exposure && !gains_settled_ && metering < kFirstFrameMeterings; ++metering) {
+      const double wanted = wantedExposureGain(frame.image_bgr);
+      if (std::abs(wanted - exposure_gain_) <= kSettledExposureChange * exposure_gain_) break;
+      exposure_gain_ = wanted;
+      frame.image_bgr = renderer_.render(pose, exposedLighting(), frame_index, false).image_bgr;
+    }
     applyEffects(frame.image_bgr, frame.captured_at_s);
     frame.ok = true;
   } catch (const std::exception& error) {
@@ -164,11 +180,28 @@ void SimCamera::applyTurn(cv::Mat& image, double capture_s) {
   turn_warp_->apply(image, turn_rad_, samples);
 }
 
-void SimCamera::applyGains(cv::Mat& image) {
+Lighting SimCamera::exposedLighting() const {
+  Lighting exposed = lighting_;
+  exposed.brightness =
+      std::clamp(lighting_.brightness * exposure_gain_, kMinRenderBrightness, kMaxRenderBrightness);
+  return exposed;
+}
+
+double SimCamera::wantedExposureGain(const cv::Mat& image) const {
   const cv::Scalar means = cv::mean(image);
   const double level = std::max(1.0, (means[0] + means[1] + means[2]) / 3.0);
-  const double wanted_gain =
-      std::clamp(effects_.exposure_target_level / level, kMinExposureGain, kMaxExposureGain);
+  // The gain that brings this frame, exposed at exposure_gain_, to the target level, within what
+  // the sensor can do and what the renderer can show.
+  const double achievable_min = kMinRenderBrightness / lighting_.brightness;
+  const double achievable_max = kMaxRenderBrightness / lighting_.brightness;
+  return std::clamp(exposure_gain_ * effects_.exposure_target_level / level,
+                    std::max(kMinExposureGain, achievable_min),
+                    std::min(kMaxExposureGain, achievable_max));
+}
+
+void SimCamera::applyGains(cv::Mat& image) {
+  const cv::Scalar means = cv::mean(image);
+  const double wanted_gain = wantedExposureGain(image);
   const double green = std::max(1.0, means[1]);
   const auto wantedBalance = [green](double channel_mean) {
     return std::clamp(green / std::max(1.0, channel_mean), kMinWhiteBalanceGain,
@@ -177,13 +210,12 @@ void SimCamera::applyGains(cv::Mat& image) {
   const std::array<double, 3> wanted_balance = {wantedBalance(means[0]), 1.0,
                                                 wantedBalance(means[2])};
   if (!gains_settled_) {
-    if (effects_.auto_exposure) exposure_gain_ = wanted_gain;
     if (effects_.auto_white_balance) white_balance_bgr_ = wanted_balance;
     gains_settled_ = true;
   }
-  applyChannelGains(image,
-                    {exposure_gain_ * white_balance_bgr_[0], exposure_gain_ * white_balance_bgr_[1],
-                     exposure_gain_ * white_balance_bgr_[2]});
+  if (effects_.auto_white_balance) {
+    applyChannelGains(image, {white_balance_bgr_[0], white_balance_bgr_[1], white_balance_bgr_[2]});
+  }
   if (effects_.auto_exposure) {
     exposure_gain_ +=
         lagStep(effects_.exposure_time_constant_frames) * (wanted_gain - exposure_gain_);

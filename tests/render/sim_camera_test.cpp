@@ -171,6 +171,35 @@ TEST(SimCameraEffects, AutoExposureIsOverBrightAfterTheSceneBrightensThenSettles
   EXPECT_LT(camera.exposureGain(), 1.2);
 }
 
+// Exposure acts before the sensor clips: a frame too bright for the sensor is exposed down (the
+// render at brightness x gain), not clipped and then greyed by a gain below 1.
+TEST(SimCameraEffects, AutoExposureExposesABrightSceneDownInsteadOfGreyingItsClippedLight) {
+  SensorEffects effects;
+  effects.auto_exposure = true;
+  effects.exposure_target_level = 100.0;
+  double now_s = 0.0;
+  const Lighting bright = parseLighting("brightness=2.0", 1);
+  SimCamera camera = cameraWith(effects, {kFacingGreen}, now_s, bright);
+  const cv::Mat exposed = camera.grab().image_bgr;
+  EXPECT_LT(camera.exposureGain(), 0.8);
+  EXPECT_NEAR(meanLevel(exposed), 100.0, 5.0);
+  const cv::Mat clipped = testLabRenderer().render(kFacingGreen, bright, 0, false).image_bgr;
+  cv::Mat exposed_grey, clipped_grey;
+  cv::extractChannel(exposed, exposed_grey, 1);
+  cv::extractChannel(clipped, clipped_grey, 1);
+  EXPECT_LT(cv::countNonZero(exposed_grey >= 250), cv::countNonZero(clipped_grey >= 250) / 2 + 1);
+  // The tape keeps its hue (b - r) / (g - r): clipped then greyed, its green would fall short.
+  const cv::Mat nominal = testLabRenderer().render(kFacingGreen, Lighting{}, 0, false).image_bgr;
+  const auto tapeHue = [&nominal](const cv::Mat& image) {
+    cv::Mat channels[3];
+    cv::split(nominal, channels);
+    const cv::Mat tape = (channels[1] - cv::max(channels[0], channels[2])) > 60;
+    const cv::Scalar mean = cv::mean(image, tape);
+    return (mean[0] - mean[2]) / (mean[1] - mean[2]);
+  };
+  EXPECT_NEAR(tapeHue(exposed), tapeHue(nominal), 0.03);
+}
+
 TEST(SimCameraEffects, AutoWhiteBalanceTurnsATintedSceneGreyOverSeveralFrames) {
   SensorEffects effects;
   effects.auto_white_balance = true;

@@ -28,8 +28,9 @@ namespace speedy::render {
 // SimCamera's sensor and driver effects; the defaults switch each one off, and a SimCamera with
 // SensorEffects{} gives bit for bit the frames of one without.
 struct SensorEffects {
-  // Auto-exposure: a gain on every channel that follows target_level / (the raw frame's mean level)
-  // through a first-order lag of time_constant frames (the camera settles on the first frame).
+  // Auto-exposure: the exposure (before the sensor clips) follows what brings the frame's mean
+  // level to target_level, through a first-order lag of time_constant frames (the camera settles
+  // on the first frame).
   bool auto_exposure = false;
   double exposure_target_level = 118.0;  // 8-bit mean level the controller aims at
   double exposure_time_constant_frames = 4.0;

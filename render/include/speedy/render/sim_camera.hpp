@@ -18,12 +18,14 @@
 //    each row, and the blur is the mean of samples over the exposure, at most 2 px apart while
 //    there are at most 16 (each sample costs a remap of the frame). Only the turn acts (not the
 //    drive forward), and nothing is done when the turn moves the image by less than 0.001 px.
-// 4. Auto-exposure and auto-white-balance: gains on the frame from the camera's state, which then
-//    moves towards what this frame asks for (first-order lags in frames; the first frame is
-//    settled). The raw frame's mean level m (all channels) asks for a gain of
-//    exposure_target_level / m, limited to 1/8..8; its channel means ask for blue and red gains of
-//    mean_green / mean_channel (grey world), limited to 0.5..2. Light clipped at 255 by the
-//    renderer stays clipped: a gain below 1 greys it.
+// 4. Auto-exposure and auto-white-balance from the camera's state, which then moves towards what
+//    this frame asks for (first-order lags in frames; the first frame is metered, then exposed).
+//    Exposure acts before the sensor clips, as a webcam's does: the frame is rendered at the
+//    lighting's brightness times the exposure gain (within the renderer's 0.3..2), so a bright
+//    lamp is exposed down rather than clipped then greyed. The frame's mean level m (all
+//    channels), exposed at gain e, asks for e x exposure_target_level / m, limited to 1/8..8; its
+//    channel means ask for blue and red gains of mean_green / mean_channel (grey world), limited
+//    to 0.5..2, applied to the frame.
 // 5. YUYV chroma subsampling, then MJPEG compression.
 // What each effect costs per frame: docs/realism.md.
 
@@ -85,6 +87,9 @@ class SimCamera : public robot::Camera {
   void applyEffects(cv::Mat& image, double capture_s);
   void applyTurn(cv::Mat& image, double capture_s);
   void applyGains(cv::Mat& image);
+  // The lighting rendered under the current exposure gain, and the gain a frame calls for.
+  Lighting exposedLighting() const;
+  double wantedExposureGain(const cv::Mat& image) const;
 
   LabRenderer& renderer_;
   std::function<robot::Pose2D(double)> true_pose_at_s_;

@@ -64,6 +64,13 @@ const ConfigKey<Detector> kDetectorKeys[] = {
      "A green blob's hue (b - r) / (g - r) at least the map's green tape's minus this."},
     {"green_hue_cold_tolerance", &Detector::green_hue_cold_tolerance, {0, 10}, "",
      "... and at most the map's green tape's plus this."},
+    {"tape_hue_uncertainty_deg", &Detector::tape_hue_uncertainty_deg, {0, 30}, "deg",
+     "How far the real tape's hue may lie from the map's colour (widens the hue test both ways)."},
+    {"mount_tilt_uncertainty_deg", &Detector::mount_tilt_uncertainty_deg, {0, 30}, "deg",
+     "How well [camera]'s tilt is known: footprints are judged through tilts this far either way."},
+    {"mount_height_uncertainty_mm", &Detector::mount_height_uncertainty_mm, {0, 200}, "mm",
+     "How well [camera]'s height is known: footprints are judged through heights this far either "
+     "way."},
     {"yellow_orange_tolerance", &Detector::yellow_orange_tolerance, {0, 1}, "",
      "Yellow: green / red at least the map's yellow tape's times (1 - this)."},
     {"yellow_green_tolerance", &Detector::yellow_green_tolerance, {0, 1}, "",

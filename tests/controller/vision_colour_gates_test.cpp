@@ -44,21 +44,57 @@ SyntheticScene tealScene(double distance_cm) {
   return scene;
 }
 
+// The lab's defaults with the tapes' colours taken as exact (no hue uncertainty).
+DetectorParams exactTapes(DetectorParams params = {}) {
+  params.tape_hue_uncertainty_deg = 0.0;
+  return params;
+}
+
 TEST(ColourGates, FollowTheTapeColour) {
-  const ColourGates lab = colourGates(DetectorParams{});
-  const ColourGates teal = colourGates(tealParams());
+  const ColourGates lab = colourGates(exactTapes());
+  const ColourGates teal = colourGates(exactTapes(tealParams()));
   // Teal's blue is a larger share of its green: a looser pixel test and a hue window further up,
   // each window as wide as the tolerance says.
   EXPECT_GT(teal.green_max_other_to_green, lab.green_max_other_to_green);
   EXPECT_GT(teal.green_min_hue, lab.green_max_hue);
-  EXPECT_DOUBLE_EQ(
-      lab.green_max_hue - lab.green_min_hue,
-      DetectorParams{}.green_hue_warm_tolerance + DetectorParams{}.green_hue_cold_tolerance);
+  EXPECT_NEAR(lab.green_max_hue - lab.green_min_hue,
+              DetectorParams{}.green_hue_warm_tolerance + DetectorParams{}.green_hue_cold_tolerance,
+              1e-12);
+  // The hue uncertainty widens the window on both sides.
+  const ColourGates uncertain = colourGates(DetectorParams{});
+  EXPECT_LT(uncertain.green_min_hue, lab.green_min_hue - 0.1);
+  EXPECT_GT(uncertain.green_max_hue, lab.green_max_hue + 0.1);
   // The expected hue is the tape's own once the floor is balanced to grey: on a grey floor, the
   // map colour's hue.
   DetectorParams grey_floor = tealParams();
   grey_floor.floor_red_level = grey_floor.floor_green_level = grey_floor.floor_blue_level = 120;
   EXPECT_NEAR(colourGates(grey_floor).green_expected_hue, (0x51 - 0x00) / (0xa6 - 0.0), 1e-12);
+}
+
+// The lab's tape 0x1ea03c (HSV hue 134 deg) turned 7 deg either way, as another batch of the same
+// tape may be: the default hue uncertainty (8 deg) takes both, a detector taking the map's colour
+// as exact neither.
+TEST(ColourGates, ATapeWithinTheHueUncertaintyIsFound) {
+  for (const world::RgbColor turned :
+       {world::RgbColor{30, 160, 76}, world::RgbColor{30, 160, 45}}) {
+    SyntheticScene scene = landmarksAhead(90.0);
+    scene.green_bgr = bgrOf(turned);
+    scene.lighting.noise_sigma = 3.0;
+    const SyntheticFrame frame = renderSyntheticScene(scene);
+    ASSERT_TRUE(frame.green_truth.seen());
+    const LandmarkDetection found = LandmarkDetector().detect(frame.image_bgr);
+    ASSERT_TRUE(found.green.seen()) << int(turned.b);
+    EXPECT_LE(std::hypot(found.green.x - frame.green_truth.x, found.green.y - frame.green_truth.y),
+              2.0);
+    EXPECT_FALSE(LandmarkDetector(exactTapes()).detect(frame.image_bgr).green.seen())
+        << int(turned.b);
+  }
+}
+
+TEST(ColourGates, RefuseAHueUncertaintyBeyondTheColourFamily) {
+  DetectorParams params;
+  params.tape_hue_uncertainty_deg = 31.0;
+  EXPECT_THROW(colourGates(params), std::invalid_argument);
 }
 
 TEST(ColourGates, TealTapeIsFoundWithTealGatesAndNotWithTheLabs) {
@@ -94,11 +130,11 @@ TEST(ColourGates, LabTapeIsNotFoundWithTealGates) {
 TEST(ColourGates, TheHueToleranceDecides) {
   const SyntheticFrame frame = renderSyntheticScene(tealScene(90.0));
   // The lab's gates with a cold tolerance wide enough for teal's hue take it; the default does not.
-  DetectorParams wide;
+  DetectorParams wide = exactTapes();
   wide.green_hue_cold_tolerance = 0.35;
   LandmarkDetector widened(wide);
   EXPECT_TRUE(widened.detect(frame.image_bgr).green.seen());
-  LandmarkDetector lab;
+  LandmarkDetector lab(exactTapes());
   EXPECT_FALSE(lab.detect(frame.image_bgr).green.seen());
 }
 
@@ -109,7 +145,7 @@ TEST(ColourGates, AnOrangeYellowTapeIsFoundWhenTheMapSaysSo) {
   scene.lighting.noise_sigma = 3.0;
   const SyntheticFrame frame = renderSyntheticScene(scene);
   ASSERT_TRUE(frame.yellow_truth.seen());
-  LandmarkDetector lab;
+  LandmarkDetector lab(exactTapes());
   EXPECT_FALSE(lab.detect(frame.image_bgr).yellow.seen());
   DetectorParams amber;
   amber.yellow_tape_color = kAmber;

@@ -319,7 +319,10 @@ TEST(LandmarkDetector, JudgesFootprintsThroughTheCameraItIsGiven) {
   const robot::CameraModel camera(params);
   const SyntheticFrame frame = renderSyntheticScene(landmarksAhead(60.0), camera);
   ASSERT_TRUE(frame.green_truth.seen());
-  LandmarkDetector assuming_speedy;
+  DetectorParams speedy_exactly;  // Speedy's mount, taken as known to the millimetre and degree
+  speedy_exactly.mount_tilt_uncertainty_deg = 0.0;
+  speedy_exactly.mount_height_uncertainty_mm = 0.0;
+  LandmarkDetector assuming_speedy(speedy_exactly);
   const LandmarkDetection wrong = assuming_speedy.detect(frame.image_bgr, 0.0);
   DetectorParams told;
   told.camera = camera;
@@ -331,6 +334,31 @@ TEST(LandmarkDetector, JudgesFootprintsThroughTheCameraItIsGiven) {
   // Seen through Speedy's geometry both tapes come out too large on the floor.
   EXPECT_FALSE(wrong.green.seen());
   EXPECT_FALSE(wrong.yellow.seen());
+}
+
+// A webcam clamped 3 deg steeper and 15 mm lower than the configuration says (the sim-to-real
+// issue's mount error) shows the tape larger on the floor than it is: a detector that takes its
+// mount as exact rejects it, one told the mount's uncertainty (the default) finds it.
+TEST(LandmarkDetector, AMountWithinItsUncertaintyStillShowsTheTape) {
+  robot::CameraParams params;
+  params.mount.tilt_down_deg += 3.0;
+  params.mount.height_mm -= 15.0;
+  const SyntheticFrame frame =
+      renderSyntheticScene(landmarksAhead(110.0), robot::CameraModel(params));
+  ASSERT_TRUE(frame.green_truth.seen());
+  DetectorParams exact;
+  exact.mount_tilt_uncertainty_deg = 0.0;
+  exact.mount_height_uncertainty_mm = 0.0;
+  EXPECT_FALSE(LandmarkDetector(exact).detect(frame.image_bgr, 0.0).green.seen());
+  const LandmarkDetection found = LandmarkDetector().detect(frame.image_bgr, 0.0);
+  ASSERT_TRUE(found.green.seen());
+  EXPECT_LE(greenError(found.green, frame.green_truth), 2.0);
+}
+
+TEST(LandmarkDetector, RejectsAMountUncertaintyThatMakesNoCamera) {
+  DetectorParams params;
+  params.mount_height_uncertainty_mm = params.camera.mount().height_mm + 1.0;
+  EXPECT_THROW(LandmarkDetector{params}, std::invalid_argument);
 }
 
 }  // namespace

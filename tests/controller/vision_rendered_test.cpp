@@ -52,7 +52,12 @@ std::vector<RenderedCase> loadCases() {
 TEST(LandmarkDetectorRendered, EveryFrameMatchesTheRenderersTruth) {
   const std::vector<RenderedCase> cases = loadCases();
   ASSERT_GE(cases.size(), 10u);
-  LandmarkDetector detector;
+  // The frames show the map's tape colours exactly; told so, the detector's hue test rejects the
+  // green box of nearly the tape's hue at the top border (with the default hue uncertainty only
+  // its floor footprint could, and at the far edge of the view it cannot).
+  DetectorParams exact_tapes;
+  exact_tapes.tape_hue_uncertainty_deg = 0.0;
+  LandmarkDetector detector(exact_tapes);
   for (const RenderedCase& c : cases) {
     const cv::Mat image = cv::imread(c.file, cv::IMREAD_COLOR);
     ASSERT_FALSE(image.empty()) << c.file;

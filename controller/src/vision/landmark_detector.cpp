@@ -142,6 +142,49 @@ double floorMmPerPixelRow(const robot::CameraModel& camera, cv::Point2d image_px
   return std::hypot(here.x - below.x, here.y - below.y);
 }
 
+// `camera` with its mount tilted down by `tilt_deg` more and lowered by `lower_mm` (negative: the
+// other way). Throws std::invalid_argument naming the uncertainty that makes no camera.
+robot::CameraModel movedMount(const robot::CameraModel& camera, double tilt_deg, double lower_mm) {
+  robot::CameraParams params = camera.params();
+  params.mount.tilt_down_deg += tilt_deg;
+  params.mount.height_mm -= lower_mm;
+  if (params.mount.height_mm <= 0.0 || std::abs(params.mount.tilt_down_deg) >= 90.0) {
+    throw std::invalid_argument("the detector's mount uncertainty (mount_tilt_uncertainty_deg " +
+                                std::to_string(tilt_deg) + ", mount_height_uncertainty_mm " +
+                                std::to_string(lower_mm) +
+                                ") moves the camera below the floor or tilts it past the vertical");
+  }
+  return robot::CameraModel(params);
+}
+
+// The tape hue uncertainty's upper bound: turned further, a green tape's colour could become
+// another colour's (a yellow's, a blue's) and no test derived from it would mean "green".
+constexpr double kMaxTapeHueUncertaintyDeg = 30.0;
+
+// `bgr` with its HSV hue turned by `turn_deg` (positive: towards blue from green), its saturation
+// and value kept.
+cv::Vec3d hueTurned(const cv::Vec3d& bgr, double turn_deg) {
+  const double b = bgr[0], g = bgr[1], r = bgr[2];
+  const double value = std::max({r, g, b});
+  const double chroma = value - std::min({r, g, b});
+  if (chroma <= 0.0) return bgr;
+  double hue_deg = 0.0;
+  if (value == r) {
+    hue_deg = 60.0 * (g - b) / chroma;
+  } else if (value == g) {
+    hue_deg = 60.0 * (2.0 + (b - r) / chroma);
+  } else {
+    hue_deg = 60.0 * (4.0 + (r - g) / chroma);
+  }
+  hue_deg = std::fmod(hue_deg + turn_deg + 360.0, 360.0);
+  // The channel at hue h: value - chroma * clamp(min(k, 4 - k), 0, 1), k = (n + h / 60) mod 6.
+  const auto channel = [&](double n) {
+    const double k = std::fmod(n + hue_deg / 60.0, 6.0);
+    return value - chroma * std::clamp(std::min(k, 4.0 - k), 0.0, 1.0);
+  };
+  return {channel(1.0), channel(3.0), channel(5.0)};
+}
+
 std::string colourText(const world::RgbColor& color) {
   char text[16];
   std::snprintf(text, sizeof text, "0x%02x%02x%02x", color.r, color.g, color.b);
@@ -176,21 +219,45 @@ ColourGates colourGates(const DetectorParams& params) {
                                 " is not green on this floor: its green must exceed its red and "
                                 "blue once the floor is balanced to grey");
   }
-  const double yellow_red_green = (yellow[1] + yellow[2]) / 2.0;
   if (yellow[0] >= std::min(yellow[1], yellow[2])) {
     throw std::invalid_argument("the yellow tape colour " + colourText(params.yellow_tape_color) +
                                 " is not yellow on this floor: its blue must be below its red and "
                                 "green once the floor is balanced to grey");
   }
-  // Saturation kept: 1 - ratio becomes min_saturation_share * (1 - ratio).
-  const double share = params.min_saturation_share;
-  gates.green_max_other_to_green = 1.0 - share * (1.0 - std::max(green[0], green[2]) / green[1]);
+  if (!(params.tape_hue_uncertainty_deg >= 0.0 &&
+        params.tape_hue_uncertainty_deg <= kMaxTapeHueUncertaintyDeg)) {
+    throw std::invalid_argument("tape_hue_uncertainty_deg must be within 0.." +
+                                std::to_string(kMaxTapeHueUncertaintyDeg) + ", got " +
+                                std::to_string(params.tape_hue_uncertainty_deg));
+  }
   gates.green_expected_hue = (green[0] - green[2]) / (green[1] - green[2]);
-  gates.green_min_hue = gates.green_expected_hue - params.green_hue_warm_tolerance;
-  gates.green_max_hue = gates.green_expected_hue + params.green_hue_cold_tolerance;
-  gates.yellow_max_blue_to_red_green = 1.0 - share * (1.0 - yellow[0] / yellow_red_green);
-  gates.yellow_min_green_to_red = yellow[1] / yellow[2] * (1.0 - params.yellow_orange_tolerance);
-  gates.yellow_min_red_to_green = yellow[2] / yellow[1] * (1.0 - params.yellow_green_tolerance);
+  // Each test is set by the loosest of the tape's colour and that colour turned by the hue
+  // uncertainty either way (same saturation and value).
+  const double share = params.min_saturation_share;  // 1 - ratio becomes share * (1 - ratio)
+  gates.green_max_other_to_green = 0.0;
+  gates.green_min_hue = gates.green_expected_hue;
+  gates.green_max_hue = gates.green_expected_hue;
+  gates.yellow_max_blue_to_red_green = 0.0;
+  gates.yellow_min_green_to_red = yellow[1] / yellow[2];
+  gates.yellow_min_red_to_green = yellow[2] / yellow[1];
+  for (const double turn_deg :
+       {-params.tape_hue_uncertainty_deg, 0.0, params.tape_hue_uncertainty_deg}) {
+    const cv::Vec3d g = hueTurned(green, turn_deg);
+    gates.green_max_other_to_green =
+        std::max(gates.green_max_other_to_green, 1.0 - share * (1.0 - std::max(g[0], g[2]) / g[1]));
+    const double hue = (g[0] - g[2]) / (g[1] - g[2]);
+    gates.green_min_hue = std::min(gates.green_min_hue, hue);
+    gates.green_max_hue = std::max(gates.green_max_hue, hue);
+    const cv::Vec3d y = hueTurned(yellow, turn_deg);
+    gates.yellow_max_blue_to_red_green = std::max(
+        gates.yellow_max_blue_to_red_green, 1.0 - share * (1.0 - y[0] / ((y[1] + y[2]) / 2.0)));
+    gates.yellow_min_green_to_red = std::min(gates.yellow_min_green_to_red, y[1] / y[2]);
+    gates.yellow_min_red_to_green = std::min(gates.yellow_min_red_to_green, y[2] / y[1]);
+  }
+  gates.green_min_hue -= params.green_hue_warm_tolerance;
+  gates.green_max_hue += params.green_hue_cold_tolerance;
+  gates.yellow_min_green_to_red *= 1.0 - params.yellow_orange_tolerance;
+  gates.yellow_min_red_to_green *= 1.0 - params.yellow_green_tolerance;
   return gates;
 }
 
@@ -210,6 +277,10 @@ DetectorParams useMapLandmarks(DetectorParams params, const world::LabMap& map) 
 LandmarkDetector::LandmarkDetector(DetectorParams params)
     : params_(params),
       gates_(colourGates(params_)),
+      smallest_camera_(movedMount(params_.camera, params_.mount_tilt_uncertainty_deg,
+                                  params_.mount_height_uncertainty_mm)),
+      largest_camera_(movedMount(params_.camera, -params_.mount_tilt_uncertainty_deg,
+                                 -params_.mount_height_uncertainty_mm)),
       open_kernel_(cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3))) {}
 
 LandmarkDetection LandmarkDetector::detect(const cv::Mat& image_bgr, double taken_at_s) {
@@ -260,13 +331,14 @@ void LandmarkDetector::estimateWhiteBalance() {
 }
 
 LandmarkDetector::Footprint LandmarkDetector::footprint(const std::vector<cv::Point>& contour,
-                                                        double scale, int row_offset) {
+                                                        double scale, int row_offset,
+                                                        const robot::CameraModel& camera) {
   // Pixel centres of a mask scaled by 1/scale sit at scale * i + (scale - 1) / 2 in full resolution.
   floor_points_.clear();
   const double shift = (scale - 1.0) / 2.0;
   for (const cv::Point& point : contour) {
-    const cv::Point2d floor = floorFromLensMm(
-        params_.camera, {scale * point.x + shift, scale * point.y + shift + row_offset});
+    const cv::Point2d floor =
+        floorFromLensMm(camera, {scale * point.x + shift, scale * point.y + shift + row_offset});
     // (A pixel beyond the horizon lands 1000 m away: such a blob fails every size check.)
     floor_points_.emplace_back(static_cast<float>(floor.x), static_cast<float>(floor.y));
   }
@@ -355,7 +427,7 @@ Observation LandmarkDetector::findGreen(double taken_at_s) {
     candidate.blob = outlineMoments(contour, candidate.box);
     if (candidate.blob.area_px < min_area) continue;
     candidate.solidity = solidity(contour, candidate.blob.area_px, hull);
-    const Footprint floor = footprint(contour, 2.0, 0);
+    const Footprint floor = footprint(contour, 2.0, 0, params_.camera);
     BlobReport report{Landmark::kGreen,
                       toFullResolution(candidate.box),
                       static_cast<int>(4.0 * candidate.blob.area_px),
@@ -366,16 +438,24 @@ Observation LandmarkDetector::findGreen(double taken_at_s) {
     const bool at_border = touchesBorder(candidate.box, kHalfWidthPx, kHalfHeightPx);
     candidate.limits =
         limitsAt(2.0 * (candidate.box.x + candidate.box.width / 2.0), 2.0 * candidate.box.y);
-    candidate.oversize = floor.long_mm > candidate.limits.long_mm ||
-                         floor.short_mm > candidate.limits.short_mm ||
-                         floor.area_mm2 > candidate.limits.area_mm2;
+    const auto exceeds = [&limits = candidate.limits](const Footprint& seen) {
+      return seen.long_mm > limits.long_mm || seen.short_mm > limits.short_mm ||
+             seen.area_mm2 > limits.area_mm2;
+    };
+    // Too large through the configured camera and through the one that shows the floor smallest.
+    candidate.oversize = exceeds(floor) && exceeds(footprint(contour, 2.0, 0, smallest_camera_));
+    // Too small through the configured camera and through the one that shows the floor largest.
+    const auto floorAreaAtMost = [&](double area_mm2) {
+      return floor.area_mm2 < area_mm2 &&
+             footprint(contour, 2.0, 0, largest_camera_).area_mm2 < area_mm2;
+    };
     if (candidate.oversize) {
       report.verdict = "larger on the floor than the rectangle";
     } else if (candidate.solidity < params_.green_min_solidity) {
       report.verdict = "not convex";
-    } else if (floor.area_mm2 < min_area_mm2) {
+    } else if (floorAreaAtMost(min_area_mm2)) {
       report.verdict = "too small on the floor";
-    } else if (!at_border && floor.area_mm2 < min_isolated_area_mm2) {
+    } else if (!at_border && floorAreaAtMost(min_isolated_area_mm2)) {
       report.verdict = "too small on the floor for a whole rectangle";
     } else {
       // Only now the exact pixels: the outline says nothing about holes (a green ring).
@@ -455,9 +535,9 @@ Observation LandmarkDetector::findGreen(double taken_at_s) {
     std::vector<cv::Point> both = contours[main->contour_index];
     const auto& piece = contours[candidate.contour_index];
     both.insert(both.end(), piece.begin(), piece.end());
-    const Footprint together = footprint(both, 2.0, 0);
     const cv::Rect joined = main->box | candidate.box;
     const Limits limits = limitsAt(2.0 * (joined.x + joined.width / 2.0), 2.0 * joined.y);
+    const Footprint together = footprint(both, 2.0, 0, params_.camera);
     return together.long_mm <= limits.long_mm && together.short_mm <= limits.short_mm;
   };
   // Exact pixel moments (holes excluded) for what is reported.
@@ -572,13 +652,19 @@ Observation LandmarkDetector::findYellow(const cv::Mat& image_bgr, double taken_
     if (context == nullptr || nearest > 2.0) {
       report.verdict = "no shape above the band";
     } else {
-      const Footprint floor = footprint(*context, 2.0, context_top);
+      const Footprint floor = footprint(*context, 2.0, context_top, params_.camera);
       report.floor_long_mm = floor.long_mm;
       report.floor_short_mm = floor.short_mm;
       report.floor_area_mm2 = floor.area_mm2;
-      if (floor.short_mm > params_.yellow_width_mm + params_.yellow_width_margin_mm) {
+      const double widest_mm = params_.yellow_width_mm + params_.yellow_width_margin_mm;
+      const double narrowest_mm = params_.yellow_min_width_share * params_.yellow_width_mm;
+      // As for green: too wide (narrow) only if also through the camera that shows the floor
+      // smallest (largest).
+      if (floor.short_mm > widest_mm &&
+          footprint(*context, 2.0, context_top, smallest_camera_).short_mm > widest_mm) {
         report.verdict = "wider on the floor than the tape";
-      } else if (floor.short_mm < params_.yellow_min_width_share * params_.yellow_width_mm &&
+      } else if (floor.short_mm < narrowest_mm &&
+                 footprint(*context, 2.0, context_top, largest_camera_).short_mm < narrowest_mm &&
                  !touchesGreenAbove(box + cv::Point(0, band_top))) {
         report.verdict = "thinner on the floor than the tape";
       }

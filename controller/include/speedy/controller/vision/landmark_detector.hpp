@@ -80,6 +80,14 @@ struct DetectorParams {
   // clipped channel is no measure of hue.
   double green_hue_warm_tolerance = 0.09;
   double green_hue_cold_tolerance = 0.03;
+  // How far the real tapes' hue may lie from the colours the detector is told (degrees of HSV
+  // hue, at most 30): makers' batches and fading of vinyl tape, and the webcam's own colour
+  // rendering, which no map colour knows. Every colour test of both tapes takes the tape's colour
+  // turned this far either way (colourGates). 8 deg is the sim-to-real issue's family of one tape
+  // colour (docs/realism.md, [realism.scene] tape_hue_shift); after `speedy calibrate tape` the
+  // calibration's spread is enough. A green object of the tape's family (the lab's green box) then
+  // passes the colour tests, and only its floor footprint tells it from the tape.
+  double tape_hue_uncertainty_deg = 8.0;
   int green_hue_saturation_level = 250;
   // Yellow: green / red at least the tape's own ratio times (1 - yellow_orange_tolerance), and
   // red / green at least the tape's times (1 - yellow_green_tolerance): the tape's hue within its
@@ -99,6 +107,14 @@ struct DetectorParams {
   // The camera the frames come from: where each pixel looks at the floor (Speedy's webcam unless
   // told otherwise; give another camera its own).
   robot::CameraModel camera;
+  // How well that camera's mount is known. A footprint is too large only if it is too large seen
+  // through a camera tilted down by this much more and mounted this much lower (the pose that
+  // shows the floor smallest), too small only if too small through the opposite one. A webcam
+  // clamped on the top plate by hand and measured with a protractor and a rule is known to about
+  // the sim-to-real issue's +-3 deg and +-15 mm ([realism.camera] mount_tilt, mount_height); after
+  // `speedy calibrate mount`, use its residual.
+  double mount_tilt_uncertainty_deg = 3.0;
+  double mount_height_uncertainty_mm = 15.0;
   // Without a map: the lab's tape, SPEC section 1.
   double green_length_mm = 420.0;  // across the approach line
   double green_depth_mm = 180.0;
@@ -212,7 +228,9 @@ class LandmarkDetector : public Detector {
   Observation findYellow(const cv::Mat& image_bgr, double taken_at_s);
   // The floor footprint of a contour given in pixels of an image scaled by 1/`scale` from full
   // resolution, its top-left at full-resolution row `row_offset`.
-  Footprint footprint(const std::vector<cv::Point>& contour, double scale, int row_offset);
+  // Seen through `camera`: one of params_.camera, smallest_camera_, largest_camera_.
+  Footprint footprint(const std::vector<cv::Point>& contour, double scale, int row_offset,
+                      const robot::CameraModel& camera);
   // True when the green mask shows green right above `full_box` (full-resolution pixels): a strip
   // stub ending at the rectangle's near edge.
   bool touchesGreenAbove(const cv::Rect& full_box) const;
@@ -222,6 +240,10 @@ class LandmarkDetector : public Detector {
 
   DetectorParams params_;
   ColourGates gates_;
+  // params_.camera with its mount moved within the mount's uncertainty so that the floor looks
+  // smallest (steeper, lower) and largest (flatter, higher).
+  robot::CameraModel smallest_camera_;
+  robot::CameraModel largest_camera_;
   cv::Vec3d gains_bgr_{1.0, 1.0, 1.0};
   double mean_level_ = 0.0;
   // Buffers reused across frames.

@@ -1,11 +1,15 @@
-// `speedy calibrate camera --images DIR --board 9x6 --square-mm 25`: the webcam's intrinsics and
-// lens distortion from photographs of a printed chessboard.
+// `speedy calibrate camera|mount|tape`: the webcam's intrinsics and lens distortion from photographs
+// of a printed chessboard, its mount from frames of the green rectangle, the tapes' colours from
+// frames of the landmarks.
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
+
+#include <fmt/format.h>
 
 #include "cli_util.hpp"
 #include "command_registry.hpp"
@@ -13,6 +17,7 @@
 #include "speedy/engine/config.hpp"
 #include "speedy/engine/mount_calibration.hpp"
 #include "speedy/engine/output_folder.hpp"
+#include "speedy/engine/tape_calibration.hpp"
 #include "speedy/world/map_loader.hpp"
 
 namespace speedy::cli {
@@ -150,6 +155,105 @@ void addMountCalibration(CLI::App* calibrate, int& exit_code) {
   mount->callback([command, &exit_code] { exit_code = runMountCalibration(*command); });
 }
 
+// `speedy calibrate tape --images DIR`: the tapes' and the floor's colours from frames in which the
+// landmarks are in view (see tape_calibration.hpp).
+struct TapeCalibrationCommand {
+  std::string images;
+  std::string config;
+  std::size_t min_images = 5;
+  double min_floor_margin_levels = 20.0;
+  std::string write_config;
+};
+
+std::string levels(const world::RgbColor& colour) {
+  return fmt::format("red {} green {} blue {} (0x{:02x}{:02x}{:02x})", colour.r, colour.g, colour.b,
+                     colour.r, colour.g, colour.b);
+}
+
+std::string spread(const engine::TapeColourFound& tape) {
+  return fmt::format("red {}..{} green {}..{} blue {}..{}", tape.low.r, tape.high.r, tape.low.g,
+                     tape.high.g, tape.low.b, tape.high.b);
+}
+
+int runTapeCalibration(const TapeCalibrationCommand& command) {
+  const engine::Config config = engine::loadConfigOrDefaults(command.config);
+  engine::TapeCalibrationOptions options;
+  options.min_images = command.min_images;
+  options.min_floor_margin_levels = command.min_floor_margin_levels;
+  const engine::TapeCalibration found =
+      engine::calibrateTape(engine::calibrationImages(command.images), options);
+  const std::size_t total = found.used.size() + found.rejected.size();
+  std::printf("green tape in %zu, yellow tape in %zu of %zu images", found.green.frames,
+              found.yellow.frames, total);
+  const auto list = [](const char* title, const std::vector<std::filesystem::path>& paths,
+                       const std::vector<std::string>& why) {
+    for (std::size_t k = 0; k < paths.size(); ++k) {
+      std::printf("%s%s (%s)", k ? ", " : title, paths[k].filename().c_str(), why[k].c_str());
+    }
+  };
+  list("; not used: ", found.rejected, found.rejected_why);
+  list("; no green in: ", found.no_green, found.no_green_why);
+  list("; no yellow in: ", found.no_yellow, found.no_yellow_why);
+  std::printf("\nfloor: %s (p10..p90 over the frames: red %d..%d green %d..%d blue %d..%d)\n",
+              levels(found.floor).c_str(), found.floor_low.r, found.floor_high.r, found.floor_low.g,
+              found.floor_high.g, found.floor_low.b, found.floor_high.b);
+  std::printf(
+      "green tape: %s in the floor's light (p10..p90: %s); with the floor balanced to grey its "
+      "green exceeds red and blue by %.1f levels (saturation %.2f), hue %.3f (frames %.3f..%.3f)\n",
+      levels(found.green.colour).c_str(), spread(found.green).c_str(),
+      found.green.floor_margin_levels, found.green.saturation, found.green.hue, found.green.hue_min,
+      found.green.hue_max);
+  std::printf(
+      "yellow tape: %s (p10..p90: %s); with the floor balanced to grey its red and green exceed "
+      "blue by %.1f levels (saturation %.2f)\n",
+      levels(found.yellow.colour).c_str(), spread(found.yellow).c_str(),
+      found.yellow.floor_margin_levels, found.yellow.saturation);
+  // What the detector makes of them with this configuration's tolerances.
+  engine::Config written = std::filesystem::exists(command.write_config)
+                               ? engine::loadConfig(command.write_config)
+                               : config;
+  engine::applyTapeCalibration(found, written);
+  const controller::vision::ColourGates gates =
+      controller::vision::colourGates(engine::detectorParams(written, world::LabMap{}));
+  std::printf(
+      "detector's green hue gate %.3f..%.3f%s\n", gates.green_min_hue, gates.green_max_hue,
+      found.green.hue_min >= gates.green_min_hue && found.green.hue_max <= gates.green_max_hue
+          ? " holds every frame's hue"
+          : ": some frames' hue lies outside it (widen [detector] green_hue_*_tolerance)");
+  if (!command.write_config.empty()) {
+    // The file's other settings are kept; a file that does not exist yet starts from --config.
+    engine::writeFileAtomically(command.write_config, engine::toToml(written));
+    std::printf(
+        "wrote [detector] floor_*_level, green_tape_*_level and yellow_tape_*_level to %s "
+        "(configuration hash %s)\n",
+        command.write_config.c_str(), engine::configHash(written).c_str());
+  }
+  return 0;
+}
+
+void addTapeCalibration(CLI::App* calibrate, int& exit_code) {
+  auto* tape = calibrate->add_subcommand(
+      "tape",
+      "The green and yellow tape's and the floor's colours from frames in which the landmarks "
+      "are in view (nothing to click)");
+  auto command = std::make_shared<TapeCalibrationCommand>();
+  tape->add_option("--images", command->images, "Folder of the frames")->required();
+  cli::addConfigOption(tape, command->config);
+  tape->add_option("--min-images", command->min_images,
+                   "Refuse to calibrate from fewer frames showing each tape")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  tape->add_option("--min-floor-margin-levels", command->min_floor_margin_levels,
+                   "Refuse a tape whose colour lies closer than this to the floor's (8-bit levels, "
+                   "the floor balanced to grey)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  tape->add_option("--write-config", command->write_config,
+                   "Write the colours into this configuration file's [detector] (its other "
+                   "settings kept; created from --config if missing)");
+  tape->callback([command, &exit_code] { exit_code = runTapeCalibration(*command); });
+}
+
 const CommandRegistration kRegistration{
     "", [](CLI::App& parent, int& exit_code) {
       auto* calibrate = parent.add_subcommand(
@@ -181,6 +285,7 @@ const CommandRegistration kRegistration{
       camera->callback([command, &exit_code] { exit_code = runCameraCalibration(*command); });
 
       addMountCalibration(calibrate, exit_code);
+      addTapeCalibration(calibrate, exit_code);
     }};
 
 }  // namespace

@@ -359,6 +359,16 @@ robot::CameraModel cameraModel(const Config& config) { return robot::CameraModel
 controller::vision::DetectorParams detectorParams(const Config& config, const world::LabMap& map) {
   controller::vision::DetectorParams detector =
       controller::vision::useMapLandmarks(config.detector, map);
+  const DetectorTapeColours& tapes = config.detector_tapes;
+  const auto replace = [](std::uint8_t& channel, const std::optional<int>& level) {
+    if (level) channel = static_cast<std::uint8_t>(*level);
+  };
+  replace(detector.green_tape_color.r, tapes.green_red_level);
+  replace(detector.green_tape_color.g, tapes.green_green_level);
+  replace(detector.green_tape_color.b, tapes.green_blue_level);
+  replace(detector.yellow_tape_color.r, tapes.yellow_red_level);
+  replace(detector.yellow_tape_color.g, tapes.yellow_green_level);
+  replace(detector.yellow_tape_color.b, tapes.yellow_blue_level);
   detector.camera = cameraModel(config);
   return detector;
 }

@@ -100,6 +100,25 @@ const ConfigKey<Detector> kDetectorKeys[] = {
      "The strip's shape is judged on this many bottom rows of the image."},
 };
 
+// [detector]'s tape colours (a member of Config of its own: DetectorParams holds the colours as
+// the map gives them).
+using Tapes = DetectorTapeColours;
+const ConfigKey<Tapes> kDetectorTapeKeys[] = {
+    {"green_tape_red_level", &Tapes::green_red_level, {-1, 255}, "8-bit level",
+     "The green tape's red in the light of floor_*_level (`speedy calibrate tape`); -1: the "
+     "map's Color=."},
+    {"green_tape_green_level", &Tapes::green_green_level, {-1, 255}, "8-bit level",
+     "The green tape's green, likewise."},
+    {"green_tape_blue_level", &Tapes::green_blue_level, {-1, 255}, "8-bit level",
+     "The green tape's blue, likewise."},
+    {"yellow_tape_red_level", &Tapes::yellow_red_level, {-1, 255}, "8-bit level",
+     "The yellow tape's red, likewise."},
+    {"yellow_tape_green_level", &Tapes::yellow_green_level, {-1, 255}, "8-bit level",
+     "The yellow tape's green, likewise."},
+    {"yellow_tape_blue_level", &Tapes::yellow_blue_level, {-1, 255}, "8-bit level",
+     "The yellow tape's blue, likewise."},
+};
+
 // The seed detector's RGB boxes: inclusive, in 8-bit levels of the raw image.
 using SeedDetector = controller::vision::SeedDetectorParams;
 const ConfigKey<SeedDetector> kSeedDetectorKeys[] = {
@@ -526,6 +545,11 @@ std::vector<ConfigSection> buildSections() {
   sections.push_back(makeSection(
       "detector", "The landmark detector (controller/vision/landmark_detector.hpp).", kDetectorKeys,
       [](auto& config) -> auto& { return config.detector; }));
+  ConfigSection tapes = makeSection(
+      "detector", "", kDetectorTapeKeys,
+      [](auto& config) -> auto& { return config.detector_tapes; });
+  sections.back().fields.insert(sections.back().fields.end(), tapes.fields.begin(),
+                                tapes.fields.end());
   sections.push_back(makeSection(
       "detector.seed",
       "The seed detector (controller/vision/seed_detector.hpp, --detector seed): a pixel is of a "

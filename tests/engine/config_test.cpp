@@ -251,6 +251,31 @@ TEST(Config, TheCameraReachesTheDetectorAndTheController) {
   EXPECT_EQ(cameraModel(Config{}).mount().tilt_down_deg, robot::CameraParams{}.mount.tilt_down_deg);
 }
 
+// [detector]'s tape colour channels replace the map's Color= channel by channel; unset, the map's
+// colour stands.
+TEST(Config, TheDetectorsTapeColoursReplaceTheMapsChannelByChannel) {
+  world::LabMap map;
+  map.green = world::GreenTape{};
+  map.green->color = {0x1e, 0xa0, 0x3c};
+  map.yellow = world::YellowStrip{};
+  map.yellow->color = {0xe6, 0xc8, 0x1e};
+  const controller::vision::DetectorParams as_mapped = detectorParams(Config{}, map);
+  EXPECT_EQ(as_mapped.green_tape_color.g, 0xa0);
+  EXPECT_EQ(as_mapped.yellow_tape_color.b, 0x1e);
+  const Config config = parseConfig(
+      "[detector]\ngreen_tape_red_level = 0\ngreen_tape_green_level = 166\n"
+      "green_tape_blue_level = 81\nyellow_tape_blue_level = 40\n",
+      "tapes.toml");
+  const controller::vision::DetectorParams told = detectorParams(config, map);
+  EXPECT_EQ(told.green_tape_color.r, 0);
+  EXPECT_EQ(told.green_tape_color.g, 166);
+  EXPECT_EQ(told.green_tape_color.b, 81);
+  EXPECT_EQ(told.yellow_tape_color.r, 0xe6);
+  EXPECT_EQ(told.yellow_tape_color.g, 0xc8);
+  EXPECT_EQ(told.yellow_tape_color.b, 40);
+  EXPECT_FALSE(Config{}.detector_tapes.green_red_level.has_value());
+}
+
 TEST(Config, TheLightingRangesReachRandomLighting) {
   const Config config = parseConfig(
       "[lighting]\nbrightness_min = 1.25\nbrightness_max = 1.25\nblur_probability = 1.0\n",

@@ -9,7 +9,8 @@
 //   [robot]                     robot::Pioneer1Params (not the sonar mounts)
 //   [camera.intrinsics], [camera.distortion], [camera.mount]
 //                               robot::CameraParams, checked as a whole by robot::CameraModel
-//   [detector]                  controller::vision::DetectorParams (its scalar fields)
+//   [detector]                  controller::vision::DetectorParams (its scalar fields) and
+//                               DetectorTapeColours (the tape colours of `calibrate tape`)
 //   [detector.seed]             controller::vision::SeedDetectorParams (--detector seed)
 //   [controller]                the improved profile's controller::ProfileSettings
 //   [controller.stall_recover]  controller::StallRecoverParams
@@ -28,6 +29,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -63,12 +65,26 @@ struct LinkSection {
   hw::VisionClientConfig vision;
 };
 
+// The tapes' colours as the webcam sees them in the light in which the floor has [detector]'s
+// floor_*_level (`speedy calibrate tape` measures all three in the same frames). A channel that is
+// set replaces that channel of the map's Color= (SpeedyGreenTape / SpeedyYellowTape); unset (-1 in
+// the file), the map's is kept.
+struct DetectorTapeColours {
+  std::optional<int> green_red_level;
+  std::optional<int> green_green_level;
+  std::optional<int> green_blue_level;
+  std::optional<int> yellow_red_level;
+  std::optional<int> yellow_green_level;
+  std::optional<int> yellow_blue_level;
+};
+
 struct Config {
   robot::Pioneer1Params robot = robot::pioneer1();
   // What the robot believes its webcam to be: the detector, the controller's coverage map and the
   // renderer's nominal camera use it (cameraModel()).
   robot::CameraParams camera;
   controller::vision::DetectorParams detector;
+  DetectorTapeColours detector_tapes;  // [detector] too
   controller::vision::SeedDetectorParams seed_detector;
   ControllerSection controller;
   // Its `robot` member is not read: simConfig() fills it from Config::robot.
@@ -128,7 +144,8 @@ world::SimConfig simConfig(const Config& config, const world::LabMap& map,
 // The [camera] sections as a camera model (parseConfig has checked that they make one).
 robot::CameraModel cameraModel(const Config& config);
 // The [detector] section with the camera of cameraModel() and the tape colours and sizes of `map`
-// (controller::vision::useMapLandmarks).
+// (controller::vision::useMapLandmarks), the tape colours' channels that [detector] sets
+// (DetectorTapeColours) replacing the map's.
 controller::vision::DetectorParams detectorParams(const Config& config, const world::LabMap& map);
 // The detector `kind` names, with its section's settings ([detector] and the map's tapes, or
 // [detector.seed]). Throws std::invalid_argument when the map's tape colours cannot be told from

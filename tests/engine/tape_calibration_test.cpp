@@ -150,6 +150,30 @@ TEST_F(TapeCalibrationTest, CalibratedColoursLetTheDetectorFindAnotherGreen) {
   EXPECT_EQ(untuned_seen, 0);
 }
 
+// A large green object of another hue in two of seven frames (taken there for the tape, being the
+// largest green blob) is left out by its hue: the colour stays the tape's.
+TEST_F(TapeCalibrationTest, AGreenObjectOfAnotherHueInAFewFramesIsLeftOut) {
+  writeSyntheticFrames(kTealBgr, 7);
+  for (int k : {2, 5}) {
+    SyntheticScene s = scene(kTealBgr, 90.0, 0.9, 0.0, static_cast<std::uint64_t>(k));
+    controller::vision::ImageShape box;
+    box.kind = controller::vision::ImageShape::Kind::kRectangle;
+    box.centre_px = {160.0, 60.0};
+    box.size_px = {200.0, 80.0};
+    box.colour_bgr = controller::vision::kSyntheticGreenBgr;
+    s.distractors.push_back(box);
+    cv::imwrite(frame(k).string(), controller::vision::renderSyntheticScene(s).image_bgr);
+  }
+  const TapeCalibration found = calibrateTape(calibrationImages(folder_ / "frames"), {});
+  EXPECT_EQ(found.green.frames, 5u);
+  ASSERT_EQ(found.no_green.size(), 2u);
+  EXPECT_EQ(found.no_green[0].filename(), "frame102.png");
+  EXPECT_NE(found.no_green_why[0].find("far from the other frames'"), std::string::npos)
+      << found.no_green_why[0];
+  EXPECT_NEAR(found.green.hue, 81.0 / 166.0, 0.05);
+  EXPECT_LT(found.green.hue_max - found.green.hue_min, 0.05);
+}
+
 TEST_F(TapeCalibrationTest, RefusesTooFewFramesShowingATape) {
   writeSyntheticFrames(kTealBgr, 6, false);  // the strip nowhere
   try {

@@ -51,7 +51,7 @@ const ConfigKey<Robot> kRobotKeys[] = {
 using Detector = controller::vision::DetectorParams;
 const ConfigKey<Detector> kDetectorKeys[] = {
     {"floor_red_level", &Detector::floor_red_level, {1, 255}, "8-bit level",
-     "The floor's red in the light the map's tape colours are given for."},
+     "The floor's red in the light the tape colours (the map's, or *_tape_*_level) are given for."},
     {"floor_green_level", &Detector::floor_green_level, {1, 255}, "8-bit level",
      "The floor's green, likewise."},
     {"floor_blue_level", &Detector::floor_blue_level, {1, 255}, "8-bit level",

@@ -503,6 +503,14 @@ const ConfigKey<SceneRanges> kSceneRealismKeys[] = {
     {"robot_shadow_darkness_min", &SceneRanges::robot_shadow_darkness_min, {0, 0.95}, "",
      "... and the robot's own shadow."},
     {"robot_shadow_darkness_max", &SceneRanges::robot_shadow_darkness_max, {0, 0.95}, "", ""},
+    {"lamp_aim_offset_max_mm", &SceneRanges::lamp_aim_offset_max_mm, {0, 2000}, "mm",
+     "The lamp's floor aim point is off the nominal one by up to this, along and across the "
+     "station's axis."},
+    {"lamp_height_offset_max_mm", &SceneRanges::lamp_height_offset_max_mm, {0, 1000}, "mm",
+     "The lamp stands up to this higher or lower than its nominal 1.2 m."},
+    {"lamp_power_scale_min", &SceneRanges::lamp_power_scale_min, {0, 3}, "",
+     "The lamp's power (its light) scaled by this."},
+    {"lamp_power_scale_max", &SceneRanges::lamp_power_scale_max, {0, 3}, "", ""},
 };
 
 // clang-format on
@@ -628,7 +636,8 @@ std::vector<ConfigSection> buildSections() {
        {"strip_gap_min_mm", "strip_gap_max_mm"},
        {"strip_gap_position_min", "strip_gap_position_max"},
        {"furniture_shadow_darkness_min", "furniture_shadow_darkness_max"},
-       {"robot_shadow_darkness_min", "robot_shadow_darkness_max"}}));
+       {"robot_shadow_darkness_min", "robot_shadow_darkness_max"},
+       {"lamp_power_scale_min", "lamp_power_scale_max"}}));
   return sections;
 }
 

@@ -35,17 +35,18 @@ bool sameFloorLight(const Lighting& a, const Lighting& b) {
 }
 
 FloorLightField buildFloorLightField(const world::LabMap& map, const Lighting& lighting,
-                                     double furniture_shadow_darkness) {
+                                     const SceneRealism& realism) {
   FloorLightField field;
   const FloorBounds bounds = labBounds(map);
   const double width_mm = bounds.max.x_mm - bounds.min.x_mm;
   const double height_mm = bounds.max.y_mm - bounds.min.y_mm;
-  const std::vector<FurnitureShadow> furniture = furnitureShadows(map, furniture_shadow_darkness);
+  const std::vector<FurnitureShadow> furniture =
+      furnitureShadows(map, realism.furniture_shadow_darkness);
   if ((!spotOn(lighting) && !shadowsOn(lighting) && furniture.empty()) || width_mm <= 0.0 ||
       height_mm <= 0.0) {
     return field;
   }
-  const SpotLamp lamp = spotLamp(map, lighting);
+  const SpotLamp lamp = spotLamp(map, lighting, realism);
   const std::vector<ShadowPatch> patches =
       shadowsOn(lighting) ? shadowPatches(map, lighting) : std::vector<ShadowPatch>{};
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "speedy/render/lighting.hpp"
+#include "speedy/render/scene_realism.hpp"
 #include "speedy/world/lab_map.hpp"
 
 namespace speedy::render {
@@ -49,11 +50,11 @@ struct FloorLightField {
   bool empty() const { return indices.empty(); }
 };
 
-// The field of `lighting`'s spot and shadows, and of the furniture shadows of darkness
-// `furniture_shadow_darkness` (SceneRealism), over `map`'s bounds; empty when none is on or the
-// map has no bounds. Factors are clamped to 0..2.
+// The field of `lighting`'s spot and shadows over `map`'s bounds, with the scene's furniture
+// shadows and its lamp as it stands (SceneRealism::furniture_shadow_darkness, lamp_*); empty when
+// none is on or the map has no bounds. Factors are clamped to 0..2.
 FloorLightField buildFloorLightField(const world::LabMap& map, const Lighting& lighting,
-                                     double furniture_shadow_darkness = 0.0);
+                                     const SceneRealism& realism = {});
 
 // Whether two lightings give the same field (so a built field can be kept).
 bool sameFloorLight(const Lighting& a, const Lighting& b);

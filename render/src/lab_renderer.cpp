@@ -664,7 +664,7 @@ struct LabRenderer::Impl {
   // The lamp's highlight on the glossy floor, seen from the camera (Blinn-Phong), added over
   // the square around its peak where it is at least half a level.
   void drawHighlight(const Lighting& lighting) {
-    const double peak = realism.floor_gloss * lighting.spot_intensity;
+    const double peak = realism.floor_gloss * lighting.spot_intensity * realism.lamp_power_scale;
     if (peak <= 0.0) {
       return;
     }
@@ -744,7 +744,8 @@ struct LabRenderer::Impl {
     const double top_mm = camera.mount().height_mm;
     world::Point2 to{pose.x_mm - kRoomLightDirection[0] / kRoomLightDirection[2] * top_mm,
                      pose.y_mm - kRoomLightDirection[1] / kRoomLightDirection[2] * top_mm};
-    if (lighting.spot_intensity > 0.0 && lamp.position_mm[2] > top_mm + kMinLampAboveRobotMm) {
+    if (lighting.spot_intensity * realism.lamp_power_scale > 0.0 &&
+        lamp.position_mm[2] > top_mm + kMinLampAboveRobotMm) {
       const double stretch = lamp.position_mm[2] / (lamp.position_mm[2] - top_mm);
       to = {lamp.position_mm[0] + (pose.x_mm - lamp.position_mm[0]) * stretch,
             lamp.position_mm[1] + (pose.y_mm - lamp.position_mm[1]) * stretch};
@@ -775,8 +776,8 @@ struct LabRenderer::Impl {
     if (light_field_valid && sameFloorLight(light_field_lighting, lighting)) {
       return;
     }
-    light_field = buildFloorLightField(map, lighting, realism.furniture_shadow_darkness);
-    lamp = spotLamp(map, lighting);
+    light_field = buildFloorLightField(map, lighting, realism);
+    lamp = spotLamp(map, lighting, realism);
     glBindVertexArray(decal_vertex_array);
     // The array buffer binding is not the vertex array's: name it.
     glBindBuffer(GL_ARRAY_BUFFER, decal_vertex_buffer);

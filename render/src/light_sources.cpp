@@ -51,9 +51,13 @@ double distanceToBox(const world::OrientedBox& box, world::Point2 point) {
 
 }  // namespace
 
-SpotLamp spotLamp(const world::LabMap& map, const Lighting& lighting) {
+SpotLamp spotLamp(const world::LabMap& map, const Lighting& lighting, const SceneRealism& realism) {
+  // The nominal lamp and its aim point; then the lamp as it stands (the aim moved along and across
+  // the station's axis, the lamp's height changed).
   std::array<double, 3> lamp;
   std::array<double, 3> aim;
+  std::array<double, 2> along;   // unit, on the floor (SceneRealism::lamp_aim_along_mm)
+  std::array<double, 2> across;  // unit, on the floor (SceneRealism::lamp_aim_across_mm)
   if (map.dock) {
     const robot::Pose2D& contact = map.dock->contact_pose;
     const double c = std::cos(contact.heading_deg * kDegToRad);
@@ -66,24 +70,44 @@ SpotLamp spotLamp(const world::LabMap& map, const Lighting& lighting) {
     aim[0] = contact.x_mm - c * kLampAimAheadMm;
     aim[1] = contact.y_mm - s * kLampAimAheadMm;
     aim[2] = 0.0;
+    // Out from the station, and to the left of a robot driving in (heading c, s).
+    along = {-c, -s};
+    across = {-s, c};
   } else {
     const FloorBounds bounds = labBounds(map);
     lamp[0] = aim[0] = (bounds.min.x_mm + bounds.max.x_mm) / 2.0;
     lamp[1] = aim[1] = (bounds.min.y_mm + bounds.max.y_mm) / 2.0;
     lamp[2] = kLampHeightNoDockMm;
     aim[2] = 0.0;
+    along = {1.0, 0.0};
+    across = {0.0, 1.0};
   }
-  const double to_aim[3] = {aim[0] - lamp[0], aim[1] - lamp[1], aim[2] - lamp[2]};
-  const double distance_mm =
-      std::sqrt(to_aim[0] * to_aim[0] + to_aim[1] * to_aim[1] + to_aim[2] * to_aim[2]);
+  const auto distanceTo = [](const std::array<double, 3>& from, const std::array<double, 3>& to) {
+    const double d[3] = {to[0] - from[0], to[1] - from[1], to[2] - from[2]};
+    return std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  };
+  // The power: the nominal lamp's light at its aim point is spot_intensity (times the power
+  // scale), wherever the lamp really stands.
+  const double nominal_distance_mm = distanceTo(lamp, aim);
+  const double nominal_cos_incidence = lamp[2] / nominal_distance_mm;  // floor normal up
+  const double scale = lighting.spot_intensity * realism.lamp_power_scale * nominal_distance_mm *
+                       nominal_distance_mm / nominal_cos_incidence;
+  for (int i = 0; i < 2; ++i) {
+    aim[i] += along[i] * realism.lamp_aim_along_mm + across[i] * realism.lamp_aim_across_mm;
+  }
+  if (!map.dock) {
+    lamp[0] = aim[0];
+    lamp[1] = aim[1];
+  }
+  lamp[2] += realism.lamp_height_offset_mm;
+  const double distance_mm = distanceTo(lamp, aim);
   SpotLamp spot{};
   spot.tint = kLampTint;
   for (int i = 0; i < 3; ++i) {
     spot.position_mm[i] = lamp[i];
-    spot.direction[i] = to_aim[i] / distance_mm;
+    spot.direction[i] = (aim[i] - lamp[i]) / distance_mm;
   }
-  const double cos_incidence = lamp[2] / distance_mm;  // at the aim point, floor normal up
-  spot.scale = lighting.spot_intensity * distance_mm * distance_mm / cos_incidence;
+  spot.scale = scale;
   spot.cos_outer = std::cos(lighting.spot_cone_deg * kDegToRad);
   spot.cos_inner = std::cos(lighting.spot_cone_deg * kInnerConeShare * kDegToRad);
   return spot;

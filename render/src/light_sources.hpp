@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "speedy/render/lighting.hpp"
+#include "speedy/render/scene_realism.hpp"
 #include "speedy/world/lab_map.hpp"
 
 namespace speedy::render {
@@ -18,7 +19,8 @@ struct SpotLamp {
   std::array<double, 3> position_mm;
   std::array<double, 3> direction;  // unit, the cone's axis
   // Extra light on the floor = scale * cone(angle off the axis) * cos(incidence) / distance^2, as a
-  // multiple of the nominal light; the scale makes it Lighting::spot_intensity at the aim point.
+  // multiple of the nominal light; the scale makes it Lighting::spot_intensity at the aim point of
+  // the nominal lamp (times SceneRealism::lamp_power_scale).
   double scale;
   double cos_outer;  // cone edge: no light beyond
   double cos_inner;  // full strength inside this
@@ -26,8 +28,10 @@ struct SpotLamp {
   std::array<double, 3> tint;
 };
 
-// The lamp for `lighting` in `map` (see Lighting::spot_intensity for where it stands).
-SpotLamp spotLamp(const world::LabMap& map, const Lighting& lighting);
+// The lamp for `lighting` in `map` (see Lighting::spot_intensity for where it stands), moved and
+// of the power `realism` says (SceneRealism::lamp_*; the default is the nominal lamp).
+SpotLamp spotLamp(const world::LabMap& map, const Lighting& lighting,
+                  const SceneRealism& realism = {});
 
 // The lamp's extra light on the floor at `point`, per channel (0 where it does not reach).
 std::array<double, 3> spotLight(const SpotLamp& lamp, world::Point2 point);

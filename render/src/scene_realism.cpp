@@ -41,6 +41,12 @@ void validate(const TapeColorShift& shift, std::string_view tape) {
   requireIn(shift.value_scale, 0.0, 2.0, fmt::format("{}_color.value_scale", tape));
 }
 
+// What the renderer accepts for the lamp: its aim within 2 m of the nominal one, its height
+// within 1 m of the nominal 1.2 m (it stays above the floor), its power up to three times.
+constexpr double kMaxLampAimOffsetMm = 2000.0;
+constexpr double kMaxLampHeightOffsetMm = 1000.0;
+constexpr double kMaxLampPowerScale = 3.0;
+
 std::mt19937_64 streamFor(std::uint64_t seed, SceneRealismFactor factor) {
   return robot::makeRandomStream(seed, "scene-realism",
                                  static_cast<std::uint64_t>(std::countr_zero(factorBit(factor))));
@@ -126,7 +132,7 @@ std::string_view floorTextureName(FloorTexture texture) {
   return "flat";
 }
 
-const std::array<SceneRealismFactorName, 10> kSceneRealismFactorNames = {{
+const std::array<SceneRealismFactorName, 12> kSceneRealismFactorNames = {{
     {SceneRealismFactor::kFloorTexture, "floor_texture"},
     {SceneRealismFactor::kFloorGloss, "floor_gloss"},
     {SceneRealismFactor::kTapeColor, "tape_color"},
@@ -137,6 +143,8 @@ const std::array<SceneRealismFactorName, 10> kSceneRealismFactorNames = {{
     {SceneRealismFactor::kGreenRotation, "green_rotation"},
     {SceneRealismFactor::kFurnitureShadows, "furniture_shadows"},
     {SceneRealismFactor::kRobotShadow, "robot_shadow"},
+    {SceneRealismFactor::kLampPosition, "lamp_position"},
+    {SceneRealismFactor::kLampPower, "lamp_power"},
 }};
 
 bool isNominal(const SceneRealism& realism) {
@@ -147,7 +155,9 @@ bool isNominal(const SceneRealism& realism) {
          (realism.scuff_count == 0 || realism.scuff_strength == 0.0) &&
          realism.torn_corner_mm == 0.0 && realism.strip_gap_mm == 0.0 &&
          realism.tape_width_scale == 1.0 && realism.green_rotation_deg == 0.0 &&
-         realism.furniture_shadow_darkness == 0.0 && realism.robot_shadow_darkness == 0.0;
+         realism.furniture_shadow_darkness == 0.0 && realism.robot_shadow_darkness == 0.0 &&
+         realism.lamp_aim_along_mm == 0.0 && realism.lamp_aim_across_mm == 0.0 &&
+         realism.lamp_height_offset_mm == 0.0 && realism.lamp_power_scale == 1.0;
 }
 
 void validate(const SceneRealism& realism) {
@@ -173,6 +183,13 @@ void validate(const SceneRealism& realism) {
   requireIn(realism.green_rotation_deg, -45.0, 45.0, "green_rotation_deg");
   requireIn(realism.furniture_shadow_darkness, 0.0, 0.95, "furniture_shadow_darkness");
   requireIn(realism.robot_shadow_darkness, 0.0, 0.95, "robot_shadow_darkness");
+  requireIn(realism.lamp_aim_along_mm, -kMaxLampAimOffsetMm, kMaxLampAimOffsetMm,
+            "lamp_aim_along_mm");
+  requireIn(realism.lamp_aim_across_mm, -kMaxLampAimOffsetMm, kMaxLampAimOffsetMm,
+            "lamp_aim_across_mm");
+  requireIn(realism.lamp_height_offset_mm, -kMaxLampHeightOffsetMm, kMaxLampHeightOffsetMm,
+            "lamp_height_offset_mm");
+  requireIn(realism.lamp_power_scale, 0.0, kMaxLampPowerScale, "lamp_power_scale");
 }
 
 nlohmann::json toJson(const SceneRealism& realism) {
@@ -199,6 +216,10 @@ nlohmann::json toJson(const SceneRealism& realism) {
       {"green_rotation_deg", realism.green_rotation_deg},
       {"furniture_shadow_darkness", realism.furniture_shadow_darkness},
       {"robot_shadow_darkness", realism.robot_shadow_darkness},
+      {"lamp_aim_along_mm", realism.lamp_aim_along_mm},
+      {"lamp_aim_across_mm", realism.lamp_aim_across_mm},
+      {"lamp_height_offset_mm", realism.lamp_height_offset_mm},
+      {"lamp_power_scale", realism.lamp_power_scale},
   };
 }
 
@@ -263,6 +284,14 @@ SceneRealism sceneRealismFromJson(const nlohmann::json& json) {
       realism.furniture_shadow_darkness = numberAt(value, key);
     } else if (key == "robot_shadow_darkness") {
       realism.robot_shadow_darkness = numberAt(value, key);
+    } else if (key == "lamp_aim_along_mm") {
+      realism.lamp_aim_along_mm = numberAt(value, key);
+    } else if (key == "lamp_aim_across_mm") {
+      realism.lamp_aim_across_mm = numberAt(value, key);
+    } else if (key == "lamp_height_offset_mm") {
+      realism.lamp_height_offset_mm = numberAt(value, key);
+    } else if (key == "lamp_power_scale") {
+      realism.lamp_power_scale = numberAt(value, key);
     } else {
       throw std::invalid_argument(fmt::format("scene realism: unknown key {}", key));
     }
@@ -297,6 +326,12 @@ void validate(const SceneRealismRanges& ranges) {
                0.95, "furniture_shadow_darkness");
   requireRange(ranges.robot_shadow_darkness_min, ranges.robot_shadow_darkness_max, 0.0, 0.95,
                "robot_shadow_darkness");
+  requireRange(0.0, ranges.lamp_aim_offset_max_mm, 0.0, kMaxLampAimOffsetMm,
+               "lamp_aim_offset (max)");
+  requireRange(0.0, ranges.lamp_height_offset_max_mm, 0.0, kMaxLampHeightOffsetMm,
+               "lamp_height_offset (max)");
+  requireRange(ranges.lamp_power_scale_min, ranges.lamp_power_scale_max, 0.0, kMaxLampPowerScale,
+               "lamp_power_scale");
 }
 
 SceneRealism sampleSceneRealism(const SceneRealismRanges& ranges, std::uint64_t seed,
@@ -363,6 +398,20 @@ SceneRealism sampleSceneRealism(const SceneRealismRanges& ranges, std::uint64_t 
     std::mt19937_64 random = streamFor(seed, SceneRealismFactor::kRobotShadow);
     realism.robot_shadow_darkness =
         uniform(random, ranges.robot_shadow_darkness_min, ranges.robot_shadow_darkness_max);
+  }
+  if (on(SceneRealismFactor::kLampPosition)) {
+    std::mt19937_64 random = streamFor(seed, SceneRealismFactor::kLampPosition);
+    realism.lamp_aim_along_mm =
+        uniform(random, -ranges.lamp_aim_offset_max_mm, ranges.lamp_aim_offset_max_mm);
+    realism.lamp_aim_across_mm =
+        uniform(random, -ranges.lamp_aim_offset_max_mm, ranges.lamp_aim_offset_max_mm);
+    realism.lamp_height_offset_mm =
+        uniform(random, -ranges.lamp_height_offset_max_mm, ranges.lamp_height_offset_max_mm);
+  }
+  if (on(SceneRealismFactor::kLampPower)) {
+    std::mt19937_64 random = streamFor(seed, SceneRealismFactor::kLampPower);
+    realism.lamp_power_scale =
+        uniform(random, ranges.lamp_power_scale_min, ranges.lamp_power_scale_max);
   }
   return realism;
 }

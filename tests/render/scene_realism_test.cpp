@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "../../render/src/light_sources.hpp"
 #include "../../render/src/scene_mesh.hpp"
 #include "render_test_support.hpp"
 #include "speedy/render/lab_renderer.hpp"
@@ -114,6 +115,14 @@ TEST(SceneRealismSampler, EachFactorAloneDrawsWhatItDrawsAmongAllTheOthers) {
         case SceneRealismFactor::kRobotShadow:
           expected.robot_shadow_darkness = all.robot_shadow_darkness;
           break;
+        case SceneRealismFactor::kLampPosition:
+          expected.lamp_aim_along_mm = all.lamp_aim_along_mm;
+          expected.lamp_aim_across_mm = all.lamp_aim_across_mm;
+          expected.lamp_height_offset_mm = all.lamp_height_offset_mm;
+          break;
+        case SceneRealismFactor::kLampPower:
+          expected.lamp_power_scale = all.lamp_power_scale;
+          break;
       }
       EXPECT_TRUE(alone == expected) << entry.name << " seed " << seed;
     }
@@ -137,6 +146,11 @@ TEST(SceneRealismSampler, DrawsStayWithinTheirRanges) {
     EXPECT_LE(r.strip_gap_position, ranges.strip_gap_position_max);
     EXPECT_GE(r.robot_shadow_darkness, ranges.robot_shadow_darkness_min);
     EXPECT_LE(r.robot_shadow_darkness, ranges.robot_shadow_darkness_max);
+    EXPECT_LE(std::abs(r.lamp_aim_along_mm), ranges.lamp_aim_offset_max_mm);
+    EXPECT_LE(std::abs(r.lamp_aim_across_mm), ranges.lamp_aim_offset_max_mm);
+    EXPECT_LE(std::abs(r.lamp_height_offset_mm), ranges.lamp_height_offset_max_mm);
+    EXPECT_GE(r.lamp_power_scale, ranges.lamp_power_scale_min);
+    EXPECT_LE(r.lamp_power_scale, ranges.lamp_power_scale_max);
     EXPECT_NO_THROW(validate(r));
   }
 }
@@ -514,6 +528,76 @@ TEST(SceneRealismRender, TheRobotsShadowFromTheLampFallsAheadWhenItFacesAwayFrom
   // Facing the lamp, the shadow falls behind the robot, out of view.
   const robot::Pose2D facing{kGreenCenterX + 600.0, 2000.0, 90.0};
   EXPECT_FALSE(differ(renderImage(renderer, facing, lamp), renderImage(plain, facing, lamp)));
+}
+
+// --- The lamp's position and power -------------------------------------------------------------
+
+TEST(SceneRealismLamp, TheNominalLampIsTheLampOfTheLightingAlone) {
+  const world::LabMap map = testlab::testLab();
+  const Lighting lighting = parseLighting("spot_intensity=0.6,spot_cone_deg=30");
+  const SpotLamp alone = spotLamp(map, lighting);
+  const SpotLamp nominal = spotLamp(map, lighting, SceneRealism{});
+  EXPECT_EQ(alone.position_mm, nominal.position_mm);
+  EXPECT_EQ(alone.direction, nominal.direction);
+  EXPECT_EQ(alone.scale, nominal.scale);
+}
+
+TEST(SceneRealismLamp, TheLampAimsWhereItIsMovedAndItsPowerScalesItsLight) {
+  const world::LabMap map = testlab::testLab();
+  const Lighting lighting = parseLighting("spot_intensity=0.6,spot_cone_deg=30");
+  const SpotLamp nominal = spotLamp(map, lighting);
+  SceneRealism moved;
+  moved.lamp_aim_along_mm = 250.0;
+  moved.lamp_aim_across_mm = -150.0;
+  moved.lamp_height_offset_mm = 200.0;
+  const SpotLamp lamp = spotLamp(map, lighting, moved);
+  EXPECT_DOUBLE_EQ(lamp.position_mm[2], nominal.position_mm[2] + 200.0);
+  // The test lab's station faces +y (the robot docks heading 90 deg): "along", out from the
+  // station, is -y; "across", to the left of a robot driving in, is -x.
+  const double nominal_aim_x =
+      nominal.position_mm[0] - nominal.direction[0] / nominal.direction[2] * nominal.position_mm[2];
+  const double nominal_aim_y =
+      nominal.position_mm[1] - nominal.direction[1] / nominal.direction[2] * nominal.position_mm[2];
+  const double aim_x =
+      lamp.position_mm[0] - lamp.direction[0] / lamp.direction[2] * lamp.position_mm[2];
+  const double aim_y =
+      lamp.position_mm[1] - lamp.direction[1] / lamp.direction[2] * lamp.position_mm[2];
+  EXPECT_NEAR(aim_x, nominal_aim_x + 150.0, 1e-6);
+  EXPECT_NEAR(aim_y, nominal_aim_y - 250.0, 1e-6);
+  // The same lamp higher and farther: weaker at its own aim point than the nominal lamp at its.
+  EXPECT_LT(spotLight(lamp, {aim_x, aim_y})[0],
+            spotLight(nominal, {nominal_aim_x, nominal_aim_y})[0]);
+  EXPECT_NEAR(spotLight(nominal, {nominal_aim_x, nominal_aim_y})[0], 0.6, 1e-9);
+  // Power: every point's light scaled.
+  SceneRealism strong;
+  strong.lamp_power_scale = 1.3;
+  const SpotLamp brighter = spotLamp(map, lighting, strong);
+  for (const world::Point2 point : {world::Point2{nominal_aim_x, nominal_aim_y},
+                                    world::Point2{nominal_aim_x + 300.0, nominal_aim_y - 200.0}}) {
+    EXPECT_NEAR(spotLight(brighter, point)[1], 1.3 * spotLight(nominal, point)[1], 1e-12);
+  }
+}
+
+TEST(SceneRealismRender, TheLampsPositionAndPowerChangeItsPoolAndNothingWithoutTheLamp) {
+  SceneRealism moved;
+  moved.lamp_aim_along_mm = 300.0;
+  moved.lamp_aim_across_mm = 300.0;
+  SceneRealism strong;
+  strong.lamp_power_scale = 1.4;
+  LabRenderer moved_renderer(testlab::testLab(), {}, moved);
+  LabRenderer strong_renderer(testlab::testLab(), {}, strong);
+  LabRenderer plain(testlab::testLab());
+  // Facing the station and its lamp, 2 m before the contacts: the pool is in view.
+  const robot::Pose2D pose{kGreenCenterX + 300.0, 1850.0, 90.0};
+  const Lighting lamp = parseLighting("spot_intensity=0.4");
+  EXPECT_FALSE(differ(renderImage(moved_renderer, pose), renderImage(plain, pose)));
+  EXPECT_FALSE(differ(renderImage(strong_renderer, pose), renderImage(plain, pose)));
+  const cv::Mat reference = renderImage(plain, pose, lamp);
+  EXPECT_TRUE(differ(renderImage(moved_renderer, pose, lamp), reference));
+  const auto [darker, brighter] =
+      darkerAndBrighter(renderImage(strong_renderer, pose, lamp), reference);
+  EXPECT_GT(brighter, 2000);
+  EXPECT_EQ(darker, 0);
 }
 
 }  // namespace

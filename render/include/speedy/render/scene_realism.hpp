@@ -31,6 +31,12 @@
 //   to the camera's height) to where its top's shadow falls: from the lamp when it is on, else
 //   from the room's light (then it falls short of the camera's view). It takes the same share of
 //   all the light there (a simplification: the lamp's shadow should take only the lamp's).
+// - The lamp's position and power: the lamp behind the station (Lighting::spot_intensity,
+//   lighting.hpp) aimed at a floor point moved along and across the station's axis, standing
+//   higher or lower, and brighter or dimmer. Its power is what moves with it: spot_intensity is the
+//   light at the nominal aim point of the nominal lamp, so a lamp moved up or away lights its pool
+//   more weakly (inverse square, cosine of incidence) and a scaled power scales all of its light
+//   and its highlight. No lamp (spot_intensity 0), no change.
 
 #include <array>
 #include <cstdint>
@@ -90,6 +96,14 @@ struct SceneRealism {
   // Shadows: darkness in the core (0: none, 0.9: 90 % of the light removed).
   double furniture_shadow_darkness = 0.0;
   double robot_shadow_darkness = 0.0;
+  // The lamp: its floor aim point moved along the station's axis (positive: farther out from the
+  // station, away from the contacts) and across it (positive: to the left of a robot driving into
+  // the station); on a map without a station, along the map's x and y (the lamp hangs above its
+  // aim point). Its height changed, and its power scaled.
+  double lamp_aim_along_mm = 0.0;
+  double lamp_aim_across_mm = 0.0;
+  double lamp_height_offset_mm = 0.0;
+  double lamp_power_scale = 1.0;
 
   bool operator==(const SceneRealism&) const = default;
 };
@@ -158,6 +172,15 @@ struct SceneRealismRanges {
   double furniture_shadow_darkness_max = 0.5;
   double robot_shadow_darkness_min = 0.15;
   double robot_shadow_darkness_max = 0.5;
+  // Assumed: a floor lamp put back by hand after cleaning, turned a little, or a desk lamp on a
+  // shelf of another height: its aim up to 300 mm off along and across, its head 200 mm higher or
+  // lower (the nominal lamp stands 1.2 m high).
+  double lamp_aim_offset_max_mm = 300.0;
+  double lamp_height_offset_max_mm = 200.0;
+  // Assumed: another bulb, or an aged one (a 40 W incandescent bulb gives about half the light of
+  // a 60 W one: some 400 against 800 lumens in makers' tables).
+  double lamp_power_scale_min = 0.6;
+  double lamp_power_scale_max = 1.4;
 };
 
 // Throws std::invalid_argument naming the field when a range is reversed or out of what the
@@ -176,10 +199,12 @@ enum class SceneRealismFactor : std::uint32_t {
   kGreenRotation = 1u << 7,
   kFurnitureShadows = 1u << 8,
   kRobotShadow = 1u << 9,
+  kLampPosition = 1u << 10,
+  kLampPower = 1u << 11,
 };
 using SceneRealismFactors = std::uint32_t;
 inline constexpr SceneRealismFactors kNoSceneRealismFactors = 0;
-inline constexpr SceneRealismFactors kAllSceneRealismFactors = 0x3ffu;
+inline constexpr SceneRealismFactors kAllSceneRealismFactors = 0xfffu;
 
 constexpr SceneRealismFactors factorBit(SceneRealismFactor factor) {
   return static_cast<SceneRealismFactors>(factor);
@@ -191,7 +216,7 @@ struct SceneRealismFactorName {
   SceneRealismFactor factor;
   std::string_view name;
 };
-extern const std::array<SceneRealismFactorName, 10> kSceneRealismFactorNames;
+extern const std::array<SceneRealismFactorName, 12> kSceneRealismFactorNames;
 
 // One trial's values of the factors in `factors`, drawn from `ranges`; the others off. Each
 // factor draws from its own stream (robot::makeRandomStream(seed, "scene-realism", bit index)), so

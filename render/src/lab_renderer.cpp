@@ -282,6 +282,31 @@ robot::CameraModel pinholeRendering(const robot::CameraModel& camera) {
   return robot::CameraModel({pinhole, robot::LensDistortion{}, camera.mount()});
 }
 
+// The convex hull of `points` (Andrew's monotone chain), counter-clockwise, without collinear
+// corners.
+std::vector<Eigen::Vector2d> convexHull(std::vector<Eigen::Vector2d> points) {
+  std::sort(points.begin(), points.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  if (points.size() < 3) return points;
+  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a,
+                        const Eigen::Vector2d& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  std::vector<Eigen::Vector2d> hull(2 * points.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], points[i]) <= 0.0) --k;
+    hull[k++] = points[i];
+  }
+  for (std::size_t i = points.size() - 1, lower = k + 1; i > 0; --i) {
+    while (k >= lower && cross(hull[k - 2], hull[k - 1], points[i - 1]) <= 0.0) --k;
+    hull[k++] = points[i - 1];
+  }
+  hull.resize(k - 1);
+  return hull;
+}
+
 }  // namespace
 
 struct LabRenderer::Impl {
@@ -315,13 +340,23 @@ struct LabRenderer::Impl {
   FloorLightField light_field;
   bool light_field_valid = false;
   Lighting light_field_lighting;  // what light_field was built for
+  // This frame's ranges of light_field's index buffer in view (capacity kept between frames).
+  std::vector<GLsizei> light_field_counts;
+  std::vector<const void*> light_field_offsets;
   // A circle on the floor containing everything the rendered frame can see (the view is the
   // pyramid from the camera down to the floor's view footprint), centred at view_center_robot_mm
   // in the robot frame; radius +infinity when the view reaches the horizon.
   Eigen::Vector2d view_center_robot_mm = Eigen::Vector2d::Zero();
   double view_radius_mm = 0.0;
   double view_center_mm[2] = {};  // this frame's, in the map frame
-  cv::Mat pixel_area_mm2;         // CV_64FC1: the floor each image pixel covers
+  // Tighter than the circle: the view pyramid seen from above is the convex hull of the lens's
+  // floor point and the view's floor footprint (every ray runs down to the floor), counter-
+  // clockwise in the robot frame; empty when the view reaches the horizon. This frame's hull in
+  // the map frame: its corners and each edge's outward unit normal.
+  std::vector<Eigen::Vector2d> view_hull_robot_mm;
+  std::vector<Eigen::Vector2d> view_hull_mm;
+  std::vector<Eigen::Vector2d> view_hull_normals;
+  cv::Mat pixel_area_mm2;  // CV_64FC1: the floor each image pixel covers
   double green_area_mm2 = 0.0;
   cv::Mat read_back_bgra;  // CV_8UC4, reused
   cv::Mat pinhole_bgr;     // the frame before the lens, with distortion only
@@ -572,6 +607,26 @@ struct LabRenderer::Impl {
     for (const Eigen::Vector2d& point : points) {
       view_radius_mm = std::max(view_radius_mm, (point - view_center_robot_mm).norm());
     }
+    view_hull_robot_mm = convexHull(points);
+  }
+
+  // Whether a disc of `radius_mm` about `center` may meet the view: within the bounding circle
+  // and within `radius_mm` of every edge line of the view's hull (a superset of the discs that
+  // meet the hull, so nothing in view is ever left out).
+  bool mayBeInView(double center_x_mm, double center_y_mm, double radius_mm) const {
+    if (std::hypot(center_x_mm - view_center_mm[0], center_y_mm - view_center_mm[1]) >
+        view_radius_mm + radius_mm) {
+      return false;
+    }
+    for (std::size_t i = 0; i < view_hull_mm.size(); ++i) {
+      const Eigen::Vector2d& corner = view_hull_mm[i];
+      const Eigen::Vector2d& normal = view_hull_normals[i];
+      if (normal.x() * (center_x_mm - corner.x()) + normal.y() * (center_y_mm - corner.y()) >
+          radius_mm) {
+        return false;
+      }
+    }
+    return true;
   }
 
   // For a distorting lens: each image pixel's position in the pinhole frame.
@@ -609,6 +664,17 @@ struct LabRenderer::Impl {
             .head<2>();
     view_center_mm[0] = view_center.x();
     view_center_mm[1] = view_center.y();
+    view_hull_mm.clear();
+    view_hull_normals.clear();
+    for (const Eigen::Vector2d& corner : view_hull_robot_mm) {
+      view_hull_mm.push_back(
+          (world_from_robot * Eigen::Vector3d(corner.x(), corner.y(), 0.0)).head<2>());
+    }
+    for (std::size_t i = 0; i < view_hull_mm.size(); ++i) {
+      const Eigen::Vector2d edge = view_hull_mm[(i + 1) % view_hull_mm.size()] - view_hull_mm[i];
+      // Counter-clockwise: the outside is to the right of each edge.
+      view_hull_normals.push_back(Eigen::Vector2d(edge.y(), -edge.x()).normalized());
+    }
     const Eigen::Matrix4f clip =
         (robot::glClipFromCamera(pinhole.intrinsics(), kNearClipMm, kFarClipMm) *
          world_from_camera.inverse().matrix())
@@ -621,9 +687,7 @@ struct LabRenderer::Impl {
     visible_first.clear();
     visible_count.clear();
     for (const SceneObject& object : scene_objects) {
-      const double distance_mm = std::hypot(object.center.x_mm - view_center_mm[0],
-                                            object.center.y_mm - view_center_mm[1]);
-      if (distance_mm <= view_radius_mm + object.radius_mm) {
+      if (mayBeInView(object.center.x_mm, object.center.y_mm, object.radius_mm)) {
         visible_first.push_back(object.first_vertex);
         visible_count.push_back(object.vertex_count);
       }
@@ -800,22 +864,42 @@ struct LabRenderer::Impl {
     if (light_field.empty()) {
       return;
     }
+    // The tiles that may meet the view, consecutive ones in the index buffer merged into one
+    // range, drawn in one call: the same triangles in the same order as a call per tile.
     const double center_x = view_center_mm[0];
     const double center_y = view_center_mm[1];
+    light_field_counts.clear();
+    light_field_offsets.clear();
+    std::uint32_t range_end = 0;
+    for (const FloorLightField::Tile& tile : light_field.tiles) {
+      const double dx = std::max({tile.min.x_mm - center_x, 0.0, center_x - tile.max.x_mm});
+      const double dy = std::max({tile.min.y_mm - center_y, 0.0, center_y - tile.max.y_mm});
+      if (std::hypot(dx, dy) > view_radius_mm ||
+          !mayBeInView(
+              (tile.min.x_mm + tile.max.x_mm) / 2.0, (tile.min.y_mm + tile.max.y_mm) / 2.0,
+              std::hypot(tile.max.x_mm - tile.min.x_mm, tile.max.y_mm - tile.min.y_mm) / 2.0)) {
+        continue;
+      }
+      if (!light_field_counts.empty() && tile.first_index == range_end) {
+        light_field_counts.back() += static_cast<GLsizei>(tile.index_count);
+      } else {
+        light_field_counts.push_back(static_cast<GLsizei>(tile.index_count));
+        light_field_offsets.push_back(
+            reinterpret_cast<const void*>(tile.first_index * sizeof(std::uint32_t)));
+      }
+      range_end = tile.first_index + tile.index_count;
+    }
+    if (light_field_counts.empty()) {
+      return;
+    }
     glUseProgram(decal_program);
     glUniformMatrix4fv(decal_clip_from_world, 1, GL_FALSE, clip_from_world);
     glBindVertexArray(decal_vertex_array);
     glEnable(GL_BLEND);
     glDepthMask(GL_FALSE);
-    for (const FloorLightField::Tile& tile : light_field.tiles) {
-      const double dx = std::max({tile.min.x_mm - center_x, 0.0, center_x - tile.max.x_mm});
-      const double dy = std::max({tile.min.y_mm - center_y, 0.0, center_y - tile.max.y_mm});
-      if (std::hypot(dx, dy) > view_radius_mm) {
-        continue;
-      }
-      glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(tile.index_count), GL_UNSIGNED_INT,
-                     reinterpret_cast<const void*>(tile.first_index * sizeof(std::uint32_t)));
-    }
+    glMultiDrawElements(GL_TRIANGLES, light_field_counts.data(), GL_UNSIGNED_INT,
+                        light_field_offsets.data(),
+                        static_cast<GLsizei>(light_field_counts.size()));
     glDepthMask(GL_TRUE);
     glDisable(GL_BLEND);
     glBindVertexArray(scene_vertex_array);

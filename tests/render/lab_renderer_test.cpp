@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "../../render/src/scene_mesh.hpp"
 #include "render_test_support.hpp"
 
 namespace speedy::render {
@@ -229,6 +230,57 @@ TEST(LabRenderer, RendersTheDefaultLabMap) {
   cv::Scalar mean, stddev;
   cv::meanStdDev(output.image_bgr, mean, stddev);
   EXPECT_GT(stddev[0] + stddev[1] + stddev[2], 5.0);  // not a blank frame
+}
+
+TEST(LabRenderer, CullingNeverDropsAnObjectInView) {
+  // A floor strewn with small flat mats and low boxes, each an object of its own: from many poses,
+  // every one whose top centre projects into the image shows there (the renderer draws only the
+  // objects that may meet the view; a culling test too tight would leave floor in their place).
+  world::LabMap map;
+  map.source = "strewn";
+  map.min_pos = {0.0, 0.0};
+  map.max_pos = {4000.0, 4000.0};
+  for (int ix = 0; ix < 40; ++ix) {
+    for (int iy = 0; iy < 40; ++iy) {
+      world::Distractor item;
+      item.footprint = {{50.0 + ix * 100.0, 50.0 + iy * 100.0}, 0.0, 40.0, 40.0};
+      item.height_mm = (ix + iy) % 3 == 0 ? 150.0 : 0.0;
+      item.color =
+          item.height_mm > 0.0 ? world::RgbColor{0, 255, 255} : world::RgbColor{255, 0, 255};
+      map.distractors.push_back(item);
+    }
+  }
+  LabRenderer renderer(map);
+  const robot::CameraModel& camera = renderer.camera();
+  const world::RgbColor floor = scene_style::kFloorColor;
+  int checked = 0;
+  for (int k = 0; k < 24; ++k) {
+    const robot::Pose2D pose{1200.0 + 70.0 * k, 900.0 + 55.0 * k, 15.0 * k + 3.0};
+    const cv::Mat image = renderer.render(pose, Lighting{}, 0, false).image_bgr;
+    const double heading_rad = pose.heading_deg * std::numbers::pi / 180.0;
+    const Eigen::Isometry3d camera_from_robot = camera.robotFromCamera().inverse();
+    for (const world::Distractor& item : map.distractors) {
+      const double dx = item.footprint.center.x_mm - pose.x_mm;
+      const double dy = item.footprint.center.y_mm - pose.y_mm;
+      const Eigen::Vector3d in_robot(std::cos(heading_rad) * dx + std::sin(heading_rad) * dy,
+                                     -std::sin(heading_rad) * dx + std::cos(heading_rad) * dy,
+                                     item.height_mm);
+      const Eigen::Vector3d in_camera = camera_from_robot * in_robot;
+      if (in_camera.z() <= 0.0) continue;
+      const Eigen::Vector2d pixel = camera.pixelFromNormalised(in_camera.head<2>() / in_camera.z());
+      const int u = static_cast<int>(std::lround(pixel.x()));
+      const int v = static_cast<int>(std::lround(pixel.y()));
+      if (u < 2 || v < 2 || u >= image.cols - 2 || v >= image.rows - 2) continue;
+      const cv::Vec3b bgr = image.at<cv::Vec3b>(v, u);
+      const bool is_floor =
+          std::abs(bgr[0] - floor.b) + std::abs(bgr[1] - floor.g) + std::abs(bgr[2] - floor.r) <= 6;
+      EXPECT_FALSE(is_floor) << "pose " << k << ": the item at " << item.footprint.center.x_mm
+                             << ", " << item.footprint.center.y_mm << " is missing at pixel " << u
+                             << ", " << v;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 500);
 }
 
 }  // namespace

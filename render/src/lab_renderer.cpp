@@ -374,6 +374,7 @@ struct LabRenderer::Impl {
   GLint highlight_lamp_axis = -1;
   GLint highlight_lamp_cone = -1;
   GLint highlight_specular = -1;
+  GLint highlight_shininess = -1;
   GLuint square_vertex_array = 0;  // a unit square (-1..1), for the highlight and the shadow
   GLuint square_vertex_buffer = 0;
   GLuint robot_shadow_program = 0;
@@ -383,6 +384,7 @@ struct LabRenderer::Impl {
   GLint robot_shadow_from = -1;
   GLint robot_shadow_to = -1;
   GLint robot_shadow_penumbra = -1;
+  GLint robot_shadow_darkness_uniform = -1;
   SpotLamp lamp{};                 // the light field's lighting's lamp
   double camera_world_mm[3] = {};  // this frame's lens position, map frame
 
@@ -447,19 +449,27 @@ struct LabRenderer::Impl {
     read_back_bgra.create(height_px, width_px, CV_8UC4);
   }
 
-  void uploadScene() {
+  // The scene of `map` with `realism` into the scene's vertex buffer; the light field is rebuilt
+  // at the next frame that needs it.
+  void uploadSceneMesh() {
     const SceneMesh mesh = buildSceneMesh(map, realism);
     const std::vector<SceneVertex>& vertices = mesh.vertices;
     scene_objects = mesh.objects;
     green_area_mm2 = mesh.green_area_mm2;
     visible_first.reserve(scene_objects.size());
     visible_count.reserve(scene_objects.size());
+    glBindVertexArray(scene_vertex_array);
+    glBindBuffer(GL_ARRAY_BUFFER, scene_vertex_buffer);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(SceneVertex)),
+                 vertices.data(), GL_STATIC_DRAW);
+    light_field_valid = false;
+  }
+
+  void createBuffers() {
     glGenVertexArrays(1, &scene_vertex_array);
     glBindVertexArray(scene_vertex_array);
     glGenBuffers(1, &scene_vertex_buffer);
     glBindBuffer(GL_ARRAY_BUFFER, scene_vertex_buffer);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(SceneVertex)),
-                 vertices.data(), GL_STATIC_DRAW);
     const auto stride = static_cast<GLsizei>(sizeof(SceneVertex));
     auto attribute = [stride](GLuint location, GLint size, std::size_t offset) {
       glEnableVertexAttribArray(location);
@@ -487,17 +497,15 @@ struct LabRenderer::Impl {
         1, 3, GL_FLOAT, GL_FALSE, decal_stride,
         reinterpret_cast<const void*>(offsetof(FloorLightField::Vertex, half_factor)));
 
-    if (realism.floor_gloss > 0.0 || realism.robot_shadow_darkness > 0.0) {
-      const float square[] = {-1.0f, -1.0f, 1.0f, -1.0f, 1.0f,  1.0f,
-                              -1.0f, -1.0f, 1.0f, 1.0f,  -1.0f, 1.0f};
-      glGenVertexArrays(1, &square_vertex_array);
-      glBindVertexArray(square_vertex_array);
-      glGenBuffers(1, &square_vertex_buffer);
-      glBindBuffer(GL_ARRAY_BUFFER, square_vertex_buffer);
-      glBufferData(GL_ARRAY_BUFFER, sizeof(square), square, GL_STATIC_DRAW);
-      glEnableVertexAttribArray(0);
-      glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 2 * sizeof(float), nullptr);
-    }
+    const float square[] = {-1.0f, -1.0f, 1.0f, -1.0f, 1.0f,  1.0f,
+                            -1.0f, -1.0f, 1.0f, 1.0f,  -1.0f, 1.0f};
+    glGenVertexArrays(1, &square_vertex_array);
+    glBindVertexArray(square_vertex_array);
+    glGenBuffers(1, &square_vertex_buffer);
+    glBindBuffer(GL_ARRAY_BUFFER, square_vertex_buffer);
+    glBufferData(GL_ARRAY_BUFFER, sizeof(square), square, GL_STATIC_DRAW);
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 2 * sizeof(float), nullptr);
     glBindVertexArray(scene_vertex_array);
   }
 
@@ -523,7 +531,12 @@ struct LabRenderer::Impl {
     id_clip_from_world = glGetUniformLocation(id_program, "u_clip_from_world");
     decal_program = linkProgram("", kDecalVertexShader, kDecalFragmentShader);
     decal_clip_from_world = glGetUniformLocation(decal_program, "u_clip_from_world");
-    if (realism.floor_gloss > 0.0) {
+  }
+
+  // The programs of the scene's floor decals (compiled when a scene first needs them) and their
+  // uniforms that come from the scene.
+  void buildRealismPrograms() {
+    if (realism.floor_gloss > 0.0 && highlight_program == 0) {
       highlight_program = linkProgram("", kFloorDecalVertexShader, kHighlightFragmentShader);
       highlight_clip_from_world = glGetUniformLocation(highlight_program, "u_clip_from_world");
       highlight_min = glGetUniformLocation(highlight_program, "u_min_mm");
@@ -533,13 +546,16 @@ struct LabRenderer::Impl {
       highlight_lamp_axis = glGetUniformLocation(highlight_program, "u_lamp_axis");
       highlight_lamp_cone = glGetUniformLocation(highlight_program, "u_lamp_cone");
       highlight_specular = glGetUniformLocation(highlight_program, "u_specular");
+      highlight_shininess = glGetUniformLocation(highlight_program, "u_shininess");
       glUseProgram(highlight_program);
       glUniform1f(glGetUniformLocation(highlight_program, "u_z_mm"),
                   static_cast<float>(kLightFieldZMm));
-      glUniform1f(glGetUniformLocation(highlight_program, "u_shininess"),
-                  static_cast<float>(realism.floor_shininess));
     }
-    if (realism.robot_shadow_darkness > 0.0) {
+    if (highlight_program != 0) {
+      glUseProgram(highlight_program);
+      glUniform1f(highlight_shininess, static_cast<float>(realism.floor_shininess));
+    }
+    if (realism.robot_shadow_darkness > 0.0 && robot_shadow_program == 0) {
       robot_shadow_program = linkProgram("", kFloorDecalVertexShader, kRobotShadowFragmentShader);
       robot_shadow_clip_from_world =
           glGetUniformLocation(robot_shadow_program, "u_clip_from_world");
@@ -548,13 +564,16 @@ struct LabRenderer::Impl {
       robot_shadow_from = glGetUniformLocation(robot_shadow_program, "u_from_mm");
       robot_shadow_to = glGetUniformLocation(robot_shadow_program, "u_to_mm");
       robot_shadow_penumbra = glGetUniformLocation(robot_shadow_program, "u_penumbra_mm");
+      robot_shadow_darkness_uniform = glGetUniformLocation(robot_shadow_program, "u_darkness");
       glUseProgram(robot_shadow_program);
       glUniform1f(glGetUniformLocation(robot_shadow_program, "u_z_mm"),
                   static_cast<float>(kLightFieldZMm));
       glUniform1f(glGetUniformLocation(robot_shadow_program, "u_radius_mm"),
                   static_cast<float>(kRobotShadowRadiusMm));
-      glUniform1f(glGetUniformLocation(robot_shadow_program, "u_darkness"),
-                  static_cast<float>(realism.robot_shadow_darkness));
+    }
+    if (robot_shadow_program != 0) {
+      glUseProgram(robot_shadow_program);
+      glUniform1f(robot_shadow_darkness_uniform, static_cast<float>(realism.robot_shadow_darkness));
     }
   }
 
@@ -576,9 +595,33 @@ struct LabRenderer::Impl {
     }
   }
 
+  // What depends on the camera alone: the floor each pixel covers, the view, the lens's maps; the
+  // frame buffers when the image size changes (the context is already current then).
+  void applyCamera(const robot::CameraModel& model) {
+    camera = model;
+    pinhole = pinholeRendering(model);
+    if (context != nullptr &&
+        (model.intrinsics().width_px != width_px || model.intrinsics().height_px != height_px)) {
+      width_px = model.intrinsics().width_px;
+      height_px = model.intrinsics().height_px;
+      context_buffer.assign(static_cast<std::size_t>(width_px) * height_px * 4, 0);
+      if (!OSMesaMakeCurrent(context, context_buffer.data(), GL_UNSIGNED_BYTE, width_px,
+                             height_px)) {
+        throw RenderError(
+            fmt::format("OSMesa could not bind a {}x{} frame buffer", width_px, height_px));
+      }
+      read_back_bgra.create(height_px, width_px, CV_8UC4);
+      glViewport(0, 0, width_px, height_px);
+    }
+    pixel_area_mm2 = floorAreaPerPixel(camera);
+    computeViewFootprint();
+    computeLensMaps();
+  }
+
   // The view's bounding circle (see view_radius_mm), from the rays of the rendered frame's border:
   // its floor footprint, and the camera's own floor point (the pyramid's apex, seen from above).
   void computeViewFootprint() {
+    view_hull_robot_mm.clear();
     const robot::CameraIntrinsics& in = pinhole.intrinsics();
     std::vector<Eigen::Vector2d> points{pinhole.lensPositionMm().head<2>()};
     const auto add = [&](double u, double v) {
@@ -631,7 +674,11 @@ struct LabRenderer::Impl {
 
   // For a distorting lens: each image pixel's position in the pinhole frame.
   void computeLensMaps() {
-    if (camera.distortion().isZero()) return;
+    if (camera.distortion().isZero()) {
+      lens_map_x.release();
+      lens_map_y.release();
+      return;
+    }
     lens_map_x.create(height_px, width_px, CV_32FC1);
     lens_map_y.create(height_px, width_px, CV_32FC1);
     const robot::CameraIntrinsics& in = pinhole.intrinsics();
@@ -992,13 +1039,27 @@ struct LabRenderer::Impl {
 LabRenderer::LabRenderer(const world::LabMap& map, const robot::CameraModel& camera,
                          const SceneRealism& realism)
     : impl_((validate(realism), std::make_unique<Impl>(map, camera, realism))) {
-  impl_->pixel_area_mm2 = floorAreaPerPixel(camera);
-  impl_->computeViewFootprint();
-  impl_->computeLensMaps();
+  impl_->applyCamera(camera);
   impl_->createContext();
-  impl_->uploadScene();
+  impl_->createBuffers();
+  impl_->uploadSceneMesh();
   impl_->buildPrograms();
+  impl_->buildRealismPrograms();
   impl_->setUpState();
+}
+
+void LabRenderer::setCamera(const robot::CameraModel& camera) {
+  impl_->makeCurrent();
+  impl_->applyCamera(camera);
+}
+
+void LabRenderer::setScene(const SceneRealism& realism) {
+  validate(realism);
+  impl_->makeCurrent();
+  impl_->realism = realism;
+  impl_->uploadSceneMesh();
+  impl_->buildRealismPrograms();
+  glBindVertexArray(impl_->scene_vertex_array);
 }
 
 LabRenderer::~LabRenderer() = default;

@@ -600,5 +600,55 @@ TEST(SceneRealismRender, TheLampsPositionAndPowerChangeItsPoolAndNothingWithoutT
   EXPECT_EQ(darker, 0);
 }
 
+// --- Re-using one renderer ----------------------------------------------------------------------
+
+TEST(LabRendererReuse, ASceneOrCameraSetOnARendererRendersAsANewRendererWould) {
+  const world::LabMap map = testlab::testLab();
+  robot::CameraParams tilted;
+  tilted.mount.tilt_down_deg += 2.5;
+  tilted.mount.height_mm -= 12.0;
+  tilted.distortion.k1 = -0.2;
+  robot::CameraParams small;
+  small.intrinsics.width_px = 160;
+  small.intrinsics.height_px = 120;
+  small.intrinsics.fx_px /= 2.0;
+  small.intrinsics.fy_px /= 2.0;
+  small.intrinsics.cx_px = (160 - 1) / 2.0;
+  small.intrinsics.cy_px = (120 - 1) / 2.0;
+  const std::vector<robot::CameraModel> cameras = {robot::CameraModel{}, robot::CameraModel(tilted),
+                                                   robot::CameraModel(small), robot::CameraModel{}};
+  const std::vector<SceneRealism> scenes = {sampleSceneRealism({}, 11), SceneRealism{},
+                                            sampleSceneRealism({}, 12),
+                                            sampleSceneRealism({}, 13, kAllSceneRealismFactors)};
+  const std::vector<Lighting> lightings = {
+      Lighting{}, parseLighting("spot_intensity=0.6,shadow_count=3,noise_sigma=4,seed=2"),
+      parseLighting("spot_intensity=0.3,spot_cone_deg=40,blur_sigma_px=1")};
+  const std::vector<robot::Pose2D> poses = {{kGreenCenterX + 300.0, 1850.0, 90.0},
+                                            {kGreenCenterX, kGreenCenterY - 700.0, 88.0},
+                                            {kGreenCenterX + 600.0, 2000.0, -90.0}};
+  LabRenderer reused(map);
+  for (std::size_t k = 0; k < scenes.size(); ++k) {
+    reused.setScene(scenes[k]);
+    reused.setCamera(cameras[k]);
+    LabRenderer fresh(map, cameras[k], scenes[k]);
+    EXPECT_TRUE(reused.sceneRealism() == scenes[k]);
+    // The previous scene's last lighting first: what the renderer built for the lighting alone
+    // must not outlive the scene.
+    for (const Lighting& lighting : {lightings[1], lightings[0], lightings[2], lightings[1]}) {
+      for (const robot::Pose2D& pose : poses) {
+        const RenderOutput a = reused.render(pose, lighting, 3, true);
+        const RenderOutput b = fresh.render(pose, lighting, 3, true);
+        EXPECT_FALSE(differ(a.image_bgr, b.image_bgr)) << "scene " << k;
+        EXPECT_EQ(a.truth->green.pixels, b.truth->green.pixels) << "scene " << k;
+        EXPECT_EQ(a.truth->green.visible_fraction, b.truth->green.visible_fraction);
+        EXPECT_EQ(a.truth->yellow.pixels, b.truth->yellow.pixels) << "scene " << k;
+      }
+    }
+  }
+  SceneRealism bad;
+  bad.lamp_power_scale = 5.0;
+  EXPECT_THROW(reused.setScene(bad), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace speedy::render

@@ -61,6 +61,14 @@ class LabRenderer {
   LabRenderer(const LabRenderer&) = delete;
   LabRenderer& operator=(const LabRenderer&) = delete;
 
+  // Re-use this renderer (its OpenGL context and compiled shaders, the costly part of making one)
+  // for another camera, or another scene realism of the same map: it then renders bit for bit as
+  // a new LabRenderer(map(), camera(), sceneRealism()) would. setScene throws
+  // std::invalid_argument when `realism` does not validate(); setCamera throws RenderError when
+  // OSMesa cannot make a frame of the camera's image size.
+  void setCamera(const robot::CameraModel& camera);
+  void setScene(const SceneRealism& realism);
+
   // The view from the camera on a robot at `robot_pose` (the robot's true pose, map frame).
   // `frame_index` seeds the per-frame sensor noise. `want_truth` adds the ground truth (a second,
   // object-id pass: about as costly as the image). Throws std::invalid_argument when `lighting`

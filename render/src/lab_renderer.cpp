@@ -282,6 +282,31 @@ robot::CameraModel pinholeRendering(const robot::CameraModel& camera) {
   return robot::CameraModel({pinhole, robot::LensDistortion{}, camera.mount()});
 }
 
+// The convex hull of `points` (Andrew's monotone chain), counter-clockwise, without collinear
+// corners.
+std::vector<Eigen::Vector2d> convexHull(std::vector<Eigen::Vector2d> points) {
+  std::sort(points.begin(), points.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  if (points.size() < 3) return points;
+  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a,
+                        const Eigen::Vector2d& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  std::vector<Eigen::Vector2d> hull(2 * points.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], points[i]) <= 0.0) --k;
+    hull[k++] = points[i];
+  }
+  for (std::size_t i = points.size() - 1, lower = k + 1; i > 0; --i) {
+    while (k >= lower && cross(hull[k - 2], hull[k - 1], points[i - 1]) <= 0.0) --k;
+    hull[k++] = points[i - 1];
+  }
+  hull.resize(k - 1);
+  return hull;
+}
+
 }  // namespace
 
 struct LabRenderer::Impl {
@@ -315,13 +340,23 @@ struct LabRenderer::Impl {
   FloorLightField light_field;
   bool light_field_valid = false;
   Lighting light_field_lighting;  // what light_field was built for
+  // This frame's ranges of light_field's index buffer in view (capacity kept between frames).
+  std::vector<GLsizei> light_field_counts;
+  std::vector<const void*> light_field_offsets;
   // A circle on the floor containing everything the rendered frame can see (the view is the
   // pyramid from the camera down to the floor's view footprint), centred at view_center_robot_mm
   // in the robot frame; radius +infinity when the view reaches the horizon.
   Eigen::Vector2d view_center_robot_mm = Eigen::Vector2d::Zero();
   double view_radius_mm = 0.0;
   double view_center_mm[2] = {};  // this frame's, in the map frame
-  cv::Mat pixel_area_mm2;         // CV_64FC1: the floor each image pixel covers
+  // Tighter than the circle: the view pyramid seen from above is the convex hull of the lens's
+  // floor point and the view's floor footprint (every ray runs down to the floor), counter-
+  // clockwise in the robot frame; empty when the view reaches the horizon. This frame's hull in
+  // the map frame: its corners and each edge's outward unit normal.
+  std::vector<Eigen::Vector2d> view_hull_robot_mm;
+  std::vector<Eigen::Vector2d> view_hull_mm;
+  std::vector<Eigen::Vector2d> view_hull_normals;
+  cv::Mat pixel_area_mm2;  // CV_64FC1: the floor each image pixel covers
   double green_area_mm2 = 0.0;
   cv::Mat read_back_bgra;  // CV_8UC4, reused
   cv::Mat pinhole_bgr;     // the frame before the lens, with distortion only
@@ -339,6 +374,7 @@ struct LabRenderer::Impl {
   GLint highlight_lamp_axis = -1;
   GLint highlight_lamp_cone = -1;
   GLint highlight_specular = -1;
+  GLint highlight_shininess = -1;
   GLuint square_vertex_array = 0;  // a unit square (-1..1), for the highlight and the shadow
   GLuint square_vertex_buffer = 0;
   GLuint robot_shadow_program = 0;
@@ -348,6 +384,7 @@ struct LabRenderer::Impl {
   GLint robot_shadow_from = -1;
   GLint robot_shadow_to = -1;
   GLint robot_shadow_penumbra = -1;
+  GLint robot_shadow_darkness_uniform = -1;
   SpotLamp lamp{};                 // the light field's lighting's lamp
   double camera_world_mm[3] = {};  // this frame's lens position, map frame
 
@@ -412,19 +449,27 @@ struct LabRenderer::Impl {
     read_back_bgra.create(height_px, width_px, CV_8UC4);
   }
 
-  void uploadScene() {
+  // The scene of `map` with `realism` into the scene's vertex buffer; the light field is rebuilt
+  // at the next frame that needs it.
+  void uploadSceneMesh() {
     const SceneMesh mesh = buildSceneMesh(map, realism);
     const std::vector<SceneVertex>& vertices = mesh.vertices;
     scene_objects = mesh.objects;
     green_area_mm2 = mesh.green_area_mm2;
     visible_first.reserve(scene_objects.size());
     visible_count.reserve(scene_objects.size());
+    glBindVertexArray(scene_vertex_array);
+    glBindBuffer(GL_ARRAY_BUFFER, scene_vertex_buffer);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(SceneVertex)),
+                 vertices.data(), GL_STATIC_DRAW);
+    light_field_valid = false;
+  }
+
+  void createBuffers() {
     glGenVertexArrays(1, &scene_vertex_array);
     glBindVertexArray(scene_vertex_array);
     glGenBuffers(1, &scene_vertex_buffer);
     glBindBuffer(GL_ARRAY_BUFFER, scene_vertex_buffer);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(vertices.size() * sizeof(SceneVertex)),
-                 vertices.data(), GL_STATIC_DRAW);
     const auto stride = static_cast<GLsizei>(sizeof(SceneVertex));
     auto attribute = [stride](GLuint location, GLint size, std::size_t offset) {
       glEnableVertexAttribArray(location);
@@ -452,17 +497,15 @@ struct LabRenderer::Impl {
         1, 3, GL_FLOAT, GL_FALSE, decal_stride,
         reinterpret_cast<const void*>(offsetof(FloorLightField::Vertex, half_factor)));
 
-    if (realism.floor_gloss > 0.0 || realism.robot_shadow_darkness > 0.0) {
-      const float square[] = {-1.0f, -1.0f, 1.0f, -1.0f, 1.0f,  1.0f,
-                              -1.0f, -1.0f, 1.0f, 1.0f,  -1.0f, 1.0f};
-      glGenVertexArrays(1, &square_vertex_array);
-      glBindVertexArray(square_vertex_array);
-      glGenBuffers(1, &square_vertex_buffer);
-      glBindBuffer(GL_ARRAY_BUFFER, square_vertex_buffer);
-      glBufferData(GL_ARRAY_BUFFER, sizeof(square), square, GL_STATIC_DRAW);
-      glEnableVertexAttribArray(0);
-      glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 2 * sizeof(float), nullptr);
-    }
+    const float square[] = {-1.0f, -1.0f, 1.0f, -1.0f, 1.0f,  1.0f,
+                            -1.0f, -1.0f, 1.0f, 1.0f,  -1.0f, 1.0f};
+    glGenVertexArrays(1, &square_vertex_array);
+    glBindVertexArray(square_vertex_array);
+    glGenBuffers(1, &square_vertex_buffer);
+    glBindBuffer(GL_ARRAY_BUFFER, square_vertex_buffer);
+    glBufferData(GL_ARRAY_BUFFER, sizeof(square), square, GL_STATIC_DRAW);
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 2 * sizeof(float), nullptr);
     glBindVertexArray(scene_vertex_array);
   }
 
@@ -488,7 +531,12 @@ struct LabRenderer::Impl {
     id_clip_from_world = glGetUniformLocation(id_program, "u_clip_from_world");
     decal_program = linkProgram("", kDecalVertexShader, kDecalFragmentShader);
     decal_clip_from_world = glGetUniformLocation(decal_program, "u_clip_from_world");
-    if (realism.floor_gloss > 0.0) {
+  }
+
+  // The programs of the scene's floor decals (compiled when a scene first needs them) and their
+  // uniforms that come from the scene.
+  void buildRealismPrograms() {
+    if (realism.floor_gloss > 0.0 && highlight_program == 0) {
       highlight_program = linkProgram("", kFloorDecalVertexShader, kHighlightFragmentShader);
       highlight_clip_from_world = glGetUniformLocation(highlight_program, "u_clip_from_world");
       highlight_min = glGetUniformLocation(highlight_program, "u_min_mm");
@@ -498,13 +546,16 @@ struct LabRenderer::Impl {
       highlight_lamp_axis = glGetUniformLocation(highlight_program, "u_lamp_axis");
       highlight_lamp_cone = glGetUniformLocation(highlight_program, "u_lamp_cone");
       highlight_specular = glGetUniformLocation(highlight_program, "u_specular");
+      highlight_shininess = glGetUniformLocation(highlight_program, "u_shininess");
       glUseProgram(highlight_program);
       glUniform1f(glGetUniformLocation(highlight_program, "u_z_mm"),
                   static_cast<float>(kLightFieldZMm));
-      glUniform1f(glGetUniformLocation(highlight_program, "u_shininess"),
-                  static_cast<float>(realism.floor_shininess));
     }
-    if (realism.robot_shadow_darkness > 0.0) {
+    if (highlight_program != 0) {
+      glUseProgram(highlight_program);
+      glUniform1f(highlight_shininess, static_cast<float>(realism.floor_shininess));
+    }
+    if (realism.robot_shadow_darkness > 0.0 && robot_shadow_program == 0) {
       robot_shadow_program = linkProgram("", kFloorDecalVertexShader, kRobotShadowFragmentShader);
       robot_shadow_clip_from_world =
           glGetUniformLocation(robot_shadow_program, "u_clip_from_world");
@@ -513,13 +564,16 @@ struct LabRenderer::Impl {
       robot_shadow_from = glGetUniformLocation(robot_shadow_program, "u_from_mm");
       robot_shadow_to = glGetUniformLocation(robot_shadow_program, "u_to_mm");
       robot_shadow_penumbra = glGetUniformLocation(robot_shadow_program, "u_penumbra_mm");
+      robot_shadow_darkness_uniform = glGetUniformLocation(robot_shadow_program, "u_darkness");
       glUseProgram(robot_shadow_program);
       glUniform1f(glGetUniformLocation(robot_shadow_program, "u_z_mm"),
                   static_cast<float>(kLightFieldZMm));
       glUniform1f(glGetUniformLocation(robot_shadow_program, "u_radius_mm"),
                   static_cast<float>(kRobotShadowRadiusMm));
-      glUniform1f(glGetUniformLocation(robot_shadow_program, "u_darkness"),
-                  static_cast<float>(realism.robot_shadow_darkness));
+    }
+    if (robot_shadow_program != 0) {
+      glUseProgram(robot_shadow_program);
+      glUniform1f(robot_shadow_darkness_uniform, static_cast<float>(realism.robot_shadow_darkness));
     }
   }
 
@@ -541,9 +595,33 @@ struct LabRenderer::Impl {
     }
   }
 
+  // What depends on the camera alone: the floor each pixel covers, the view, the lens's maps; the
+  // frame buffers when the image size changes (the context is already current then).
+  void applyCamera(const robot::CameraModel& model) {
+    camera = model;
+    pinhole = pinholeRendering(model);
+    if (context != nullptr &&
+        (model.intrinsics().width_px != width_px || model.intrinsics().height_px != height_px)) {
+      width_px = model.intrinsics().width_px;
+      height_px = model.intrinsics().height_px;
+      context_buffer.assign(static_cast<std::size_t>(width_px) * height_px * 4, 0);
+      if (!OSMesaMakeCurrent(context, context_buffer.data(), GL_UNSIGNED_BYTE, width_px,
+                             height_px)) {
+        throw RenderError(
+            fmt::format("OSMesa could not bind a {}x{} frame buffer", width_px, height_px));
+      }
+      read_back_bgra.create(height_px, width_px, CV_8UC4);
+      glViewport(0, 0, width_px, height_px);
+    }
+    pixel_area_mm2 = floorAreaPerPixel(camera);
+    computeViewFootprint();
+    computeLensMaps();
+  }
+
   // The view's bounding circle (see view_radius_mm), from the rays of the rendered frame's border:
   // its floor footprint, and the camera's own floor point (the pyramid's apex, seen from above).
   void computeViewFootprint() {
+    view_hull_robot_mm.clear();
     const robot::CameraIntrinsics& in = pinhole.intrinsics();
     std::vector<Eigen::Vector2d> points{pinhole.lensPositionMm().head<2>()};
     const auto add = [&](double u, double v) {
@@ -572,11 +650,35 @@ struct LabRenderer::Impl {
     for (const Eigen::Vector2d& point : points) {
       view_radius_mm = std::max(view_radius_mm, (point - view_center_robot_mm).norm());
     }
+    view_hull_robot_mm = convexHull(points);
+  }
+
+  // Whether a disc of `radius_mm` about `center` may meet the view: within the bounding circle
+  // and within `radius_mm` of every edge line of the view's hull (a superset of the discs that
+  // meet the hull, so nothing in view is ever left out).
+  bool mayBeInView(double center_x_mm, double center_y_mm, double radius_mm) const {
+    if (std::hypot(center_x_mm - view_center_mm[0], center_y_mm - view_center_mm[1]) >
+        view_radius_mm + radius_mm) {
+      return false;
+    }
+    for (std::size_t i = 0; i < view_hull_mm.size(); ++i) {
+      const Eigen::Vector2d& corner = view_hull_mm[i];
+      const Eigen::Vector2d& normal = view_hull_normals[i];
+      if (normal.x() * (center_x_mm - corner.x()) + normal.y() * (center_y_mm - corner.y()) >
+          radius_mm) {
+        return false;
+      }
+    }
+    return true;
   }
 
   // For a distorting lens: each image pixel's position in the pinhole frame.
   void computeLensMaps() {
-    if (camera.distortion().isZero()) return;
+    if (camera.distortion().isZero()) {
+      lens_map_x.release();
+      lens_map_y.release();
+      return;
+    }
     lens_map_x.create(height_px, width_px, CV_32FC1);
     lens_map_y.create(height_px, width_px, CV_32FC1);
     const robot::CameraIntrinsics& in = pinhole.intrinsics();
@@ -609,6 +711,17 @@ struct LabRenderer::Impl {
             .head<2>();
     view_center_mm[0] = view_center.x();
     view_center_mm[1] = view_center.y();
+    view_hull_mm.clear();
+    view_hull_normals.clear();
+    for (const Eigen::Vector2d& corner : view_hull_robot_mm) {
+      view_hull_mm.push_back(
+          (world_from_robot * Eigen::Vector3d(corner.x(), corner.y(), 0.0)).head<2>());
+    }
+    for (std::size_t i = 0; i < view_hull_mm.size(); ++i) {
+      const Eigen::Vector2d edge = view_hull_mm[(i + 1) % view_hull_mm.size()] - view_hull_mm[i];
+      // Counter-clockwise: the outside is to the right of each edge.
+      view_hull_normals.push_back(Eigen::Vector2d(edge.y(), -edge.x()).normalized());
+    }
     const Eigen::Matrix4f clip =
         (robot::glClipFromCamera(pinhole.intrinsics(), kNearClipMm, kFarClipMm) *
          world_from_camera.inverse().matrix())
@@ -621,9 +734,7 @@ struct LabRenderer::Impl {
     visible_first.clear();
     visible_count.clear();
     for (const SceneObject& object : scene_objects) {
-      const double distance_mm = std::hypot(object.center.x_mm - view_center_mm[0],
-                                            object.center.y_mm - view_center_mm[1]);
-      if (distance_mm <= view_radius_mm + object.radius_mm) {
+      if (mayBeInView(object.center.x_mm, object.center.y_mm, object.radius_mm)) {
         visible_first.push_back(object.first_vertex);
         visible_count.push_back(object.vertex_count);
       }
@@ -664,7 +775,7 @@ struct LabRenderer::Impl {
   // The lamp's highlight on the glossy floor, seen from the camera (Blinn-Phong), added over
   // the square around its peak where it is at least half a level.
   void drawHighlight(const Lighting& lighting) {
-    const double peak = realism.floor_gloss * lighting.spot_intensity;
+    const double peak = realism.floor_gloss * lighting.spot_intensity * realism.lamp_power_scale;
     if (peak <= 0.0) {
       return;
     }
@@ -744,7 +855,8 @@ struct LabRenderer::Impl {
     const double top_mm = camera.mount().height_mm;
     world::Point2 to{pose.x_mm - kRoomLightDirection[0] / kRoomLightDirection[2] * top_mm,
                      pose.y_mm - kRoomLightDirection[1] / kRoomLightDirection[2] * top_mm};
-    if (lighting.spot_intensity > 0.0 && lamp.position_mm[2] > top_mm + kMinLampAboveRobotMm) {
+    if (lighting.spot_intensity * realism.lamp_power_scale > 0.0 &&
+        lamp.position_mm[2] > top_mm + kMinLampAboveRobotMm) {
       const double stretch = lamp.position_mm[2] / (lamp.position_mm[2] - top_mm);
       to = {lamp.position_mm[0] + (pose.x_mm - lamp.position_mm[0]) * stretch,
             lamp.position_mm[1] + (pose.y_mm - lamp.position_mm[1]) * stretch};
@@ -775,8 +887,8 @@ struct LabRenderer::Impl {
     if (light_field_valid && sameFloorLight(light_field_lighting, lighting)) {
       return;
     }
-    light_field = buildFloorLightField(map, lighting, realism.furniture_shadow_darkness);
-    lamp = spotLamp(map, lighting);
+    light_field = buildFloorLightField(map, lighting, realism);
+    lamp = spotLamp(map, lighting, realism);
     glBindVertexArray(decal_vertex_array);
     // The array buffer binding is not the vertex array's: name it.
     glBindBuffer(GL_ARRAY_BUFFER, decal_vertex_buffer);
@@ -799,22 +911,42 @@ struct LabRenderer::Impl {
     if (light_field.empty()) {
       return;
     }
+    // The tiles that may meet the view, consecutive ones in the index buffer merged into one
+    // range, drawn in one call: the same triangles in the same order as a call per tile.
     const double center_x = view_center_mm[0];
     const double center_y = view_center_mm[1];
+    light_field_counts.clear();
+    light_field_offsets.clear();
+    std::uint32_t range_end = 0;
+    for (const FloorLightField::Tile& tile : light_field.tiles) {
+      const double dx = std::max({tile.min.x_mm - center_x, 0.0, center_x - tile.max.x_mm});
+      const double dy = std::max({tile.min.y_mm - center_y, 0.0, center_y - tile.max.y_mm});
+      if (std::hypot(dx, dy) > view_radius_mm ||
+          !mayBeInView(
+              (tile.min.x_mm + tile.max.x_mm) / 2.0, (tile.min.y_mm + tile.max.y_mm) / 2.0,
+              std::hypot(tile.max.x_mm - tile.min.x_mm, tile.max.y_mm - tile.min.y_mm) / 2.0)) {
+        continue;
+      }
+      if (!light_field_counts.empty() && tile.first_index == range_end) {
+        light_field_counts.back() += static_cast<GLsizei>(tile.index_count);
+      } else {
+        light_field_counts.push_back(static_cast<GLsizei>(tile.index_count));
+        light_field_offsets.push_back(
+            reinterpret_cast<const void*>(tile.first_index * sizeof(std::uint32_t)));
+      }
+      range_end = tile.first_index + tile.index_count;
+    }
+    if (light_field_counts.empty()) {
+      return;
+    }
     glUseProgram(decal_program);
     glUniformMatrix4fv(decal_clip_from_world, 1, GL_FALSE, clip_from_world);
     glBindVertexArray(decal_vertex_array);
     glEnable(GL_BLEND);
     glDepthMask(GL_FALSE);
-    for (const FloorLightField::Tile& tile : light_field.tiles) {
-      const double dx = std::max({tile.min.x_mm - center_x, 0.0, center_x - tile.max.x_mm});
-      const double dy = std::max({tile.min.y_mm - center_y, 0.0, center_y - tile.max.y_mm});
-      if (std::hypot(dx, dy) > view_radius_mm) {
-        continue;
-      }
-      glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(tile.index_count), GL_UNSIGNED_INT,
-                     reinterpret_cast<const void*>(tile.first_index * sizeof(std::uint32_t)));
-    }
+    glMultiDrawElements(GL_TRIANGLES, light_field_counts.data(), GL_UNSIGNED_INT,
+                        light_field_offsets.data(),
+                        static_cast<GLsizei>(light_field_counts.size()));
     glDepthMask(GL_TRUE);
     glDisable(GL_BLEND);
     glBindVertexArray(scene_vertex_array);
@@ -907,13 +1039,27 @@ struct LabRenderer::Impl {
 LabRenderer::LabRenderer(const world::LabMap& map, const robot::CameraModel& camera,
                          const SceneRealism& realism)
     : impl_((validate(realism), std::make_unique<Impl>(map, camera, realism))) {
-  impl_->pixel_area_mm2 = floorAreaPerPixel(camera);
-  impl_->computeViewFootprint();
-  impl_->computeLensMaps();
+  impl_->applyCamera(camera);
   impl_->createContext();
-  impl_->uploadScene();
+  impl_->createBuffers();
+  impl_->uploadSceneMesh();
   impl_->buildPrograms();
+  impl_->buildRealismPrograms();
   impl_->setUpState();
+}
+
+void LabRenderer::setCamera(const robot::CameraModel& camera) {
+  impl_->makeCurrent();
+  impl_->applyCamera(camera);
+}
+
+void LabRenderer::setScene(const SceneRealism& realism) {
+  validate(realism);
+  impl_->makeCurrent();
+  impl_->realism = realism;
+  impl_->uploadSceneMesh();
+  impl_->buildRealismPrograms();
+  glBindVertexArray(impl_->scene_vertex_array);
 }
 
 LabRenderer::~LabRenderer() = default;

@@ -19,6 +19,7 @@ std::string toString(DockingState state) {
     case DockingState::kStopBeforeKeep: return "stop_before_keep";
     case DockingState::kKeepYellow: return "keep_yellow";
     case DockingState::kYellowLost: return "yellow_lost";
+    case DockingState::kNavigate: return "navigate";
     case DockingState::kDocked: return "docked";
     case DockingState::kGaveUp: return "gave_up";
   }
@@ -49,6 +50,11 @@ std::string toString(DockingEvent event) {
     case DockingEvent::kGaveUp: return "gave up";
     case DockingEvent::kTurnAwayStarted: return "turn-away started";
     case DockingEvent::kFalseGreenIgnored: return "green ignored where approaches lost it";
+    case DockingEvent::kLocalized: return "localized";
+    case DockingEvent::kReplanned: return "path blocked, replanned";
+    case DockingEvent::kStagingReached: return "staging pose reached";
+    case DockingEvent::kNavigationFailed: return "navigation failed";
+    case DockingEvent::kLocalizationDropped: return "localization dropped";
   }
   return "unknown";
 }

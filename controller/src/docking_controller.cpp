@@ -16,6 +16,9 @@ ControllerConfig validated(ControllerConfig config) {
     throw std::invalid_argument("controller cycle time must be a positive number of seconds, got " +
                                 std::to_string(config.cycle_time_s));
   }
+  if (config.effectiveSettings().map_navigation && !config.map) {
+    throw std::invalid_argument("the navigate profile needs the lab map (ControllerConfig::map)");
+  }
   return config;
 }
 
@@ -60,6 +63,17 @@ DockingController::DockingController(ControllerConfig config)
   }
   resolver_.addAction(stall_recover_, kStallRecoverPriority);
   resolver_.addAction(avoid_front_, kAvoidFrontPriority);
+  if (board_.settings.map_navigation) {
+    follow_path_ = std::make_unique<nav::FollowPath>();
+    resolver_.addAction(*follow_path_, kFollowPathPriority);
+    follow_path_->deactivate();
+    navigator_ =
+        std::make_unique<nav::MapNavigator>(*config_.map, board_, *follow_path_, config_.robot,
+                                            config_.random_seed, config_.known_start);
+    board_.green_implausible = [this](const Observation& green) {
+      return navigator_->greenImplausible(green);
+    };
+  }
   resolver_.addAction(wander_, kWanderForGreenLandmarkPriority);
   resolver_.addAction(go_to_green_, kGoToGreenLandmarkPriority);
   resolver_.addAction(search_yellow_, kSearchYellowLandmarkPriority);
@@ -81,6 +95,9 @@ ControllerOutcome DockingController::outcome() const {
 DockingState DockingController::state() const {
   if (board_.docked) return DockingState::kDocked;
   if (board_.gave_up) return DockingState::kGaveUp;
+  if (navigator_ && navigator_->phase() == nav::NavigatorPhase::kFollow) {
+    return DockingState::kNavigate;
+  }
   for (const DockingAction* action : {static_cast<const DockingAction*>(&wander_),
                                       static_cast<const DockingAction*>(&go_to_green_),
                                       static_cast<const DockingAction*>(&search_yellow_),
@@ -107,6 +124,11 @@ CycleRecord DockingController::step(const robot::RobotStatus& status, VisionSour
     record.reacquisitions = record.green_reacquisitions + record.yellow_reacquisitions;
     record.commanded_vel_mm_s = reflector_.commandedVelMmS();
     record.commanded_heading_deg = reflector_.commandedHeadingDeg();
+    if (navigator_) {
+      record.estimate = navigator_->mapPose();
+      record.estimate_std_mm = navigator_->estimate().position_std_mm;
+      record.estimate_converged = navigator_->estimate().converged;
+    }
   };
   if (finished()) {
     finish_record();
@@ -155,6 +177,7 @@ CycleRecord DockingController::step(const robot::RobotStatus& status, VisionSour
       }};
 
   if (settings.seek_unseen_floor) board_.coverage.observe(status, config_.robot);
+  if (navigator_) navigator_->beforeResolve(context);
   Resolution resolution = resolver_.resolve(context);
   for (const ActionFiring& firing : resolution.firings)
     record.active_actions.push_back(firing.name);

@@ -7,11 +7,19 @@ namespace speedy::controller {
 Profile parseProfile(std::string_view name) {
   if (name == "seed") return Profile::kSeed;
   if (name == "improved") return Profile::kImproved;
+  if (name == "navigate") return Profile::kNavigate;
   throw std::invalid_argument("unknown controller profile '" + std::string(name) +
-                              "' (expected 'seed' or 'improved')");
+                              "' (expected 'seed', 'improved' or 'navigate')");
 }
 
-std::string toString(Profile profile) { return profile == Profile::kSeed ? "seed" : "improved"; }
+std::string toString(Profile profile) {
+  switch (profile) {
+    case Profile::kSeed: return "seed";
+    case Profile::kImproved: return "improved";
+    case Profile::kNavigate: return "navigate";
+  }
+  return "unknown";
+}
 
 ProfileSettings settingsFor(Profile profile) {
   ProfileSettings settings;  // the defaults are the listing's
@@ -41,6 +49,7 @@ ProfileSettings settingsFor(Profile profile) {
   settings.false_green_radius_mm = kImprovedFalseGreenRadiusMm;
   settings.false_green_memory_s = kImprovedFalseGreenMemoryS;
   settings.seek_unseen_floor = true;
+  settings.map_navigation = profile == Profile::kNavigate;
   return settings;
 }
 

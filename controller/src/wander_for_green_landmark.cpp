@@ -78,8 +78,10 @@ std::optional<DesiredMotion> WanderForGreenLandmark::fire(const DesiredMotion& c
   const Observation green = context.observation(Landmark::kGreen);
   const bool in_view = green.x != kNotSeen || green.y != kNotSeen;
   const bool ignored =
-      in_view && settings.false_green_strikes > 0 &&
-      board_.isFalseGreen(*greenFloorPointMm(green, odometry, board_.camera), context.nowS());
+      in_view &&
+      ((settings.false_green_strikes > 0 &&
+        board_.isFalseGreen(*greenFloorPointMm(green, odometry, board_.camera), context.nowS())) ||
+       (board_.green_implausible && board_.green_implausible(green)));
   if (ignored && !ignoring_false_green_) board_.note(DockingEvent::kFalseGreenIgnored);
   ignoring_false_green_ = ignored;
   const bool seen = in_view && !ignored;

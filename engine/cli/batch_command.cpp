@@ -19,6 +19,7 @@ struct BatchOptions {
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   std::uint64_t seed = 1;
   std::string profile = "improved";
+  bool start_known = false;
   std::string detector = "improved";
   std::string lighting = "nominal";
   RealismOptions realism;
@@ -73,6 +74,7 @@ engine::BatchConfig toConfig(const BatchOptions& options, const std::string& pro
   config.trials = options.trials;
   config.seed = options.seed;
   config.profile = controller::parseProfile(profile);
+  config.start_known = options.start_known;
   config.detector = controller::vision::parseDetectorKind(options.detector);
   config.lighting = engine::parseLightingMode(options.lighting);
   config.realism = realismPlan(options.realism, options.ablation);
@@ -172,8 +174,11 @@ const CommandRegistration kBatch{
           "batch", "Run N docking trials from random start poses in parallel");
       addCommonOptions(command, *options);
       command->add_option("--profile", options->profile, "Controller profile")
-          ->check(CLI::IsMember({"improved", "seed"}))
+          ->check(CLI::IsMember({"improved", "seed", "navigate"}))
           ->capture_default_str();
+      command->add_flag("--start-known", options->start_known,
+                        "Navigate profile: tell the controller each trial's start pose (tracking "
+                        "instead of global localization)");
       addDetectorOption(command, options->detector);
       CLI::Option* resume = command->add_flag(
           "--resume", options->resume, "Continue a batch in --out, skipping recorded trials");

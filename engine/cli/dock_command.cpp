@@ -23,6 +23,7 @@ struct DockOptions {
   std::string start;
   std::uint64_t seed = 1;
   std::string profile = "improved";
+  bool start_known = false;
   std::string detector = "improved";
   double max_time_s = 600.0;
   std::string lighting = "nominal";
@@ -39,14 +40,21 @@ struct DockOptions {
 void writeTrace(const std::filesystem::path& path, const engine::TrialResult& result) {
   std::ofstream out(path);
   out << "time_s,state,true_x_mm,true_y_mm,true_heading_deg,odom_x_mm,odom_y_mm,odom_heading_deg,"
-         "landmark,obs_x,obs_y,cmd_vel_mm_s,cmd_heading_deg,left_stalled,right_stalled\n";
+         "landmark,obs_x,obs_y,cmd_vel_mm_s,cmd_heading_deg,left_stalled,right_stalled,"
+         "est_x_mm,est_y_mm,est_heading_deg,est_std_mm,est_converged,events\n";
   for (const engine::TraceRow& row : result.trace) {
+    std::string events;
+    for (const controller::DockingEvent event : row.events) {
+      events += (events.empty() ? "" : ";") + controller::toString(event);
+    }
     out << fmt::format(
-        "{:.2f},{},{:.1f},{:.1f},{:.2f},{:.1f},{:.1f},{:.2f},{},{},{},{:.1f},{:.2f},{},{}\n",
+        "{:.2f},{},{:.1f},{:.1f},{:.2f},{:.1f},{:.1f},{:.2f},{},{},{},{:.1f},{:.2f},{},{},{:.1f},"
+        "{:.1f},{:.2f},{:.1f},{},{}\n",
         row.time_s, controller::toString(row.state), row.true_pose.x_mm, row.true_pose.y_mm,
         row.true_pose.heading_deg, row.odometry.x_mm, row.odometry.y_mm, row.odometry.heading_deg,
         row.landmark, row.obs_x, row.obs_y, row.cmd_vel_mm_s, row.cmd_heading_deg,
-        int(row.left_stalled), int(row.right_stalled));
+        int(row.left_stalled), int(row.right_stalled), row.estimate.x_mm, row.estimate.y_mm,
+        row.estimate.heading_deg, row.estimate_std_mm, int(row.estimate_converged), events);
   }
   if (!out) throw std::runtime_error("cannot write " + path.string());
 }
@@ -122,6 +130,8 @@ int runDock(const DockOptions& options) {
 
   engine::TrialSettings settings;
   settings.controller = engine::controllerConfig(config, controller::parseProfile(options.profile));
+  settings.controller.map = &map;
+  if (options.start_known) settings.controller.known_start = setup.start ? setup.start : map.home;
   settings.seed = options.seed;
   settings.limits.max_time_s = options.max_time_s;
   settings.keep_trace = !options.out_dir.empty();
@@ -175,8 +185,11 @@ const CommandRegistration kRegistration{
       command->add_option("--seed", options->seed, "Seed of every random stream")
           ->capture_default_str();
       command->add_option("--profile", options->profile, "Controller profile")
-          ->check(CLI::IsMember({"improved", "seed"}))
+          ->check(CLI::IsMember({"improved", "seed", "navigate"}))
           ->capture_default_str();
+      command->add_flag("--start-known", options->start_known,
+                        "Navigate profile: tell the controller the start pose (--start, else the "
+                        "map's RobotHome): tracking instead of global localization");
       addDetectorOption(command, options->detector);
       command->add_option("--max-time", options->max_time_s, "Cap on simulated time, seconds")
           ->check(CLI::PositiveNumber)

@@ -188,6 +188,7 @@ nlohmann::json batchIdentity(const BatchConfig& config) {
   identity["trials"] = config.trials;
   identity["seed"] = config.seed;
   identity["profile"] = controller::toString(config.profile);
+  if (config.start_known) identity["start_known"] = true;
   identity["detector"] = std::string(controller::vision::detectorKindName(config.detector));
   identity["lighting"] = toString(config.lighting);
   identity["realism"] = toJson(config.realism);
@@ -254,6 +255,7 @@ BatchReport runBatch(const BatchConfig& config, const ProgressFn& progress) {
         batchTrialConfig(map, floor, config.seed, index, config.profile, config.lighting,
                          config.limits, config.config, config.realism);
     trial.detector = config.detector;
+    trial.start_known = config.start_known;
     TrialRecord record;
     record.index = index;
     record.trial_seed = trial.seed;

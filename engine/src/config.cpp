@@ -378,6 +378,9 @@ controller::ControllerConfig controllerConfig(const Config& config, controller::
   controller_config.avoid_front = config.controller.avoid_front;
   if (profile == controller::Profile::kImproved) {
     controller_config.settings = config.controller.improved;
+  } else if (profile == controller::Profile::kNavigate) {
+    controller_config.settings = config.controller.improved;
+    controller_config.settings->map_navigation = true;
   }
   return controller_config;
 }

@@ -23,6 +23,7 @@ cv::Scalar stateColor(controller::DockingState state) {
     case DockingState::kStopBeforeKeep: return {0, 80, 160};
     case DockingState::kKeepYellow: return {220, 120, 0};
     case DockingState::kYellowLost: return {160, 0, 200};
+    case DockingState::kNavigate: return {200, 200, 0};
     case DockingState::kDocked: return {120, 60, 0};
     case DockingState::kGaveUp: return {0, 0, 0};
   }

@@ -153,8 +153,11 @@ TrialResult SimTrialRunner::run(const SimTrialConfig& config) {
   setup.video_path = config.video_path;
   setup.renderer = renderer_.get();
   const std::unique_ptr<TrialBackend> backend = openSimulatedBackend(setup);
-  return runTrial(*backend, {controllerConfig(config.config, config.profile), config.seed,
-                             config.limits, config.keep_trace});
+  controller::ControllerConfig controller_config = controllerConfig(config.config, config.profile);
+  controller_config.map = &map_;
+  if (config.start_known) controller_config.known_start = config.start ? config.start : map_.home;
+  return runTrial(*backend,
+                  {std::move(controller_config), config.seed, config.limits, config.keep_trace});
 }
 
 SimTrialConfig batchTrialConfig(const world::LabMap& map, const world::ReachableFloor& floor,

@@ -214,6 +214,11 @@ TrialResult runDockingLoop(robot::RobotBase& base, controller::VisionSource& vis
     row.cmd_heading_deg = record.commanded_heading_deg;
     row.left_stalled = status.left_stalled;
     row.right_stalled = status.right_stalled;
+    row.estimate = record.estimate.value_or(unknownPose());
+    row.estimate_std_mm =
+        record.estimate ? record.estimate_std_mm : std::numeric_limits<double>::quiet_NaN();
+    row.estimate_converged = record.estimate_converged;
+    row.events = record.events;
     if (options.keep_trace) result.trace.push_back(row);
     if (options.on_cycle) options.on_cycle(record, row);
 

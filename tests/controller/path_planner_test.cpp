@@ -109,5 +109,42 @@ TEST(PathPlanner, PlansFromHomeToTheGreenRectangleInTheDefaultLab) {
             PlannerParams{}.clearance_mm - field.cellMm());
 }
 
+TEST(PathPlanner, KeepsItsClearanceFromAForbiddenLineAsFromAWall) {
+  // No partition, but a forbidden line where it stood: the way through the opening, not straight.
+  world::LabMap map = partitionedRoom(-2000.0);
+  map.walls.pop_back();
+  map.forbidden_lines.push_back({{0, -2000}, {0, 600}});
+  const LikelihoodField field(planningMap(map));
+  const PathPlanner planner(field, {}, map.forbidden_areas);
+  const auto path = planner.plan({-2000, -1000}, {2000, -1000});
+  ASSERT_TRUE(path.has_value());
+  bool through = false;
+  for (const Point2& p : *path) through = through || (std::abs(p.x_mm) < 400 && p.y_mm > 900);
+  EXPECT_TRUE(through);
+  EXPECT_GE(leastClearanceMm(field, *path), PlannerParams{}.clearance_mm - field.cellMm());
+  // The sonar's field knows nothing of it: straight across is clear there.
+  const LikelihoodField echoes(map);
+  EXPECT_GT(echoes.distanceMm({0, -1000}), 900.0);
+}
+
+TEST(PathPlanner, GoesRoundAForbiddenAreaAndNeverIntoIt) {
+  world::LabMap map = partitionedRoom(-2000.0);
+  map.walls.pop_back();
+  world::OrientedBox area;
+  area.center = {0, -500};
+  area.length_mm = 800;
+  area.width_mm = 2000;
+  map.forbidden_areas.push_back(area);
+  const LikelihoodField field(planningMap(map));
+  const PathPlanner planner(field, {}, map.forbidden_areas);
+  const auto path = planner.plan({-2000, -500}, {2000, -500});
+  ASSERT_TRUE(path.has_value());
+  // Round it, its edges kept at the clearance (inflated by the robot's radius).
+  EXPECT_GE(leastClearanceMm(field, *path), PlannerParams{}.clearance_mm - field.cellMm());
+  for (const Point2& p : *path) EXPECT_FALSE(area.contains(p));
+  EXPECT_FALSE(planner.isFree({0, -500}));  // deep inside, far from its edges
+  EXPECT_FALSE(planner.plan({-2000, -500}, {0, -500}).has_value());
+}
+
 }  // namespace
 }  // namespace speedy::controller::nav

@@ -40,6 +40,38 @@ TEST(SimTrial, FacingTheGreenRectangleOneMetreAwayDocksInBothProfiles) {
   }
 }
 
+// The far side of the lab from the station, facing away from it, behind the central desks.
+constexpr robot::Pose2D kFarFromTheStation{5040.0, 4010.0, 60.0};
+
+TEST(SimTrial, TheNavigateProfileDrivesToTheStationFromAKnownFarStart) {
+  SimTrialConfig config;
+  config.start = kFarFromTheStation;
+  config.profile = controller::Profile::kNavigate;
+  config.start_known = true;
+  config.seed = 5;
+  config.limits.max_time_s = 120.0;
+  const TrialResult result = labRunner().run(config);
+  ASSERT_EQ(result.outcome, Outcome::kDocked) << toString(result.outcome) << " (" << result.detail
+                                              << ") after " << result.sim_time_s << " s";
+  // The path is about 5 m: driven, not searched for (the improved search takes minutes here).
+  ASSERT_TRUE(result.time_to_dock_s.has_value());
+  EXPECT_LT(*result.time_to_dock_s, 60.0);
+  EXPECT_GT(result.time_in_state_s.at("navigate"), 5.0);
+  EXPECT_EQ(result.time_in_state_s.count("wander"), 0u) << "tracking from a known start";
+}
+
+TEST(SimTrial, TheNavigateProfileLocalizesFromAnUnknownStartAndDocks) {
+  SimTrialConfig config;
+  config.start = kFarFromTheStation;
+  config.profile = controller::Profile::kNavigate;
+  config.seed = 5;
+  config.limits.max_time_s = 240.0;
+  const TrialResult result = labRunner().run(config);
+  ASSERT_EQ(result.outcome, Outcome::kDocked) << toString(result.outcome) << " (" << result.detail
+                                              << ") after " << result.sim_time_s << " s";
+  EXPECT_GT(result.time_in_state_s.at("navigate"), 1.0);
+}
+
 TEST(SimTrial, TheEffectiveConfigurationDrivesTheDetectorTheSimulatorAndTheController) {
   SimTrialConfig config;
   config.start = kFacingGreenFromOneMetre;

@@ -8,8 +8,25 @@
 
 namespace speedy::controller::nav {
 
-PathPlanner::PathPlanner(const LikelihoodField& field, PlannerParams params)
-    : field_(field), params_(params), origin_(field.minPos()) {
+world::LabMap planningMap(const world::LabMap& map) {
+  world::LabMap planning = map;
+  const auto add_edges = [&](const world::OrientedBox& box) {
+    const auto corners = box.corners();
+    for (std::size_t k = 0; k < corners.size(); ++k) {
+      planning.walls.push_back({corners[k], corners[(k + 1) % corners.size()]});
+    }
+  };
+  for (const world::BoxObstacle& obstacle : map.obstacles) {
+    if (!obstacle.sonar_reflects) add_edges(obstacle.footprint);
+  }
+  for (const world::Segment& line : map.forbidden_lines) planning.walls.push_back(line);
+  for (const world::OrientedBox& area : map.forbidden_areas) add_edges(area);
+  return planning;
+}
+
+PathPlanner::PathPlanner(const LikelihoodField& field, PlannerParams params,
+                         std::vector<world::OrientedBox> keep_out)
+    : field_(field), params_(params), origin_(field.minPos()), keep_out_(std::move(keep_out)) {
   if (!(params_.cell_mm > 0.0) || !(params_.clearance_mm >= 0.0)) {
     throw std::invalid_argument(
         "path planner: cell_mm must be positive, clearance_mm not negative");
@@ -20,9 +37,53 @@ PathPlanner::PathPlanner(const LikelihoodField& field, PlannerParams params)
   for (int row = 0; row < rows_; ++row) {
     for (int column = 0; column < columns_; ++column) {
       clearance_mm_[cellIndex(column, row)] =
-          static_cast<float>(field.distanceMm(cellCentre(column, row)));
+          static_cast<float>(clearanceAt(cellCentre(column, row)));
     }
   }
+  map_clearance_mm_ = clearance_mm_;
+}
+
+void PathPlanner::addObstacle(world::Point2 center, double radius_mm) {
+  obstacles_.push_back({center, radius_mm});
+  // Only cells within reach of the disc change: the clearance and the comfort zone around it.
+  const double reach_mm = radius_mm + params_.clearance_mm + params_.comfort_mm;
+  const int first_column = std::max(
+      0, static_cast<int>(std::floor((center.x_mm - reach_mm - origin_.x_mm) / params_.cell_mm)));
+  const int last_column = std::min(
+      columns_ - 1,
+      static_cast<int>(std::floor((center.x_mm + reach_mm - origin_.x_mm) / params_.cell_mm)));
+  const int first_row = std::max(
+      0, static_cast<int>(std::floor((center.y_mm - reach_mm - origin_.y_mm) / params_.cell_mm)));
+  const int last_row = std::min(
+      rows_ - 1,
+      static_cast<int>(std::floor((center.y_mm + reach_mm - origin_.y_mm) / params_.cell_mm)));
+  for (int row = first_row; row <= last_row; ++row) {
+    for (int column = first_column; column <= last_column; ++column) {
+      const world::Point2 at = cellCentre(column, row);
+      const double distance_mm =
+          std::max(0.0, std::hypot(at.x_mm - center.x_mm, at.y_mm - center.y_mm) - radius_mm);
+      float& clearance = clearance_mm_[cellIndex(column, row)];
+      clearance = std::min(clearance, static_cast<float>(distance_mm));
+    }
+  }
+}
+
+void PathPlanner::clearObstacles() {
+  obstacles_.clear();
+  clearance_mm_ = map_clearance_mm_;
+}
+
+double PathPlanner::clearanceAt(world::Point2 point) const {
+  for (const world::OrientedBox& area : keep_out_) {
+    if (area.contains(point)) return 0.0;
+  }
+  double clearance_mm = field_.distanceMm(point);
+  for (const Disc& disc : obstacles_) {
+    clearance_mm = std::min(clearance_mm, std::max(0.0, std::hypot(point.x_mm - disc.center.x_mm,
+                                                                   point.y_mm - disc.center.y_mm) -
+                                                            disc.radius_mm));
+  }
+  return clearance_mm;
 }
 
 world::Point2 PathPlanner::cellCentre(int column, int row) const {
@@ -31,7 +92,7 @@ world::Point2 PathPlanner::cellCentre(int column, int row) const {
 }
 
 bool PathPlanner::isFree(world::Point2 point) const {
-  return field_.distanceMm(point) >= params_.clearance_mm;
+  return clearanceAt(point) >= params_.clearance_mm;
 }
 
 bool PathPlanner::segmentFree(world::Point2 a, world::Point2 b) const {

@@ -175,6 +175,39 @@ TEST(MapLoader, LabMapHasTheSpecDimensions) {
       << "the green rectangle's length must lie across the strip";
 }
 
+TEST(MapLoader, ForbiddenLinesAndAreasAreReadAndKeptAsWritten) {
+  const LabMap map = loadMap(kTestMaps / "aria_extras.map");
+  ASSERT_EQ(map.forbidden_lines.size(), 1u);
+  EXPECT_DOUBLE_EQ(map.forbidden_lines[0].a.x_mm, 100.0);
+  EXPECT_DOUBLE_EQ(map.forbidden_lines[0].a.y_mm, 2500.0);
+  EXPECT_DOUBLE_EQ(map.forbidden_lines[0].b.x_mm, 1500.0);
+  EXPECT_DOUBLE_EQ(map.forbidden_lines[0].b.y_mm, 2500.0);
+  // Corners -500 -200 500 200 turned by Theta = 30 deg about the origin.
+  ASSERT_EQ(map.forbidden_areas.size(), 1u);
+  const OrientedBox& area = map.forbidden_areas[0];
+  EXPECT_NEAR(area.center.x_mm, 0.0, 1e-9);
+  EXPECT_NEAR(area.center.y_mm, 0.0, 1e-9);
+  EXPECT_DOUBLE_EQ(area.heading_deg, 30.0);
+  EXPECT_DOUBLE_EQ(area.length_mm, 1000.0);
+  EXPECT_DOUBLE_EQ(area.width_mm, 400.0);
+  EXPECT_TRUE(area.contains(
+      {400.0 * std::cos(std::numbers::pi / 6), 400.0 * std::sin(std::numbers::pi / 6)}));
+  EXPECT_FALSE(area.contains({400.0, -100.0}));
+}
+
+TEST(MapLoader, AForbiddenLineWithoutItsEndsIsRejected) {
+  const std::string text =
+      "2D-Map\nMinPos: 0 0\nMaxPos: 1000 1000\nCairn: ForbiddenLine 0 0 0 \"\" ICON \"\"\nDATA\n";
+  try {
+    parseMap(text, "short.map");
+    FAIL() << "a ForbiddenLine without its ends loaded";
+  } catch (const std::exception& error) {
+    EXPECT_NE(std::string(error.what()).find("ForbiddenLine cairn needs its ends"),
+              std::string::npos)
+        << error.what();
+  }
+}
+
 TEST(MapLoader, UnknownAriaObjectsAreKeptAndIgnored) {
   const LabMap map = loadMap(kTestMaps / "aria_extras.map");
   std::vector<std::string> types;

@@ -768,6 +768,12 @@ class MapParser {
         readRobotHome(record);
         continue;
       }
+      if (type_name == "ForbiddenLine" || type_name == "ForbiddenArea") {
+        readForbidden(record);
+        // Kept as written too: the map writer writes other tools' cairns back from there.
+        map_.other_cairns.push_back({type_name, record.text, record.line});
+        continue;
+      }
       if (!type_name.starts_with(map_text::kSpeedyPrefix)) {
         map_.other_cairns.push_back({type_name, record.text, record.line});
         continue;
@@ -972,6 +978,22 @@ class MapParser {
         map_.dock = dock;
         break;
       }
+    }
+  }
+
+  // ARIA's ForbiddenLine (x1 y1 x2 y2: its ends) and ForbiddenArea (a rectangle, as every cairn
+  // rectangle: corners x1 y1 x2 y2 rotated by Theta about the map's origin).
+  void readForbidden(const HeaderRecord& record) {
+    const CairnPose base = cairnPose(record);
+    if (record.tokens[0].text == "ForbiddenLine") {
+      const auto [x1, y1, x2, y2] = fromTo(record, "ends");
+      if (x1 == x2 && y1 == y2) {
+        fail(record.line,
+             "ForbiddenLine cairn has both ends at " + formatNumber(x1) + " " + formatNumber(y1));
+      }
+      map_.forbidden_lines.push_back({{x1, y1}, {x2, y2}});
+    } else {
+      map_.forbidden_areas.push_back(rectangle(record, base.pose.heading_deg));
     }
   }
 

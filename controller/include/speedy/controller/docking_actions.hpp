@@ -22,6 +22,7 @@
 // decides each quirk; these classes implement both behaviours.
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <random>
 #include <string>
@@ -48,11 +49,12 @@ enum class DockingState {
   kStopBeforeKeep,  // SearchYellowLandmark, STOP_BEFORE_KEEP
   kKeepYellow,      // KeepYellowLandmark, GO
   kYellowLost,      // KeepYellowLandmark, LOST_TEMP
+  kNavigate,        // navigate profile: following the planned path to the staging pose
   kDocked,
   kGaveUp,
 };
 // "wander", "pan_rotation", "go_to_green", "green_lost", "near_green", "search_yellow",
-// "stop_before_keep", "keep_yellow", "yellow_lost", "docked", "gave_up".
+// "stop_before_keep", "keep_yellow", "yellow_lost", "navigate", "docked", "gave_up".
 std::string toString(DockingState state);
 
 // What happened in a cycle, for logs and tests.
@@ -79,6 +81,11 @@ enum class DockingEvent {
   kGaveUp,
   kTurnAwayStarted,    // improved: the random turn after an avoidance
   kFalseGreenIgnored,  // improved: the search saw green where approaches keep losing it
+  kLocalized,          // navigate: the localizer converged and the path to the staging pose starts
+  kReplanned,          // navigate: the sonar heard the way blocked, a new path around it
+  kStagingReached,     // navigate: at the staging pose
+  kNavigationFailed,   // navigate: no path, blocked too often or too slow: explore a while
+  kLocalizationDropped,  // navigate: the sonar contradicts the estimate: localize afresh
 };
 std::string toString(DockingEvent event);
 
@@ -123,6 +130,9 @@ struct DockingBoard {
   // The controller's own random stream (the improved wander's turn-aways), seeded from
   // ControllerConfig::random_seed.
   std::mt19937_64 random;
+  // Navigate: true when a green sighting cannot be the rectangle where the localizer puts the robot
+  // (empty: no such knowledge). The search ignores such green.
+  std::function<bool(const Observation&)> green_implausible;
   // Improved (seek_unseen_floor): what the search has seen, fed by the controller every cycle.
   CoverageMap coverage;
 

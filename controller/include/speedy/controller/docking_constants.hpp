@@ -12,6 +12,8 @@ inline constexpr int kWanderForGreenLandmarkPriority = 60;
 inline constexpr int kGoToGreenLandmarkPriority = 59;
 inline constexpr int kSearchYellowLandmarkPriority = 58;
 inline constexpr int kKeepYellowLandmarkPriority = 57;
+// The navigate profile's path following (not one of the report's).
+inline constexpr int kFollowPathPriority = 70;
 
 // Robotica.cpp.
 inline constexpr double kAbsoluteMaxRotVelDegS = 20.0;  // setAbsoluteMaxRotVel(20)

@@ -6,7 +6,8 @@
 //
 // Actions and priorities (figure 9): StallRecover 100, AvoidFront 80 (400 mm, 60 mm/s, 15 deg),
 // WanderForGreenLandmark 60, GoToGreenLandmark 59, SearchYellowLandmark 58, KeepYellowLandmark 57;
-// the improved profile adds StaleVisionGuard 110. docking_actions.hpp describes the four states,
+// the improved profile adds StaleVisionGuard 110, the navigate profile FollowPath 70 (below
+// AvoidFront and StallRecover, above the search; nav/map_navigator.hpp switches it on). docking_actions.hpp describes the four states,
 // profiles.hpp the two profiles.
 //
 // One cycle (step): ask the vision for the landmark the current state needs, fire and resolve the
@@ -15,6 +16,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,6 +26,8 @@
 #include "speedy/controller/command_reflector.hpp"
 #include "speedy/controller/desired_motion.hpp"
 #include "speedy/controller/docking_actions.hpp"
+#include "speedy/controller/nav/follow_path.hpp"
+#include "speedy/controller/nav/map_navigator.hpp"
 #include "speedy/controller/profiles.hpp"
 #include "speedy/controller/stall_recover.hpp"
 #include "speedy/controller/vision_types.hpp"
@@ -60,6 +64,12 @@ struct ControllerConfig {
   // Seeds the controller's random stream (the improved wander's turn-aways): the same seed and
   // inputs give the same commands.
   std::uint64_t random_seed = 1;
+  // The lab map, for a profile with map_navigation (the navigate profile); not owned, must outlive
+  // the controller. Ignored by the other profiles.
+  const world::LabMap* map = nullptr;
+  // Navigate: where the robot was put down (map frame), when it is known: the localizer tracks
+  // from there; empty: global localization.
+  std::optional<robot::Pose2D> known_start;
 
   ProfileSettings effectiveSettings() const { return settings.value_or(settingsFor(profile)); }
 };
@@ -105,9 +115,14 @@ struct CycleRecord {
   int yellow_reacquisitions = 0;
 
   std::vector<DockingEvent> events;  // this cycle's
-  bool docked_declared = false;      // this cycle declared the docking
-  bool gave_up = false;              // this cycle gave up
-  bool vision_finish = false;        // send the vision program "2" (finish) now
+  // Navigate: the localizer's estimate (map frame, carried on by the odometry since its last
+  // update), its position spread and whether it counts as converged; empty for the other profiles.
+  std::optional<robot::Pose2D> estimate;
+  double estimate_std_mm = 0.0;
+  bool estimate_converged = false;
+  bool docked_declared = false;  // this cycle declared the docking
+  bool gave_up = false;          // this cycle gave up
+  bool vision_finish = false;    // send the vision program "2" (finish) now
   ControllerOutcome outcome = ControllerOutcome::kRunning;
   std::string detail;  // why it gave up
 };
@@ -134,6 +149,8 @@ class DockingController {
   const ProfileSettings& settings() const { return board_.settings; }
   const StallRecover& stallRecover() const { return stall_recover_; }
   const AvoidFront& avoidFront() const { return avoid_front_; }
+  // The navigate profile's navigator; null for the other profiles.
+  const nav::MapNavigator* navigator() const { return navigator_.get(); }
 
  private:
   ControllerConfig config_;
@@ -145,6 +162,8 @@ class DockingController {
   GoToGreenLandmark go_to_green_;
   SearchYellowLandmark search_yellow_;
   KeepYellowLandmark keep_yellow_;
+  std::unique_ptr<nav::FollowPath> follow_path_;
+  std::unique_ptr<nav::MapNavigator> navigator_;
   ActionResolver resolver_;
   CommandReflector reflector_;
   std::uint64_t steps_ = 0;

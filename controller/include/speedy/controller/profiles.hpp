@@ -1,5 +1,5 @@
 #pragma once
-// The two controller profiles and every setting in which they differ.
+// The three controller profiles and every setting in which they differ.
 //
 // `seed` reproduces the original navigation program (the report's appendix A) as it ran under ARIA:
 // the cycle chained to the 100 ms status packets (the report's setCycleTime(300) did not slow it,
@@ -44,6 +44,11 @@
 // |   |                             |                                         | and a review every metre head for floor   | 400 trials of seed 2026: 98.0 % -> 99.8 % docked, median time to dock 96 s -> 68 s. |
 // |   |                             |                                         | not yet seen, clear by sonar              | |
 //
+// `navigate` is `improved` with map_navigation on (15): the robot localizes on the lab map, drives a
+// planned path to a staging pose in front of the green rectangle and the improved approach,
+// alignment and strip-following take over there (nav/map_navigator.hpp); while it is not localized
+// it searches as the improved profile does.
+//
 // Unchanged in both: priorities, the report's constants, which helpers each state switches on and
 // off, the 20 deg/s rotational limit, the ARIA resolver and the StallRecover / AvoidFront
 // algorithms. The alignment failing still returns to the search without a pan, as in the listing.
@@ -60,9 +65,10 @@ namespace speedy::controller {
 // A bound that never binds.
 inline constexpr double kUnbounded = std::numeric_limits<double>::infinity();
 
-enum class Profile { kSeed, kImproved };
+enum class Profile { kSeed, kImproved, kNavigate };
 
-// "seed" or "improved"; throws std::invalid_argument naming the bad value and the valid ones.
+// "seed", "improved" or "navigate"; throws std::invalid_argument naming the bad value and the valid
+// ones.
 Profile parseProfile(std::string_view name);
 std::string toString(Profile profile);
 
@@ -119,6 +125,9 @@ struct ProfileSettings {
   //     the sonar's obstacles; a turn-away heads for unseen floor, and every kCourseReviewEveryMm of
   //     wander the course changes when another brings kCourseReviewMarginCells more unseen cells.
   bool seek_unseen_floor = false;
+  // 15. Navigate on the lab map (ControllerConfig::map): Monte Carlo localization, a planned path
+  //     to a staging pose in front of the green rectangle, the search only while not localized.
+  bool map_navigation = false;
   // The absolute maximum rotational velocity (the report's setAbsoluteMaxRotVel(20)).
   double max_rot_vel_deg_s = 20.0;
 };

@@ -24,6 +24,8 @@ struct BatchConfig {
   std::uint64_t trials = 100;
   std::uint64_t seed = 1;
   controller::Profile profile = controller::Profile::kImproved;
+  // Navigate profile: each trial's controller is told its start pose (SimTrialConfig::start_known).
+  bool start_known = false;
   controller::vision::DetectorKind detector = controller::vision::DetectorKind::kImproved;
   LightingMode lighting = LightingMode::kNominal;
   // What each trial draws of the real world's departures (issue 13); with an ablation the summary

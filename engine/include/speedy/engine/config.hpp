@@ -138,7 +138,7 @@ std::unique_ptr<controller::vision::Detector> makeDetector(const Config& config,
                                                            const world::LabMap& map);
 hw::PioneerClientConfig pioneerClientConfig(const Config& config);
 // The controller for `profile`: [robot], [controller.stall_recover], [controller.avoid_front], and
-// for the improved profile the [controller] settings.
+// for the improved and navigate profiles the [controller] settings (navigate: with map_navigation).
 controller::ControllerConfig controllerConfig(const Config& config, controller::Profile profile);
 
 }  // namespace speedy::engine

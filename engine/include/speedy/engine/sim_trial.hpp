@@ -27,6 +27,9 @@ struct SimTrialConfig {
   std::optional<robot::Pose2D> start;  // empty: the map's RobotHome
   std::uint64_t seed = 1;
   controller::Profile profile = controller::Profile::kImproved;
+  // Navigate profile: the controller is told the start pose (tracking instead of global
+  // localization).
+  bool start_known = false;
   controller::vision::DetectorKind detector = controller::vision::DetectorKind::kImproved;
   LightingMode lighting = LightingMode::kNominal;
   // This trial's draw of the real world's departures from the model (nominal: none).

@@ -80,6 +80,12 @@ struct TraceRow {
   double cmd_heading_deg = 0.0;
   bool left_stalled = false;
   bool right_stalled = false;
+  // Navigate profile: the localizer's estimate (NaN for the other profiles), its position spread
+  // and whether it had converged; and the controller's events of the cycle.
+  robot::Pose2D estimate;
+  double estimate_std_mm = 0.0;
+  bool estimate_converged = false;
+  std::vector<controller::DockingEvent> events;
 };
 
 struct TrialResult {

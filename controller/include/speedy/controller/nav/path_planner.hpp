@@ -23,12 +23,26 @@ struct PlannerParams {
   double near_cost = 2.0;
 };
 
+// The map as the planner must see it: besides what the sonar hears (the likelihood field's
+// surfaces), the edges of the obstacles it does not hear and ARIA's forbidden lines and the edges of
+// its forbidden areas, as walls. Give the planner the map's forbidden areas as keep-out too.
+world::LabMap planningMap(const world::LabMap& map);
+
 class PathPlanner {
  public:
-  PathPlanner(const LikelihoodField& field, PlannerParams params = {});
+  // `keep_out`: areas the robot's centre must never stand in (forbidden areas), besides the
+  // clearance from the field's surfaces.
+  PathPlanner(const LikelihoodField& field, PlannerParams params = {},
+              std::vector<world::OrientedBox> keep_out = {});
 
   // True when the robot's centre may stand at `point`.
   bool isFree(world::Point2 point) const;
+
+  // Something the map does not hold (an echo where the path was blocked): a disc of `radius_mm`
+  // the body keeps its clearance from too, until clearObstacles().
+  void addObstacle(world::Point2 center, double radius_mm);
+  void clearObstacles();
+  std::size_t obstacleCount() const { return obstacles_.size(); }
 
   // Waypoints from `from` to `to` (both included), or empty when no free path joins them. A start
   // inside the clearance (the robot close to a wall) leaves it by the shortest way out; a goal
@@ -44,7 +58,17 @@ class PathPlanner {
   PlannerParams params_;
   world::Point2 origin_;
   int columns_ = 0, rows_ = 0;
-  std::vector<float> clearance_mm_;  // per cell: distance to the nearest surface
+  // The distance (mm) from `point` to the nearest surface or added obstacle.
+  double clearanceAt(world::Point2 point) const;
+
+  struct Disc {
+    world::Point2 center;
+    double radius_mm;
+  };
+  std::vector<Disc> obstacles_;
+  std::vector<world::OrientedBox> keep_out_;
+  std::vector<float> map_clearance_mm_;  // per cell: distance to the nearest surface of the map
+  std::vector<float> clearance_mm_;      // the same with the added obstacles
 };
 
 }  // namespace speedy::controller::nav

@@ -144,6 +144,10 @@ struct LabMap {
   std::optional<YellowStrip> yellow;
   std::optional<DockStation> dock;
   std::optional<robot::Pose2D> home;  // RobotHome cairn: the default start pose
+  // ARIA's ForbiddenLine and ForbiddenArea cairns: where a planned path must not go (they are no
+  // obstacle to the body or the sonar). Their lines are also kept in other_cairns, as written.
+  std::vector<Segment> forbidden_lines;
+  std::vector<OrientedBox> forbidden_areas;
   std::vector<OtherCairn> other_cairns;
 };
 

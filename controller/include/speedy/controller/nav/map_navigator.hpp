@@ -1,0 +1,159 @@
+#pragma once
+// The navigate profile's phase logic (profiles.hpp, 15): the robot localizes on the lab map and
+// drives there, instead of searching, whenever it knows where it is.
+//
+//   localize  The improved search (WanderForGreenLandmark) runs while the localizer (Monte Carlo,
+//             sonar and odometry; global from an unknown start, tracking from a known one) has not
+//             converged. Once the estimate has held still and tight for kSettleS, a path to the
+//             staging pose is planned and followed.
+//   follow    FollowPath drives the path, the search off; AvoidFront and StallRecover stay above it.
+//             The sonar hearing the way blocked adds the echo to the planner as an obstacle and
+//             replans (at most max_replans times). Green seen where the map has the rectangle hands
+//             over to GoToGreenLandmark, as the search would. Bounded: path length at
+//             bound_speed_mm_s plus slack; a failure (no path, too many replans, too slow) explores
+//             for explore_after_failure_s before planning again.
+//   staged    At the staging pose (in front of the green rectangle, facing it, from the map) with no
+//             green in view: the search's pan looks round. After max_staging_looks such looks the
+//             estimate is not trusted: localization starts afresh.
+//   handed over  The approach, alignment and strip following of the improved profile run; when
+//             they fail back into the search, navigation resumes from the current estimate.
+// A converged estimate that the sonar keeps contradicting (most usable echoes far from any mapped
+// surface for contradicted_updates updates running) is dropped: the localizer starts a global
+// localization and the search explores again. An estimate whose spread grows again for
+// lost_convergence_s while following is given up the same way, without the restart.
+// Nothing here depends on a particular room: the staging pose is derived from the map's green
+// rectangle, yellow strip and station, the free floor from its walls and obstacles; paths keep the
+// robot's clearance from ARIA's ForbiddenLine and ForbiddenArea cairns too (planningMap()).
+
+#include <cstdint>
+#include <optional>
+
+#include "speedy/controller/action.hpp"
+#include "speedy/controller/docking_actions.hpp"
+#include "speedy/controller/nav/follow_path.hpp"
+#include "speedy/controller/nav/likelihood_field.hpp"
+#include "speedy/controller/nav/monte_carlo_localizer.hpp"
+#include "speedy/controller/nav/path_planner.hpp"
+#include "speedy/robot/camera_model.hpp"
+#include "speedy/world/lab_map.hpp"
+
+namespace speedy::controller::nav {
+
+struct NavigatorParams {
+  LocalizerParams localizer;
+  PlannerParams planner;
+  // The staging pose: on the line from the station through the green rectangle's centre, this far
+  // before the centre, facing it; when that is not free, the nearest free one from the range of
+  // distances (steps of staging_step_mm) and lateral shifts up to staging_max_shift_mm.
+  double staging_distance_mm = 1200.0;
+  double staging_min_distance_mm = 800.0;
+  double staging_max_distance_mm = 2500.0;
+  double staging_max_shift_mm = 600.0;
+  double staging_step_mm = 100.0;
+  // Tracking from a known start: the particles' spread around it.
+  double known_start_spread_mm = 100.0;
+  double known_start_spread_deg = 5.0;
+  // Following is bounded by the path's length at this speed plus follow_slack_s.
+  double bound_speed_mm_s = 120.0;
+  double follow_slack_s = 30.0;
+  int max_replans = 8;
+  double blocking_obstacle_radius_mm = 150.0;
+  double explore_after_failure_s = 20.0;
+  // Contradiction: an echo is unexplained when its end point lies farther than this from every
+  // mapped surface.
+  double unexplained_echo_mm = 400.0;
+  double contradicted_share = 0.5;
+  int contradicted_updates = 20;
+  double lost_convergence_s = 5.0;
+  int max_staging_looks = 2;
+  // Green is plausible when its floor point (through the estimate) is within this distance of the
+  // map's green rectangle, plus the share of its range (far pixels project poorly).
+  double green_plausible_mm = 700.0;
+  double green_plausible_per_range = 0.25;
+  // An echo whose end point lies within this distance of a mapped surface is the map's own: it
+  // does not block the path (the path keeps clear of it already; AvoidFront guards the rest).
+  double expected_echo_mm = 250.0;
+};
+
+// The estimate held still and tight this long before the robot acts on it.
+inline constexpr double kSettleS = 2.0;
+
+enum class NavigatorPhase { kLocalize, kFollow, kHandedOver };
+std::string toString(NavigatorPhase phase);  // "localize", "follow", "handed_over"
+
+// The staging pose of `map` for a robot whose centre must keep `planner`'s clearance: throws
+// std::invalid_argument naming the map when it has no green rectangle or no free pose near it.
+robot::Pose2D stagingPose(const world::LabMap& map, const PathPlanner& planner,
+                          const NavigatorParams& params);
+
+// What the localizer has shown so far (for the trial's result).
+struct LocalizationStats {
+  std::optional<double> first_converged_s;  // status time of the first convergence
+  int restarts = 0;                         // estimates dropped
+  int plans = 0;                            // paths planned (replans included)
+  int replans = 0;
+  int staging_reached = 0;
+};
+
+class MapNavigator {
+ public:
+  // `board` is the controller's; `follow` is registered in the resolver by the controller. The map
+  // must outlive the navigator. `known_start` (map frame): tracking from there, else global.
+  MapNavigator(const world::LabMap& map, DockingBoard& board, FollowPath& follow,
+               const robot::Pioneer1Params& robot, std::uint64_t seed,
+               std::optional<robot::Pose2D> known_start, NavigatorParams params = {});
+
+  // Before the resolver fires, every controller cycle: updates the localizer and the phase,
+  // switches the search and FollowPath on and off, gives FollowPath its path and pose.
+  void beforeResolve(const CycleContext& context);
+
+  NavigatorPhase phase() const { return phase_; }
+  const PoseEstimate& estimate() const { return estimate_; }
+  // The estimate carried on by the odometry since the localizer's last update (map frame).
+  const robot::Pose2D& mapPose() const { return map_pose_; }
+  const robot::Pose2D& staging() const { return staging_; }
+  const LocalizationStats& stats() const { return stats_; }
+  const MonteCarloLocalizer& localizer() const { return localizer_; }
+  // True when the estimate is trusted and `green` seen from it is not the map's rectangle.
+  bool greenImplausible(const Observation& green) const;
+
+ private:
+  bool trusted() const;
+  void startFollowing(const CycleContext& context);
+  bool planFrom(const robot::Pose2D& pose);
+  void stopFollowing();
+  void fail(double now_s);
+  void dropLocalization(const robot::RobotStatus& status);
+  void handOverToApproach();
+  // Share of this status's usable echoes that no mapped surface explains, from map_pose_; empty
+  // when none is usable.
+  std::optional<double> unexplainedShare(const robot::RobotStatus& status) const;
+
+  const world::LabMap& map_;
+  DockingBoard& board_;
+  FollowPath& follow_;
+  robot::Pioneer1Params robot_;
+  std::optional<robot::Pose2D> known_start_;
+  NavigatorParams params_;
+  LikelihoodField field_;           // what the sonar hears: judging the echoes
+  LikelihoodField planning_field_;  // planningMap(): what the path must keep clear of
+  PathPlanner planner_;
+  MonteCarloLocalizer localizer_;
+  robot::Pose2D staging_;
+
+  NavigatorPhase phase_ = NavigatorPhase::kLocalize;
+  bool started_ = false;
+  PoseEstimate estimate_;
+  robot::Pose2D odometry_at_estimate_;
+  robot::Pose2D map_pose_;
+  std::optional<double> settled_since_s_;
+  std::optional<double> unconverged_since_s_;
+  int contradicted_run_ = 0;
+  double explore_until_s_ = 0.0;
+  double follow_deadline_s_ = 0.0;
+  int replans_ = 0;
+  int staging_looks_ = 0;
+  LocalizationStats stats_;
+};
+
+}  // namespace speedy::controller::nav

@@ -1,0 +1,338 @@
+#include "speedy/controller/nav/map_navigator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+#include "speedy/robot/random_stream.hpp"
+#include "speedy/robot/units.hpp"
+
+namespace speedy::controller::nav {
+namespace {
+
+// `estimate` (map frame, taken at odometry `at`) carried on by the odometry's motion to `now`.
+robot::Pose2D carried(const robot::Pose2D& estimate, const robot::Pose2D& at,
+                      const robot::Pose2D& now) {
+  const double at_rad = at.heading_deg * robot::kDegToRad;
+  const double dx = now.x_mm - at.x_mm, dy = now.y_mm - at.y_mm;
+  const double forward_mm = std::cos(at_rad) * dx + std::sin(at_rad) * dy;
+  const double left_mm = -std::sin(at_rad) * dx + std::cos(at_rad) * dy;
+  const double estimate_rad = estimate.heading_deg * robot::kDegToRad;
+  return {estimate.x_mm + std::cos(estimate_rad) * forward_mm - std::sin(estimate_rad) * left_mm,
+          estimate.y_mm + std::sin(estimate_rad) * forward_mm + std::cos(estimate_rad) * left_mm,
+          robot::wrapDeg(estimate.heading_deg + now.heading_deg - at.heading_deg)};
+}
+
+// Distance (mm) from `point` to the box (0 inside).
+double distanceToBox(const world::OrientedBox& box, world::Point2 point) {
+  const double heading_rad = box.heading_deg * robot::kDegToRad;
+  const double dx = point.x_mm - box.center.x_mm, dy = point.y_mm - box.center.y_mm;
+  const double along = std::cos(heading_rad) * dx + std::sin(heading_rad) * dy;
+  const double across = -std::sin(heading_rad) * dx + std::cos(heading_rad) * dy;
+  return std::hypot(std::max(0.0, std::abs(along) - box.length_mm / 2),
+                    std::max(0.0, std::abs(across) - box.width_mm / 2));
+}
+
+double pathLengthMm(const std::vector<world::Point2>& path) {
+  double length_mm = 0.0;
+  for (std::size_t k = 1; k < path.size(); ++k) {
+    length_mm += std::hypot(path[k].x_mm - path[k - 1].x_mm, path[k].y_mm - path[k - 1].y_mm);
+  }
+  return length_mm;
+}
+
+}  // namespace
+
+std::string toString(NavigatorPhase phase) {
+  switch (phase) {
+    case NavigatorPhase::kLocalize: return "localize";
+    case NavigatorPhase::kFollow: return "follow";
+    case NavigatorPhase::kHandedOver: return "handed_over";
+  }
+  return "unknown";
+}
+
+robot::Pose2D stagingPose(const world::LabMap& map, const PathPlanner& planner,
+                          const NavigatorParams& params) {
+  if (!map.green) {
+    throw std::invalid_argument(map.source + ": the navigate profile needs the green rectangle");
+  }
+  const world::Point2 green = map.green->area.center;
+  // The way into the station: from the green rectangle along the strip, or to the station.
+  std::optional<world::Point2> inwards;
+  if (map.yellow) {
+    inwards = map.yellow->end;
+  } else if (map.dock) {
+    inwards = world::Point2{map.dock->contact_pose.x_mm, map.dock->contact_pose.y_mm};
+  }
+  if (!inwards) {
+    throw std::invalid_argument(map.source +
+                                ": the navigate profile needs the yellow strip or the station");
+  }
+  double ux = inwards->x_mm - green.x_mm, uy = inwards->y_mm - green.y_mm;
+  const double length = std::hypot(ux, uy);
+  if (length < 1.0) {
+    throw std::invalid_argument(map.source + ": the strip's end is at the green rectangle");
+  }
+  ux /= length;
+  uy /= length;
+  std::optional<robot::Pose2D> best;
+  double best_cost = 0.0;
+  for (double distance_mm = params.staging_min_distance_mm;
+       distance_mm <= params.staging_max_distance_mm + 1e-9;
+       distance_mm += params.staging_step_mm) {
+    for (double shift_mm = -params.staging_max_shift_mm;
+         shift_mm <= params.staging_max_shift_mm + 1e-9; shift_mm += params.staging_step_mm) {
+      const world::Point2 at{green.x_mm - ux * distance_mm - uy * shift_mm,
+                             green.y_mm - uy * distance_mm + ux * shift_mm};
+      if (!planner.isFree(at)) continue;
+      const double cost =
+          std::abs(distance_mm - params.staging_distance_mm) + 2.0 * std::abs(shift_mm);
+      if (!best || cost < best_cost) {
+        // Facing the green rectangle from there.
+        best = robot::Pose2D{
+            at.x_mm, at.y_mm,
+            std::atan2(green.y_mm - at.y_mm, green.x_mm - at.x_mm) * robot::kRadToDeg};
+        best_cost = cost;
+      }
+    }
+  }
+  if (!best) {
+    throw std::invalid_argument(map.source +
+                                ": no free staging pose in front of the green rectangle");
+  }
+  return *best;
+}
+
+MapNavigator::MapNavigator(const world::LabMap& map, DockingBoard& board, FollowPath& follow,
+                           const robot::Pioneer1Params& robot, std::uint64_t seed,
+                           std::optional<robot::Pose2D> known_start, NavigatorParams params)
+    : map_(map),
+      board_(board),
+      follow_(follow),
+      robot_(robot),
+      known_start_(known_start),
+      params_(params),
+      field_(map),
+      planning_field_(planningMap(map)),
+      planner_(planning_field_, params_.planner, map.forbidden_areas),
+      localizer_(map, params_.localizer, robot::deriveSeed(seed, "localizer"), robot),
+      staging_(stagingPose(map, planner_, params_)) {
+  follow_.setExpectedEcho(
+      [this](world::Point2 echo) { return field_.distanceMm(echo) < params_.expected_echo_mm; });
+}
+
+bool MapNavigator::trusted() const {
+  return estimate_.converged && settled_since_s_ && board_.now_s - *settled_since_s_ >= kSettleS;
+}
+
+bool MapNavigator::greenImplausible(const Observation& green) const {
+  if (!trusted() || !map_.green) return false;
+  const std::optional<cv::Point2d> floor = greenFloorPointMm(green, map_pose_, board_.camera);
+  if (!floor) return false;
+  const double range_mm = std::hypot(floor->x - map_pose_.x_mm, floor->y - map_pose_.y_mm);
+  return distanceToBox(map_.green->area, {floor->x, floor->y}) >
+         params_.green_plausible_mm + params_.green_plausible_per_range * range_mm;
+}
+
+std::optional<double> MapNavigator::unexplainedShare(const robot::RobotStatus& status) const {
+  const double c = std::cos(map_pose_.heading_deg * robot::kDegToRad);
+  const double s = std::sin(map_pose_.heading_deg * robot::kDegToRad);
+  int usable = 0, unexplained = 0;
+  for (std::size_t i = 0; i < robot::kSonarCount; ++i) {
+    const double range_mm = status.sonar_range_mm[i];
+    if (!std::isfinite(range_mm) || range_mm > params_.localizer.max_usable_range_mm) continue;
+    const robot::SonarMount& mount = robot_.sonars[i];
+    const double beam_rad = (map_pose_.heading_deg + mount.heading_deg) * robot::kDegToRad;
+    const world::Point2 echo{
+        map_pose_.x_mm + c * mount.x_mm - s * mount.y_mm + range_mm * std::cos(beam_rad),
+        map_pose_.y_mm + s * mount.x_mm + c * mount.y_mm + range_mm * std::sin(beam_rad)};
+    ++usable;
+    if (field_.distanceMm(echo) > params_.unexplained_echo_mm) ++unexplained;
+  }
+  if (usable == 0) return std::nullopt;
+  return static_cast<double>(unexplained) / usable;
+}
+
+void MapNavigator::beforeResolve(const CycleContext& context) {
+  const robot::RobotStatus& status = context.status;
+  const double now_s = context.nowS();
+  bool updated = false;
+  if (!started_) {
+    if (known_start_) {
+      localizer_.startAt(*known_start_, status.odometry, params_.known_start_spread_mm,
+                         params_.known_start_spread_deg);
+    } else {
+      localizer_.startGlobal(status.odometry);
+    }
+    started_ = true;
+    updated = true;
+    // Put down where it is known to be: nothing to wait for.
+    if (known_start_) settled_since_s_ = now_s - kSettleS;
+  } else {
+    updated = localizer_.update(status);
+  }
+  if (updated) {
+    estimate_ = localizer_.estimate();
+    odometry_at_estimate_ = status.odometry;
+  }
+  map_pose_ = carried(estimate_.pose, odometry_at_estimate_, status.odometry);
+  if (estimate_.converged) {
+    if (!settled_since_s_) settled_since_s_ = now_s;
+    if (!stats_.first_converged_s) stats_.first_converged_s = now_s;
+    unconverged_since_s_.reset();
+  } else {
+    settled_since_s_.reset();
+    if (!unconverged_since_s_) unconverged_since_s_ = now_s;
+  }
+  if (updated && estimate_.converged) {
+    const std::optional<double> share = unexplainedShare(status);
+    if (share) contradicted_run_ = *share > params_.contradicted_share ? contradicted_run_ + 1 : 0;
+    if (contradicted_run_ >= params_.contradicted_updates) dropLocalization(status);
+  }
+  follow_.setPose(map_pose_);
+
+  if (board_.docked || board_.gave_up) return;
+  const bool approaching = board_.go_to_green->isActive() || board_.search_yellow->isActive() ||
+                           board_.keep_yellow->isActive();
+  if (approaching) {
+    if (phase_ == NavigatorPhase::kFollow) stopFollowing();
+    phase_ = NavigatorPhase::kHandedOver;
+    return;
+  }
+  if (phase_ == NavigatorPhase::kHandedOver) phase_ = NavigatorPhase::kLocalize;
+
+  if (phase_ == NavigatorPhase::kLocalize) {
+    if (trusted() && now_s >= explore_until_s_ && board_.wander->isActive() &&
+        board_.wander->state() == DockingState::kWander && !board_.pan_requested) {
+      startFollowing(context);
+    }
+    return;
+  }
+
+  // Following.
+  if (board_.search_since_s && now_s - *board_.search_since_s > board_.settings.search_timeout_s) {
+    stopFollowing();
+    board_.wander->activate();
+    board_.note(DockingEvent::kPhaseTimeout);
+    board_.giveUp(*board_.wander, "no green landmark found within the search time limit");
+    return;
+  }
+  if (unconverged_since_s_ && now_s - *unconverged_since_s_ > params_.lost_convergence_s) {
+    board_.note(DockingEvent::kNavigationFailed);
+    stopFollowing();
+    board_.wander->activate();
+    phase_ = NavigatorPhase::kLocalize;
+    return;
+  }
+  const Observation green = context.observation(Landmark::kGreen);
+  if ((green.x != kNotSeen || green.y != kNotSeen) && !greenImplausible(green)) {
+    handOverToApproach();
+    return;
+  }
+  if (follow_.blocked()) {
+    if (++replans_ > params_.max_replans) {
+      fail(now_s);
+      return;
+    }
+    planner_.addObstacle(*follow_.blockingEcho(), params_.blocking_obstacle_radius_mm);
+    board_.note(DockingEvent::kReplanned);
+    ++stats_.replans;
+    if (!planFrom(map_pose_)) {
+      planner_.clearObstacles();
+      if (!planFrom(map_pose_)) fail(now_s);
+    }
+    return;
+  }
+  if (follow_.arrived()) {
+    ++stats_.staging_reached;
+    board_.note(DockingEvent::kStagingReached);
+    stopFollowing();
+    if (++staging_looks_ > params_.max_staging_looks) {
+      staging_looks_ = 0;
+      dropLocalization(status);
+      board_.wander->activate();
+      return;
+    }
+    // No green in view where the map has it: look round.
+    board_.pan_requested = true;
+    board_.wander->activate();
+    phase_ = NavigatorPhase::kLocalize;
+    return;
+  }
+  if (now_s > follow_deadline_s_) {
+    board_.note(DockingEvent::kPhaseTimeout);
+    fail(now_s);
+  }
+}
+
+bool MapNavigator::planFrom(const robot::Pose2D& pose) {
+  std::optional<std::vector<world::Point2>> path =
+      planner_.plan({pose.x_mm, pose.y_mm}, {staging_.x_mm, staging_.y_mm});
+  if (!path) return false;
+  ++stats_.plans;
+  follow_deadline_s_ =
+      board_.now_s + pathLengthMm(*path) / params_.bound_speed_mm_s + params_.follow_slack_s;
+  follow_.setPath(std::move(*path), staging_.heading_deg);
+  return true;
+}
+
+void MapNavigator::startFollowing(const CycleContext& context) {
+  planner_.clearObstacles();
+  if (!planFrom(map_pose_)) {
+    fail(context.nowS());
+    return;
+  }
+  board_.note(DockingEvent::kLocalized);
+  if (!board_.search_since_s) board_.search_since_s = context.nowS();
+  board_.wander->deactivate();
+  if (!board_.stall_recover->isActive()) board_.stall_recover->activate();
+  if (!board_.avoid_front->isActive()) board_.avoid_front->activate();
+  board_.request = Landmark::kGreen;
+  follow_.activate();
+  replans_ = 0;
+  phase_ = NavigatorPhase::kFollow;
+}
+
+void MapNavigator::stopFollowing() {
+  follow_.clearPath();
+  follow_.deactivate();
+}
+
+void MapNavigator::fail(double now_s) {
+  board_.note(DockingEvent::kNavigationFailed);
+  stopFollowing();
+  planner_.clearObstacles();
+  explore_until_s_ = now_s + params_.explore_after_failure_s;
+  board_.wander->activate();
+  phase_ = NavigatorPhase::kLocalize;
+}
+
+void MapNavigator::dropLocalization(const robot::RobotStatus& status) {
+  board_.note(DockingEvent::kLocalizationDropped);
+  ++stats_.restarts;
+  localizer_.startGlobal(status.odometry);
+  estimate_ = localizer_.estimate();
+  odometry_at_estimate_ = status.odometry;
+  map_pose_ = estimate_.pose;
+  settled_since_s_.reset();
+  unconverged_since_s_ = status.time_s;
+  contradicted_run_ = 0;
+  if (phase_ == NavigatorPhase::kFollow) {
+    stopFollowing();
+    board_.wander->activate();
+    phase_ = NavigatorPhase::kLocalize;
+  }
+}
+
+void MapNavigator::handOverToApproach() {
+  stopFollowing();
+  board_.request = Landmark::kGreen;
+  board_.note(DockingEvent::kGreenFound);
+  board_.go_to_green->activate();
+  staging_looks_ = 0;
+  phase_ = NavigatorPhase::kHandedOver;
+}
+
+}  // namespace speedy::controller::nav

@@ -1,0 +1,249 @@
+// The navigate profile's phase logic (nav/map_navigator.hpp) on the whole controller, in a furnished
+// room with the green rectangle and the strip, on a scripted robot (ideal odometry) whose sonar is
+// cast against the room: it drives the planned path from a known start, ignores green the map says
+// cannot be the rectangle and hands over to the approach for green where it is, replans around an
+// obstacle the map does not hold, drops an estimate the sonar contradicts, and localizes globally
+// (exploring) from an unknown start.
+
+#include "speedy/controller/nav/map_navigator.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "controller_test_support.hpp"
+#include "speedy/controller/docking_controller.hpp"
+#include "speedy/controller/profiles.hpp"
+#include "speedy/robot/units.hpp"
+
+namespace speedy::controller::nav {
+namespace {
+
+using testing::hasEvent;
+using world::Point2;
+
+world::OrientedBox box(double x_mm, double y_mm, double length_mm, double width_mm,
+                       double heading_deg = 0.0) {
+  world::OrientedBox result;
+  result.center = {x_mm, y_mm};
+  result.length_mm = length_mm;
+  result.width_mm = width_mm;
+  result.heading_deg = heading_deg;
+  return result;
+}
+
+// A 7 m x 5 m room, furniture placed so that no two places sound alike, the green rectangle at
+// (2300, 0) and the strip from it to the east wall: the staging pose is west of the rectangle,
+// facing east.
+world::LabMap room() {
+  world::LabMap map;
+  map.source = "test room";
+  map.min_pos = {-3500, -2500};
+  map.max_pos = {3500, 2500};
+  const Point2 corners[] = {{-3500, -2500}, {3500, -2500}, {3500, 2500}, {-3500, 2500}};
+  for (int k = 0; k < 4; ++k) map.walls.push_back({corners[k], corners[(k + 1) % 4]});
+  for (const world::OrientedBox& footprint :
+       {box(2300, 1700, 1600, 800), box(-2600, -1700, 700, 1400, 0), box(-800, 1900, 600, 600),
+        box(1200, -1600, 500, 900, 30)}) {
+    world::BoxObstacle obstacle;
+    obstacle.footprint = footprint;
+    map.obstacles.push_back(obstacle);
+  }
+  world::GreenTape green;
+  green.area = box(2300, 0, 300, 600, 0);
+  map.green = green;
+  world::YellowStrip yellow;
+  yellow.start = {2300, 0};
+  yellow.end = {3300, 0};
+  map.yellow = yellow;
+  map.home = robot::Pose2D{0, 0, 0};
+  return map;
+}
+
+std::vector<world::Segment> surfacesOf(const world::LabMap& map,
+                                       const std::vector<world::OrientedBox>& unmapped) {
+  std::vector<world::Segment> surfaces = map.walls;
+  std::vector<world::OrientedBox> boxes = unmapped;
+  for (const world::BoxObstacle& obstacle : map.obstacles) boxes.push_back(obstacle.footprint);
+  for (const world::OrientedBox& b : boxes) {
+    const auto c = b.corners();
+    for (int k = 0; k < 4; ++k) surfaces.push_back({c[k], c[(k + 1) % 4]});
+  }
+  return surfaces;
+}
+
+double castRay(const std::vector<world::Segment>& surfaces, Point2 from, double heading_rad) {
+  const double dx = std::cos(heading_rad), dy = std::sin(heading_rad);
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const world::Segment& s : surfaces) {
+    const double ex = s.b.x_mm - s.a.x_mm, ey = s.b.y_mm - s.a.y_mm;
+    const double denominator = dx * ey - dy * ex;
+    if (std::abs(denominator) < 1e-12) continue;
+    const double wx = s.a.x_mm - from.x_mm, wy = s.a.y_mm - from.y_mm;
+    const double along = (wx * ey - wy * ex) / denominator;
+    const double at = (wx * dy - wy * dx) / denominator;
+    if (along > 0 && at >= 0 && at <= 1) nearest = std::min(nearest, along);
+  }
+  return nearest;
+}
+
+struct NavHarness {
+  // `true_start`: where the robot is; `told_start`: what the controller is told (empty: nothing).
+  NavHarness(robot::Pose2D true_start, std::optional<robot::Pose2D> told_start,
+             std::vector<world::OrientedBox> unmapped = {})
+      : map(room()),
+        surfaces(surfacesOf(map, unmapped)),
+        robot(true_start),
+        controller(makeConfig(map, told_start)) {}
+
+  static ControllerConfig makeConfig(const world::LabMap& map,
+                                     std::optional<robot::Pose2D> told_start) {
+    ControllerConfig config;
+    config.profile = Profile::kNavigate;
+    config.map = &map;
+    config.known_start = told_start;
+    return config;
+  }
+
+  const CycleRecord& cycle() {
+    const robot::Pose2D& pose = robot.pose();
+    const double c = std::cos(pose.heading_deg * robot::kDegToRad);
+    const double s = std::sin(pose.heading_deg * robot::kDegToRad);
+    for (std::size_t i = 0; i < robot::kSonarCount; ++i) {
+      const robot::SonarMount& mount = robot::pioneer1().sonars[i];
+      const Point2 from{pose.x_mm + c * mount.x_mm - s * mount.y_mm,
+                        pose.y_mm + s * mount.x_mm + c * mount.y_mm};
+      const double range =
+          castRay(surfaces, from, (pose.heading_deg + mount.heading_deg) * robot::kDegToRad);
+      robot.sonar_range_mm[i] = range < 5000.0 ? range : robot::kNoEcho;
+    }
+    const robot::StatusUpdate update = robot.nextStatus();
+    vision.setTime(update.status.time_s);
+    records.push_back(controller.step(update.status, vision));
+    for (const robot::MotionCommand& command : records.back().commands) robot.send(command);
+    return records.back();
+  }
+  bool runUntil(const std::function<bool(const CycleRecord&)>& done, int max_cycles) {
+    for (int i = 0; i < max_cycles; ++i) {
+      if (done(cycle())) return true;
+    }
+    return false;
+  }
+  double distanceTo(const robot::Pose2D& pose) const {
+    return std::hypot(robot.pose().x_mm - pose.x_mm, robot.pose().y_mm - pose.y_mm);
+  }
+  const MapNavigator& navigator() const { return *controller.navigator(); }
+
+  world::LabMap map;
+  std::vector<world::Segment> surfaces;
+  testing::ScriptedRobot robot;
+  testing::ScriptedVision vision;
+  DockingController controller;
+  std::vector<CycleRecord> records;
+};
+
+bool staged(const CycleRecord& record) { return hasEvent(record, DockingEvent::kStagingReached); }
+
+TEST(NavigateProfile, IsTheImprovedProfileWithMapNavigation) {
+  EXPECT_EQ(parseProfile("navigate"), Profile::kNavigate);
+  EXPECT_EQ(toString(Profile::kNavigate), "navigate");
+  ProfileSettings navigate = settingsFor(Profile::kNavigate);
+  EXPECT_TRUE(navigate.map_navigation);
+  EXPECT_FALSE(settingsFor(Profile::kImproved).map_navigation);
+  navigate.map_navigation = false;
+  EXPECT_EQ(navigate.search_timeout_s, settingsFor(Profile::kImproved).search_timeout_s);
+  EXPECT_EQ(navigate.wander_velocity_mm_s, settingsFor(Profile::kImproved).wander_velocity_mm_s);
+  EXPECT_TRUE(navigate.seek_unseen_floor);
+}
+
+TEST(NavigateProfile, NeedsTheMap) {
+  ControllerConfig config;
+  config.profile = Profile::kNavigate;
+  EXPECT_THROW(DockingController{config}, std::invalid_argument);
+}
+
+TEST(MapNavigator, TheStagingPoseIsInFrontOfTheGreenRectangleFacingIt) {
+  const world::LabMap map = room();
+  const LikelihoodField field(map);
+  const PathPlanner planner(field);
+  const robot::Pose2D staging = stagingPose(map, planner, NavigatorParams{});
+  EXPECT_NEAR(staging.x_mm, 2300.0 - NavigatorParams{}.staging_distance_mm, 1.0);
+  EXPECT_NEAR(staging.y_mm, 0.0, 1.0);
+  EXPECT_NEAR(staging.heading_deg, 0.0, 1e-6);
+  world::LabMap no_green = map;
+  no_green.green.reset();
+  EXPECT_THROW(stagingPose(no_green, planner, NavigatorParams{}), std::invalid_argument);
+}
+
+TEST(MapNavigator, FromAKnownStartItDrivesThePlannedPathToTheStagingPose) {
+  NavHarness h({-2000, 0, 180}, robot::Pose2D{-2000, 0, 180});
+  const CycleRecord& first = h.cycle();
+  EXPECT_TRUE(hasEvent(first, DockingEvent::kLocalized));
+  EXPECT_EQ(first.state, DockingState::kNavigate);
+  EXPECT_EQ(h.navigator().phase(), NavigatorPhase::kFollow);
+  ASSERT_TRUE(h.runUntil(staged, 600));
+  const robot::Pose2D staging = h.navigator().staging();
+  EXPECT_LT(h.distanceTo(staging), 250.0);
+  EXPECT_NEAR(robot::wrapDeg(h.robot.pose().heading_deg - staging.heading_deg), 0.0, 10.0);
+  // Tracking kept the estimate on the truth.
+  EXPECT_LT(std::hypot(h.navigator().mapPose().x_mm - h.robot.pose().x_mm,
+                       h.navigator().mapPose().y_mm - h.robot.pose().y_mm),
+            150.0);
+  // No green in view there: the search's pan looks round.
+  h.cycle();
+  EXPECT_EQ(h.records.back().state, DockingState::kPanRotation);
+}
+
+TEST(MapNavigator, GreenWhereTheMapHasNoRectangleIsIgnoredGreenWhereItHasOneIsApproached) {
+  NavHarness h({-2000, 0, 180}, robot::Pose2D{-2000, 0, 180});
+  h.cycle();
+  // Facing the west wall: green in the lower image is on the floor a metre ahead, far from the
+  // rectangle.
+  h.vision.see(Landmark::kGreen, 160, 200);
+  for (int k = 0; k < 5; ++k) EXPECT_EQ(h.cycle().state, DockingState::kNavigate);
+  h.vision.hide(Landmark::kGreen);
+  ASSERT_TRUE(h.runUntil([&](const CycleRecord&) { return h.robot.pose().x_mm > 500.0; }, 600));
+  ASSERT_EQ(h.records.back().state, DockingState::kNavigate);
+  h.vision.see(Landmark::kGreen, 160, 120);
+  const CycleRecord& record = h.cycle();
+  EXPECT_TRUE(hasEvent(record, DockingEvent::kGreenFound));
+  EXPECT_EQ(record.state, DockingState::kGoToGreen);
+  EXPECT_EQ(h.navigator().phase(), NavigatorPhase::kHandedOver);
+}
+
+TEST(MapNavigator, ReplansAroundAnObstacleTheMapDoesNotHold) {
+  // A box on the straight way from the start to the staging pose.
+  NavHarness h({-2000, 0, 0}, robot::Pose2D{-2000, 0, 0}, {box(-500, 0, 500, 500)});
+  ASSERT_TRUE(h.runUntil(staged, 1200));
+  int replans = 0;
+  for (const CycleRecord& record : h.records) replans += hasEvent(record, DockingEvent::kReplanned);
+  EXPECT_GE(replans, 1);
+  EXPECT_EQ(h.navigator().stats().replans, replans);
+  EXPECT_LT(h.distanceTo(h.navigator().staging()), 250.0);
+}
+
+TEST(MapNavigator, AnEstimateTheSonarContradictsIsDropped) {
+  // Told it stands in the middle of the room facing east; it stands by the west wall facing north.
+  NavHarness h({-3000, 500, 90}, robot::Pose2D{0, 0, 0});
+  ASSERT_TRUE(h.runUntil(
+      [](const CycleRecord& record) {
+        return hasEvent(record, DockingEvent::kLocalizationDropped);
+      },
+      600));
+  EXPECT_EQ(h.navigator().stats().restarts, 1);
+  EXPECT_EQ(h.navigator().phase(), NavigatorPhase::kLocalize);
+}
+
+TEST(MapNavigator, FromAnUnknownStartItExploresUntilLocalizedThenDrives) {
+  NavHarness h({-1500, -500, 120}, std::nullopt);
+  const CycleRecord& first = h.cycle();
+  EXPECT_EQ(first.state, DockingState::kWander);
+  EXPECT_EQ(h.navigator().phase(), NavigatorPhase::kLocalize);
+  ASSERT_TRUE(h.runUntil(staged, 3000));
+  ASSERT_TRUE(h.navigator().stats().first_converged_s.has_value());
+  EXPECT_LT(h.distanceTo(h.navigator().staging()), 300.0);
+}
+
+}  // namespace
+}  // namespace speedy::controller::nav

@@ -203,9 +203,10 @@ TEST(MapNavigator, GreenWhereTheMapHasNoRectangleIsIgnoredGreenWhereItHasOneIsAp
   h.vision.see(Landmark::kGreen, 160, 200);
   for (int k = 0; k < 5; ++k) EXPECT_EQ(h.cycle().state, DockingState::kNavigate);
   h.vision.hide(Landmark::kGreen);
-  ASSERT_TRUE(h.runUntil([&](const CycleRecord&) { return h.robot.pose().x_mm > 500.0; }, 600));
+  // A metre before the rectangle's near edge, facing it: the same green is on the rectangle.
+  ASSERT_TRUE(h.runUntil([&](const CycleRecord&) { return h.robot.pose().x_mm > 900.0; }, 600));
   ASSERT_EQ(h.records.back().state, DockingState::kNavigate);
-  h.vision.see(Landmark::kGreen, 160, 120);
+  h.vision.see(Landmark::kGreen, 160, 200);
   const CycleRecord& record = h.cycle();
   EXPECT_TRUE(hasEvent(record, DockingEvent::kGreenFound));
   EXPECT_EQ(record.state, DockingState::kGoToGreen);

@@ -11,6 +11,9 @@
 namespace speedy::controller::nav {
 namespace {
 
+// A converged estimate moving this much more than the odometry in one update has jumped.
+constexpr double kEstimateJumpMm = 300.0;
+
 // `estimate` (map frame, taken at odometry `at`) carried on by the odometry's motion to `now`.
 robot::Pose2D carried(const robot::Pose2D& estimate, const robot::Pose2D& at,
                       const robot::Pose2D& now) {
@@ -174,8 +177,22 @@ void MapNavigator::beforeResolve(const CycleContext& context) {
     updated = localizer_.update(status);
   }
   if (updated) {
-    estimate_ = localizer_.estimate();
+    const PoseEstimate next = localizer_.estimate();
+    // A tight belief that jumps was not the place: it must settle again before it is acted on.
+    const bool jumped = estimate_.converged && next.converged &&
+                        std::hypot(next.pose.x_mm - map_pose_.x_mm,
+                                   next.pose.y_mm - map_pose_.y_mm) > kEstimateJumpMm;
+    estimate_ = next;
     odometry_at_estimate_ = status.odometry;
+    if (jumped) {
+      settled_since_s_ = now_s;
+      if (phase_ == NavigatorPhase::kFollow) {
+        board_.note(DockingEvent::kNavigationFailed);
+        stopFollowing();
+        board_.wander->activate();
+        phase_ = NavigatorPhase::kLocalize;
+      }
+    }
   }
   map_pose_ = carried(estimate_.pose, odometry_at_estimate_, status.odometry);
   if (estimate_.converged) {

@@ -271,16 +271,18 @@ TEST(ProfileQuirksTest, IntegerSteeringAndTheY220GapOnlyInSeed) {
   EXPECT_EQ(commandValue(improved_go.commands, CommandKind::kRotVelocity), 0.0);
 }
 
-TEST(ProfileTest, ParsesBothNamesAndRejectsOthersClearly) {
+TEST(ProfileTest, ParsesEveryNameAndRejectsOthersClearly) {
   EXPECT_EQ(parseProfile("seed"), Profile::kSeed);
   EXPECT_EQ(parseProfile("improved"), Profile::kImproved);
+  EXPECT_EQ(parseProfile("navigate"), Profile::kNavigate);
   EXPECT_EQ(toString(Profile::kSeed), "seed");
   EXPECT_EQ(toString(Profile::kImproved), "improved");
   try {
     parseProfile("fast");
     FAIL() << "expected std::invalid_argument";
   } catch (const std::invalid_argument& error) {
-    EXPECT_STREQ(error.what(), "unknown controller profile 'fast' (expected 'seed' or 'improved')");
+    EXPECT_STREQ(error.what(),
+                 "unknown controller profile 'fast' (expected 'seed', 'improved' or 'navigate')");
   }
   EXPECT_EQ(ControllerConfig{}.profile, Profile::kImproved) << "improved is the default";
 }

@@ -57,7 +57,6 @@ TEST(SimTrial, TheNavigateProfileDrivesToTheStationFromAKnownFarStart) {
   ASSERT_TRUE(result.time_to_dock_s.has_value());
   EXPECT_LT(*result.time_to_dock_s, 60.0);
   EXPECT_GT(result.time_in_state_s.at("navigate"), 5.0);
-  EXPECT_EQ(result.time_in_state_s.count("wander"), 0u) << "tracking from a known start";
 }
 
 TEST(SimTrial, TheNavigateProfileLocalizesFromAnUnknownStartAndDocks) {

@@ -3,7 +3,9 @@
 //
 // Safe to interrupt: each image is written under a temporary name and renamed into place, and its
 // label line is appended and flushed only after that, so every line of labels.jsonl names a
-// complete image. `--resume` continues an interrupted set where its labels end.
+// complete image. `--resume` continues an interrupted set where its labels end. DIR/dataset.json,
+// written before the first image, says what the set is (setIdentity): a resumed set must agree with
+// it, and `speedy vision-eval` takes its map from it.
 
 #include <chrono>
 #include <cstdio>
@@ -19,7 +21,9 @@
 
 #include "cli_util.hpp"
 #include "command_registry.hpp"
+#include "speedy/engine/batch.hpp"
 #include "speedy/engine/config.hpp"
+#include "speedy/engine/output_folder.hpp"
 #include "speedy/render/dataset_label.hpp"
 #include "speedy/render/dataset_poses.hpp"
 #include "speedy/render/lab_renderer.hpp"
@@ -76,7 +80,40 @@ std::uint64_t completeLabels(const std::filesystem::path& labels_path) {
   return lines;
 }
 
-// A set is continued only under the configuration it was started with: its first label's hash.
+// What a set is: the map (its path, and its content), the seed, the lighting, the realism plan and
+// the configuration's hash. Every key but the map's path must agree for --resume.
+nlohmann::json setIdentity(const DatasetOptions& options, const engine::RealismPlan& plan,
+                           const std::string& config_hash) {
+  return {{"map", std::filesystem::absolute(options.map_path).lexically_normal().string()},
+          {"map_content_hash", engine::fileContentHash(options.map_path)},
+          {"seed", options.seed},
+          {"lighting", options.lighting},
+          {"realism", engine::toJson(plan)},
+          {"config_hash", config_hash}};
+}
+
+// Throws std::invalid_argument naming the first key on which the set in `identity_path` and this
+// run differ.
+void requireSameSet(const std::filesystem::path& identity_path, const nlohmann::json& identity) {
+  std::ifstream in(identity_path);
+  const nlohmann::json recorded = nlohmann::json::parse(in, nullptr, false);
+  if (!recorded.is_object()) {
+    throw std::invalid_argument("--resume: " + identity_path.string() + " is not a JSON object");
+  }
+  for (const auto& [key, value] : identity.items()) {
+    if (key == "map") continue;  // the same map may have moved
+    if (!recorded.contains(key) || recorded[key] != value) {
+      throw std::invalid_argument(
+          "--resume: the set in " + identity_path.parent_path().string() + " was made with " + key +
+          " " + (recorded.contains(key) ? recorded[key].dump() : "(none recorded)") +
+          ", this run has " + value.dump() +
+          " (give the options it was made with, or another --out)");
+    }
+  }
+}
+
+// A set is continued only under the configuration it was started with: its first label's hash
+// (sets made before dataset.json existed).
 void requireConfigHash(const std::filesystem::path& labels_path, const std::string& config_hash) {
   std::ifstream in(labels_path);
   std::string line;
@@ -109,6 +146,8 @@ int runDataset(const DatasetOptions& options) {
   const std::filesystem::path out_dir(options.out_dir);
   const std::filesystem::path images_dir = out_dir / "images";
   const std::filesystem::path labels_path = out_dir / "labels.jsonl";
+  const std::filesystem::path identity_path = out_dir / "dataset.json";
+  const nlohmann::json identity = setIdentity(options, realism, config_hash);
   std::filesystem::create_directories(images_dir);
 
   std::uint64_t first = 0;
@@ -119,8 +158,13 @@ int runDataset(const DatasetOptions& options) {
                                   "or another directory)");
     }
     first = completeLabels(labels_path);
-    if (first > 0) requireConfigHash(labels_path, config_hash);
+    if (std::filesystem::exists(identity_path)) {
+      requireSameSet(identity_path, identity);
+    } else if (first > 0) {
+      requireConfigHash(labels_path, config_hash);
+    }
   }
+  engine::writeFileAtomically(identity_path, identity.dump(2) + "\n");
   // Images half-written when an earlier run stopped.
   for (const auto& entry : std::filesystem::directory_iterator(images_dir)) {
     const std::string name = entry.path().filename().string();

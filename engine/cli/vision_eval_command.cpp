@@ -46,7 +46,25 @@ struct EvalOptions {
   bool by_factor = false;
   std::string config_path;
   std::string map_path;
+  bool map_given = false;  // --map on the command line; else the set's dataset.json names it
 };
+
+// The map a set shows: --map when given, else the one its dataset.json names, else the default.
+std::string mapOfSet(const EvalOptions& options, const fs::path& dir) {
+  const fs::path identity_path = dir / "dataset.json";
+  if (options.map_given || !fs::exists(identity_path)) return options.map_path;
+  std::ifstream in(identity_path);
+  const nlohmann::json identity = nlohmann::json::parse(in, nullptr, false);
+  if (!identity.is_object() || !identity.contains("map") || !identity["map"].is_string()) {
+    throw std::runtime_error(identity_path.string() + ": no \"map\" string (give --map)");
+  }
+  const std::string map_path = identity["map"].get<std::string>();
+  if (!fs::exists(map_path)) {
+    throw std::runtime_error(identity_path.string() + " names the map " + map_path +
+                             ", which does not exist here (give --map)");
+  }
+  return map_path;
+}
 
 struct LabelLine {
   std::string file;
@@ -99,10 +117,11 @@ int runVisionEval(const EvalOptions& options) {
   std::ifstream labels(labels_path);
   if (!labels) throw std::runtime_error(labels_path.string() + ": cannot open (no labels?)");
 
+  const std::string map_path = mapOfSet(options, dir);
   const speedy::engine::Config config = speedy::engine::loadConfigOrDefaults(options.config_path);
   cv::setNumThreads(1);  // detection is measured as it runs in a trial: one core
   const std::unique_ptr<Detector> detector = speedy::engine::makeDetector(
-      config, parseDetectorKind(options.detector), speedy::world::loadMap(options.map_path));
+      config, parseDetectorKind(options.detector), speedy::world::loadMap(map_path));
   // Only the improved detector reports the blobs it weighed (--show-misses).
   const auto* improved = dynamic_cast<const LandmarkDetector*>(detector.get());
   VisionScorer scorer(options.min_green_visible, options.min_yellow_pixels);
@@ -205,7 +224,7 @@ int runVisionEval(const EvalOptions& options) {
 
   if (options.json) {
     const nlohmann::json out = {{"detector", options.detector},
-                                {"map", options.map_path},
+                                {"map", map_path},
                                 {"images", score.images},
                                 {"green_positives", score.green_positives},
                                 {"green_recall", score.green_recall},
@@ -248,7 +267,7 @@ int runVisionEval(const EvalOptions& options) {
     std::printf("%s\n", json.dump().c_str());
   } else {
     std::printf("vision-eval: %zu images in %s, %s detector, tapes of %s\n", score.images,
-                options.data_dir.c_str(), options.detector.c_str(), options.map_path.c_str());
+                options.data_dir.c_str(), options.detector.c_str(), map_path.c_str());
     std::printf(
         "  green   recall %6.2f %% (%zu of %zu with >= %.0f %% visible)   error px    "
         "P50 %.2f  P95 %.2f  max %.2f\n",
@@ -323,11 +342,17 @@ const speedy::cli::CommandRegistration kRegistration{
           ->check(CLI::NonNegativeNumber);
       speedy::cli::addConfigOption(command, options->config_path);
       options->map_path = speedy::cli::defaultMapPath().string();
-      command
-          ->add_option("--map", options->map_path,
-                       "The map the set shows (speedy dataset --map): its tape colours and sizes")
-          ->capture_default_str();
-      command->callback([options, &exit_code] { exit_code = runVisionEval(*options); });
+      CLI::Option* map_option =
+          command
+              ->add_option(
+                  "--map", options->map_path,
+                  "The map the set shows, for its tape colours and sizes (default: the one "
+                  "the set's dataset.json names, else maps/lab.map)")
+              ->capture_default_str();
+      command->callback([options, map_option, &exit_code] {
+        options->map_given = map_option->count() > 0;
+        exit_code = runVisionEval(*options);
+      });
     }};
 
 }  // namespace

@@ -56,20 +56,6 @@ class StopSignals {
   struct sigaction previous_term_ {};
 };
 
-// FNV-1a, 64 bits, of the file's bytes: what the map *is*, wherever it lies.
-std::string contentHash(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read " + path.string());
-  std::uint64_t hash = 0xcbf29ce484222325ull;
-  char buffer[65536];
-  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
-    for (std::streamsize i = 0; i < in.gcount(); ++i) {
-      hash = (hash ^ static_cast<unsigned char>(buffer[i])) * 0x100000001b3ull;
-    }
-  }
-  return fmt::format("fnv1a64:{:016x}", hash);
-}
-
 void writeJsonFile(const std::filesystem::path& path, const nlohmann::json& json) {
   writeFileAtomically(path, json.dump(2) + "\n");
 }
@@ -167,6 +153,19 @@ std::string listOf(const std::vector<std::uint64_t>& values, std::size_t at_most
 
 }  // namespace
 
+std::string fileContentHash(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + path.string());
+  std::uint64_t hash = 0xcbf29ce484222325ull;
+  char buffer[65536];
+  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
+    for (std::streamsize i = 0; i < in.gcount(); ++i) {
+      hash = (hash ^ static_cast<unsigned char>(buffer[i])) * 0x100000001b3ull;
+    }
+  }
+  return fmt::format("fnv1a64:{:016x}", hash);
+}
+
 double trialDeadlineS(const TrialLimits& limits) {
   return kTrialDeadlineSlackS + limits.max_time_s / kMinSimSpeedup;
 }
@@ -182,7 +181,7 @@ void stopHereIfTestAsks(std::uint64_t index) {
 
 nlohmann::json batchIdentity(const BatchConfig& config) {
   nlohmann::json identity;
-  identity["map_content_hash"] = contentHash(config.map_path);
+  identity["map_content_hash"] = fileContentHash(config.map_path);
   identity["program_version"] = programVersion();
   identity["config_hash"] = configHash(config.config);
   identity["trials"] = config.trials;

@@ -226,8 +226,24 @@ TEST(Cli, DatasetWritesImagesAndLabelsAndVisionEvalScoresThem) {
       speedy("dataset --map " + kLabMap + " --count 4 --seed 2 --resume --config " +
              noisier.path.string() + " --out " + dir.string());
   EXPECT_EQ(other.status, 1);
-  EXPECT_TRUE(contains(other.output, "was made under configuration " + default_hash))
+  EXPECT_TRUE(contains(other.output, "was made with config_hash \"" + default_hash))
       << other.output;
+  // ... and so under another seed or realism plan (dataset.json says what the set is).
+  const CommandRun other_seed =
+      speedy("dataset --map " + kLabMap + " --count 4 --seed 3 --resume --out " + dir.string());
+  EXPECT_EQ(other_seed.status, 1);
+  EXPECT_TRUE(contains(other_seed.output, "was made with seed 2, this run has 3"))
+      << other_seed.output;
+  const CommandRun other_realism =
+      speedy("dataset --map " + kLabMap +
+             " --count 4 --seed 2 --realism randomized --resume --out " + dir.string());
+  EXPECT_EQ(other_realism.status, 1);
+  EXPECT_TRUE(contains(other_realism.output, "was made with realism")) << other_realism.output;
+  const nlohmann::json identity = nlohmann::json::parse(readFile(dir / "dataset.json"));
+  EXPECT_EQ(identity["seed"], 2);
+  EXPECT_EQ(identity["lighting"], "nominal");
+  EXPECT_EQ(identity["config_hash"], default_hash);
+  EXPECT_TRUE(contains(identity["map"].get<std::string>(), "lab.map")) << identity.dump();
 
   const CommandRun scored = speedy("vision-eval --json --data " + dir.string());
   EXPECT_EQ(scored.status, 0) << scored.output;
@@ -235,6 +251,12 @@ TEST(Cli, DatasetWritesImagesAndLabelsAndVisionEvalScoresThem) {
   EXPECT_EQ(score["images"], 3);
   EXPECT_TRUE(score.contains("green_recall"));
   EXPECT_EQ(score["config_hash"], default_hash);
+  // The map comes from the set's dataset.json unless --map names another.
+  EXPECT_EQ(score["map"], identity["map"]) << scored.output;
+  std::filesystem::remove(dir / "dataset.json");
+  const CommandRun without_identity = speedy("vision-eval --json --data " + dir.string());
+  EXPECT_EQ(without_identity.status, 0) << without_identity.output;
+  EXPECT_TRUE(contains(without_identity.output, "\"map\":")) << without_identity.output;
 
   const CommandRun missing = speedy("vision-eval --data " + dir.string() + "_none");
   EXPECT_NE(missing.status, 0);

@@ -55,6 +55,10 @@ double trialDeadlineS(const TrialLimits& limits);
 // its content (not its path), the program's version, the configuration's hash, the trials' inputs.
 nlohmann::json batchIdentity(const BatchConfig& config);
 
+// FNV-1a, 64 bits, of the file's bytes ("fnv1a64:" and 16 hex digits): what a map *is*, wherever it
+// lies. Throws std::runtime_error naming the file when it cannot be read.
+std::string fileContentHash(const std::filesystem::path& path);
+
 // The program's version, as the build knows it.
 std::string programVersion();
 

@@ -498,6 +498,13 @@ void applyTapeCalibration(const TapeCalibration& calibration, Config& config) {
   tapes.yellow_red_level = calibration.yellow.colour.r;
   tapes.yellow_green_level = calibration.yellow.colour.g;
   tapes.yellow_blue_level = calibration.yellow.colour.b;
+  config.detector.tape_hue_uncertainty_deg = calibratedHueUncertaintyDeg(calibration.green);
+}
+
+double calibratedHueUncertaintyDeg(const TapeColourFound& green) {
+  // (b - r) / (g - r) moves by 1/60 per degree of HSV hue while red is the smallest channel.
+  const double half_range_deg = 60.0 * (green.hue_max - green.hue_min) / 2.0;
+  return std::min(half_range_deg / std::sqrt(std::max<double>(1.0, green.frames)), 30.0);
 }
 
 }  // namespace speedy::engine

@@ -372,6 +372,21 @@ TEST_F(HiddenLabTest, CalibratedMountAndTapeGiveTheDetectorItsRecallBack) {
   EXPECT_GE(after.yellow_recall, 0.99);
   EXPECT_LE(after.false_positive_rate, 0.005);
   EXPECT_LT(before.green_recall, 0.5);
+  // The tape measured, its hue is known to the calibration's error, far better than a map colour.
+  EXPECT_LT(calibrated.detector.tape_hue_uncertainty_deg, 3.0);
+  EXPECT_EQ(calibrated.detector.tape_hue_uncertainty_deg, calibratedHueUncertaintyDeg(tape.green));
+}
+
+TEST(TapeCalibration, TheHueUncertaintyShrinksWithTheFrames) {
+  TapeColourFound green;
+  green.hue_min = 0.20;
+  green.hue_max = 0.30;  // a range of 6 deg of hue
+  green.frames = 1;
+  EXPECT_NEAR(calibratedHueUncertaintyDeg(green), 3.0, 1e-9);
+  green.frames = 9;
+  EXPECT_NEAR(calibratedHueUncertaintyDeg(green), 1.0, 1e-9);
+  green.hue_max = 10.0;
+  EXPECT_EQ(calibratedHueUncertaintyDeg(green), 30.0);
 }
 
 }  // namespace

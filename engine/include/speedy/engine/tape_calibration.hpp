@@ -94,7 +94,15 @@ TapeFrame measureTapeFrame(const cv::Mat& image_bgr);
 TapeCalibration calibrateTape(const std::vector<std::filesystem::path>& images,
                               const TapeCalibrationOptions& options);
 
-// The found colours into `config`: [detector] floor_*_level and the tape colours' channels.
+// The found colours into `config`: [detector] floor_*_level, the tape colours' channels, and
+// tape_hue_uncertainty_deg (calibratedHueUncertaintyDeg): the tape measured, its hue is no longer
+// uncertain by a batch's or the webcam's difference, only by the calibration's own error.
 void applyTapeCalibration(const TapeCalibration& calibration, Config& config);
+
+// How well the calibration knows the green tape's hue, degrees of HSV hue: half the frames' hue
+// range over the square root of their number, an upper estimate of their median's error (the
+// frames' spread itself is the light's, which the detector's warm and cold hue tolerances take).
+// At most 30, colourGates' limit.
+double calibratedHueUncertaintyDeg(const TapeColourFound& green);
 
 }  // namespace speedy::engine

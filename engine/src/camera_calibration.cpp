@@ -80,6 +80,16 @@ ChessboardSpec parseChessboardSpec(const std::string& text, double square_mm,
   return board;
 }
 
+std::string framesWithWhy(const std::vector<std::filesystem::path>& paths,
+                          const std::vector<std::string>& why, std::size_t at_most) {
+  std::string text;
+  for (std::size_t k = 0; k < paths.size() && k < at_most; ++k) {
+    text += (k ? "; " : "") + paths[k].filename().string() + ": " + why[k];
+  }
+  if (paths.size() > at_most) text += "; ...";
+  return text;
+}
+
 std::vector<std::filesystem::path> calibrationImages(const std::filesystem::path& folder) {
   std::error_code error;
   if (!std::filesystem::is_directory(folder, error)) {

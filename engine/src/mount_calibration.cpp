@@ -96,16 +96,6 @@ Eigen::Matrix3d turnAboutY(double angle_deg) {
   return Eigen::AngleAxisd(robot::degToRad(angle_deg), Eigen::Vector3d::UnitY()).toRotationMatrix();
 }
 
-std::string namesOf(const std::vector<std::filesystem::path>& paths,
-                    const std::vector<std::string>& why, std::size_t at_most) {
-  std::string text;
-  for (std::size_t k = 0; k < paths.size() && k < at_most; ++k) {
-    text += (k ? "; " : "") + paths[k].filename().string() + ": " + why[k];
-  }
-  if (paths.size() > at_most) text += "; ...";
-  return text;
-}
-
 }  // namespace
 
 MountTarget mountTarget(const world::LabMap& map, double distance_mm) {
@@ -362,8 +352,9 @@ MountCalibration calibrateMount(const std::vector<std::filesystem::path>& images
         "the whole green rectangle was found in " + std::to_string(result.used.size()) + " of " +
         std::to_string(images.size()) + " images; at least " + std::to_string(needed) +
         " are needed" +
-        (result.rejected.empty() ? ""
-                                 : " (" + namesOf(result.rejected, result.rejected_why, 6) + ")") +
+        (result.rejected.empty()
+             ? ""
+             : " (" + framesWithWhy(result.rejected, result.rejected_why, 6) + ")") +
         ". Each frame must show the whole rectangle, with nothing on it");
   }
   result.found_ahead_of_centre_mm = median(ahead);

@@ -197,16 +197,6 @@ std::optional<cv::Vec3d> interiorColour(const cv::Mat& image_bgr, const cv::Mat&
   return channelQuantile(pixels, 0.5);
 }
 
-std::string frameList(const std::vector<std::filesystem::path>& paths,
-                      const std::vector<std::string>& why, std::size_t at_most) {
-  std::string text;
-  for (std::size_t k = 0; k < paths.size() && k < at_most; ++k) {
-    text += (k ? "; " : "") + paths[k].filename().string() + ": " + why[k];
-  }
-  if (paths.size() > at_most) text += "; ...";
-  return text;
-}
-
 // One tape over the frames: colours relative to each frame's floor, outliers left out.
 struct TapeSamples {
   std::vector<std::size_t> frame;  // index into the measured frames
@@ -323,7 +313,7 @@ TapeCalibration calibrateTape(const std::vector<std::filesystem::path>& images,
   const std::size_t total = images.size();
   if (frames.empty()) {
     throw CalibrationError(fmt::format("no floor found in any of the {} images: {}", total,
-                                       frameList(found.rejected, found.rejected_why, 4)));
+                                       framesWithWhy(found.rejected, found.rejected_why, 4)));
   }
   std::vector<cv::Vec3d> floors;
   for (const TapeFrame& frame : frames) floors.push_back(frame.floor_bgr);
@@ -414,7 +404,7 @@ TapeCalibration calibrateTape(const std::vector<std::filesystem::path>& images,
     throw CalibrationError(fmt::format(
         "the {} tape was found in {} of {} images; at least {} are needed (frames in which the "
         "landmarks are in view): {}",
-        name, tape.bgr.size(), total, options.min_images, frameList(missing, missing_why, 4)));
+        name, tape.bgr.size(), total, options.min_images, framesWithWhy(missing, missing_why, 4)));
   };
   requireFrames(green, "green", no_green_why);
   requireFrames(yellow, "yellow", no_yellow_why);

@@ -61,6 +61,11 @@ struct CameraCalibrationOptions {
 // CalibrationError naming the folder when it does not exist or holds none.
 std::vector<std::filesystem::path> calibrationImages(const std::filesystem::path& folder);
 
+// "name: why; name: why; ..." for the first `at_most` of `paths` (file names only), "; ..." after
+// them when there are more: the frames a calibration left out, for its messages.
+std::string framesWithWhy(const std::vector<std::filesystem::path>& paths,
+                          const std::vector<std::string>& why, std::size_t at_most);
+
 // Finds the board in each image (sub-pixel corners) and calibrates. Throws CalibrationError when an
 // image cannot be read, when the images differ in size, or when fewer than options.min_images show
 // the whole board (naming how many did and which did not).

@@ -19,7 +19,6 @@
 
 #include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
-#include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "cli_util.hpp"
@@ -135,7 +134,6 @@ int runBenchVision(const BenchOptions& options) {
   const speedy::engine::Config config = speedy::engine::loadConfigOrDefaults(options.config_path);
   std::string source;
   const std::vector<cv::Mat> frames = loadFrames(options, config, source);
-  cv::setNumThreads(1);
 
   // Detection: whole passes over the frame set until min_seconds have gone by.
   const speedy::world::LabMap map = speedy::world::loadMap(options.map_path);

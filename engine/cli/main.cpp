@@ -5,6 +5,7 @@
 #include <exception>
 #include <map>
 
+#include <opencv2/core/utility.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
@@ -26,6 +27,9 @@ CommandRegistration::CommandRegistration(std::string parent_name, AddCommandFn a
 int main(int argc, char** argv) {
   // Logs (the servers' sessions, warnings) go to stderr, leaving stdout to each command's output.
   spdlog::set_default_logger(spdlog::stderr_color_mt("speedy"));
+  // speedy runs in parallel by processes (`--jobs`, one trial per core); OpenCV's own thread pool
+  // in each of them would oversubscribe the cores and spin. Its results do not depend on it.
+  cv::setNumThreads(1);
   CLI::App app{"speedy: a simulation testbed for the Pioneer 1 that docks itself to recharge"};
   app.require_subcommand(1);
   int exit_code = 0;

@@ -18,7 +18,6 @@
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
-#include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "cli_util.hpp"
@@ -119,7 +118,6 @@ int runVisionEval(const EvalOptions& options) {
 
   const std::string map_path = mapOfSet(options, dir);
   const speedy::engine::Config config = speedy::engine::loadConfigOrDefaults(options.config_path);
-  cv::setNumThreads(1);  // detection is measured as it runs in a trial: one core
   const std::unique_ptr<Detector> detector = speedy::engine::makeDetector(
       config, parseDetectorKind(options.detector), speedy::world::loadMap(map_path));
   // Only the improved detector reports the blobs it weighed (--show-misses).

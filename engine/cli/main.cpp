@@ -5,9 +5,9 @@
 #include <exception>
 #include <map>
 
-#include <opencv2/core/utility.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
+#include <opencv2/core/utility.hpp>
 
 #include "command_registry.hpp"
 

@@ -22,7 +22,9 @@
 #include "speedy/hw/shutdown_signal.hpp"
 #include "speedy/hw/tcp_stream.hpp"
 #include "speedy/hw/vision_server.hpp"
+#include "speedy/render/camera_realism.hpp"
 #include "speedy/render/lighting.hpp"
+#include "speedy/render/sim_camera.hpp"
 #include "speedy/world/map_loader.hpp"
 
 namespace speedy::cli {
@@ -89,8 +91,11 @@ int runEmulate(const EmulateOptions& options) {
   std::unique_ptr<controller::vision::CameraVision> camera_vision;
   std::unique_ptr<hw::VisionServer> vision;
   if (options.vision_port > 0) {
-    camera = std::make_unique<engine::EmulatedCamera>(map, robot, lighting,
-                                                      engine::cameraModel(effective));
+    // The webcam as it really is: the detector keeps believing the configured one.
+    camera = std::make_unique<engine::EmulatedCamera>(
+        map, robot, lighting,
+        robot::CameraModel(render::trueCamera(effective.camera, realism.camera)), realism.scene,
+        realism.camera.sensor, render::sensorEffectsSeed(options.seed));
     camera_vision = std::make_unique<controller::vision::CameraVision>(
         *camera, engine::makeDetector(
                      effective, controller::vision::parseDetectorKind(options.detector), map));

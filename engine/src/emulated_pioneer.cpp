@@ -21,6 +21,11 @@ robot::Pose2D EmulatedPioneer::truePose() const {
   return world_.truePose();
 }
 
+robot::Pose2D EmulatedPioneer::truePoseAt(double time_s) const {
+  std::lock_guard lock(mutex_);
+  return world_.truePoseAt(time_s);
+}
+
 void EmulatedPioneer::setPose(const robot::Pose2D& pose) {
   std::lock_guard lock(mutex_);
   world_.setPose(pose);

@@ -44,6 +44,10 @@ double lagStep(double time_constant_frames) {
 
 }  // namespace
 
+std::uint64_t sensorEffectsSeed(std::uint64_t run_seed) {
+  return robot::deriveSeed(run_seed, "sim-camera-sensor");
+}
+
 SimCamera::SimCamera(LabRenderer& renderer, std::function<robot::Pose2D()> true_pose,
                      std::function<double()> clock_s, const Lighting& lighting)
     : SimCamera(renderer,

@@ -2,9 +2,9 @@
 // realism every frame of the video, run through the trial's detector, gives the observation the
 // trace logged for its cycle, and the frames are not the clean render of the same poses.
 
+#include <unistd.h>
 #include <filesystem>
 #include <string>
-#include <unistd.h>
 #include <vector>
 
 #include <gtest/gtest.h>

@@ -25,6 +25,9 @@ class EmulatedPioneer : public hw::SimulatedPioneer {
   void apply(const robot::MotionCommand& command) override;
   robot::RobotStatus advanceToNextStatus() override;
   robot::Pose2D truePose() const override;
+  // The true pose at a recent simulated time (world::SimWorld::truePoseAt): for the camera's
+  // latency, motion blur and rolling shutter.
+  robot::Pose2D truePoseAt(double time_s) const;
   // Teleports the robot at rest; odometry restarts there (world::SimWorld::setPose).
   void setPose(const robot::Pose2D& pose) override;
   // Back to the start pose given at construction, at rest.

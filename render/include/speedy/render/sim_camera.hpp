@@ -45,6 +45,9 @@ namespace speedy::render {
 
 class TurnWarp;
 
+// The `seed` argument of SimCamera's constructor for the run (trial, emulator session) of `seed`.
+std::uint64_t sensorEffectsSeed(std::uint64_t run_seed);
+
 class SimCamera : public robot::Camera {
  public:
   // `renderer` must outlive the camera and belong to the thread that calls grab(). `true_pose`

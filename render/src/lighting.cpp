@@ -23,7 +23,7 @@ struct Field {
 };
 
 const Field kFields[] = {
-    {"brightness", &Lighting::brightness, 0.3, 2.0},
+    {"brightness", &Lighting::brightness, kMinBrightness, kMaxBrightness},
     {"spot_intensity", &Lighting::spot_intensity, 0.0, 1.0},
     {"spot_cone_deg", &Lighting::spot_cone_deg, 5.0, 80.0},
     {"shadow_count", &Lighting::shadow_count, 0.0, 16.0},

@@ -32,8 +32,6 @@ constexpr double kMaxExposureGain = 8.0;
 // share.
 constexpr int kFirstFrameMeterings = 6;
 constexpr double kSettledExposureChange = 0.01;
-constexpr double kMinRenderBrightness = 0.3;
-constexpr double kMaxRenderBrightness = 2.0;
 constexpr double kMinWhiteBalanceGain = 0.5;
 constexpr double kMaxWhiteBalanceGain = 2.0;
 
@@ -187,7 +185,7 @@ void SimCamera::applyTurn(cv::Mat& image, double capture_s) {
 Lighting SimCamera::exposedLighting() const {
   Lighting exposed = lighting_;
   exposed.brightness =
-      std::clamp(lighting_.brightness * exposure_gain_, kMinRenderBrightness, kMaxRenderBrightness);
+      std::clamp(lighting_.brightness * exposure_gain_, kMinBrightness, kMaxBrightness);
   return exposed;
 }
 
@@ -196,8 +194,8 @@ double SimCamera::wantedExposureGain(const cv::Mat& image) const {
   const double level = std::max(1.0, (means[0] + means[1] + means[2]) / 3.0);
   // The gain that brings this frame, exposed at exposure_gain_, to the target level, within what
   // the sensor can do and what the renderer can show.
-  const double achievable_min = kMinRenderBrightness / lighting_.brightness;
-  const double achievable_max = kMaxRenderBrightness / lighting_.brightness;
+  const double achievable_min = kMinBrightness / lighting_.brightness;
+  const double achievable_max = kMaxBrightness / lighting_.brightness;
   return std::clamp(exposure_gain_ * effects_.exposure_target_level / level,
                     std::max(kMinExposureGain, achievable_min),
                     std::min(kMaxExposureGain, achievable_max));

@@ -16,8 +16,12 @@
 
 namespace speedy::render {
 
+// The global exposure validate(Lighting) accepts (pixels saturate at 255).
+inline constexpr double kMinBrightness = 0.3;
+inline constexpr double kMaxBrightness = 2.0;
+
 struct Lighting {
-  // Global exposure: 1 = nominal. Accepted range 0.3..2 (pixels saturate at 255).
+  // Global exposure: 1 = nominal. Accepted range kMinBrightness..kMaxBrightness.
   double brightness = 1.0;
   // The lamp behind the docking station (SPEC section 1): extra light at the centre of its pool on
   // the floor, as a multiple of the nominal light (the pool's centre is up to twice as bright).

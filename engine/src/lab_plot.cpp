@@ -5,6 +5,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -29,19 +30,52 @@ LabPlot::LabPlot(const world::LabMap& map, double scale_px_per_mm)
     : scale_px_per_mm_(boundedScale(map, scale_px_per_mm)),
       min_x_mm_(map.min_pos.x_mm),
       max_y_mm_(map.max_pos.y_mm) {
-  const int width =
-      static_cast<int>(std::ceil((map.max_pos.x_mm - map.min_pos.x_mm) * scale_px_per_mm_)) +
-      2 * margin_px_;
-  const int height =
-      static_cast<int>(std::ceil((map.max_pos.y_mm - map.min_pos.y_mm) * scale_px_per_mm_)) +
-      2 * margin_px_ + 40;  // room for the legend
-  image_ = cv::Mat(std::max(height, 1), std::max(width, 1), CV_8UC3, cv::Scalar(255, 255, 255));
+  map_width_px_ =
+      static_cast<int>(std::ceil((map.max_pos.x_mm - map.min_pos.x_mm) * scale_px_per_mm_));
+  map_height_px_ =
+      static_cast<int>(std::ceil((map.max_pos.y_mm - map.min_pos.y_mm) * scale_px_per_mm_));
+  const int width = map_width_px_ + kLeftPx + kRightPx;
+  const int height = map_height_px_ + kTopPx + kAxisPx + kLegendPx;
+  image_ = cv::Mat(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
   drawMap(map);
+  drawAxes(map);
 }
 
 cv::Point LabPlot::toPixel(double x_mm, double y_mm) const {
-  return {static_cast<int>(std::lround((x_mm - min_x_mm_) * scale_px_per_mm_)) + margin_px_,
-          static_cast<int>(std::lround((max_y_mm_ - y_mm) * scale_px_per_mm_)) + margin_px_};
+  return {static_cast<int>(std::lround((x_mm - min_x_mm_) * scale_px_per_mm_)) + kLeftPx,
+          static_cast<int>(std::lround((max_y_mm_ - y_mm) * scale_px_per_mm_)) + kTopPx};
+}
+
+void LabPlot::drawAxes(const world::LabMap& map) {
+  const cv::Scalar ink(40, 40, 40);
+  const cv::Rect area(kLeftPx, kTopPx, map_width_px_, map_height_px_);
+  cv::rectangle(image_, area, cv::Scalar(180, 180, 180), 1);
+  const double span_m =
+      std::max(map.max_pos.x_mm - map.min_pos.x_mm, map.max_pos.y_mm - map.min_pos.y_mm) / 1000.0;
+  const double step_m = niceTickStep(span_m);
+  auto label = [&](double value_m) {
+    return fmt::format("{:g}", std::abs(value_m) < step_m * 1e-6 ? 0.0 : value_m);
+  };
+  for (double x_m = std::ceil(map.min_pos.x_mm / 1000.0 / step_m) * step_m;
+       x_m <= map.max_pos.x_mm / 1000.0 + 1e-9; x_m += step_m) {
+    const cv::Point at(toPixel(x_m * 1000.0, 0.0).x, area.y + area.height);
+    cv::line(image_, at, at + cv::Point(0, 5), ink, 1);
+    const std::string text = label(x_m);
+    cv::putText(image_, text, at + cv::Point(-4 * static_cast<int>(text.size()), 19),
+                cv::FONT_HERSHEY_SIMPLEX, 0.4, ink, 1, cv::LINE_AA);
+  }
+  for (double y_m = std::ceil(map.min_pos.y_mm / 1000.0 / step_m) * step_m;
+       y_m <= map.max_pos.y_mm / 1000.0 + 1e-9; y_m += step_m) {
+    const cv::Point at(area.x, toPixel(0.0, y_m * 1000.0).y);
+    cv::line(image_, at, at - cv::Point(5, 0), ink, 1);
+    const std::string text = label(y_m);
+    cv::putText(image_, text, at - cv::Point(10 + 8 * static_cast<int>(text.size()), -4),
+                cv::FONT_HERSHEY_SIMPLEX, 0.4, ink, 1, cv::LINE_AA);
+  }
+  cv::putText(image_, "x (m)", cv::Point(area.x + area.width - 40, area.y + area.height + 34),
+              cv::FONT_HERSHEY_SIMPLEX, 0.45, ink, 1, cv::LINE_AA);
+  cv::putText(image_, "y (m)", cv::Point(4, kTopPx - 10), cv::FONT_HERSHEY_SIMPLEX, 0.45, ink, 1,
+              cv::LINE_AA);
 }
 
 void LabPlot::drawMap(const world::LabMap& map) {
@@ -116,18 +150,50 @@ void LabPlot::fillCell(double x_mm, double y_mm, double size_mm, const cv::Scala
 }
 
 void LabPlot::drawLegend(const std::vector<std::pair<std::string, cv::Scalar>>& entries) {
-  int x = margin_px_;
-  const int y = image_.rows - 18;
+  constexpr int kRowPx = kLegendPx / 2;
   for (const auto& [label, color] : entries) {
-    cv::rectangle(image_, cv::Rect(x, y - 10, 14, 14), color, cv::FILLED);
-    cv::putText(image_, label, cv::Point(x + 18, y + 2), cv::FONT_HERSHEY_SIMPLEX, 0.42,
+    const int width_px = 26 + 8 * static_cast<int>(label.size());
+    if (legend_x_px_ + width_px > image_.cols && legend_x_px_ > kLeftPx && legend_row_ == 0) {
+      legend_row_ = 1;
+      legend_x_px_ = kLeftPx;
+    }
+    const int y = kTopPx + map_height_px_ + kAxisPx + kRowPx * legend_row_ + 16;
+    cv::rectangle(image_, cv::Rect(legend_x_px_, y - 11, 14, 14), color, cv::FILLED);
+    cv::putText(image_, label, cv::Point(legend_x_px_ + 18, y + 1), cv::FONT_HERSHEY_SIMPLEX, 0.42,
                 cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-    x += 26 + 8 * static_cast<int>(label.size());
+    legend_x_px_ += width_px;
   }
+}
+
+void LabPlot::drawColorScale(const std::string& title,
+                             const std::function<cv::Scalar(double fraction)>& color_of,
+                             const std::vector<std::pair<double, std::string>>& ticks) {
+  constexpr int kBarWidthPx = 240;
+  const int top = kTopPx + map_height_px_ + kAxisPx + kLegendPx / 2;
+  const int left = kLeftPx;
+  for (int x = 0; x < kBarWidthPx; ++x) {
+    cv::line(image_, cv::Point(left + x, top), cv::Point(left + x, top + 10),
+             color_of(double(x) / (kBarWidthPx - 1)), 1);
+  }
+  cv::rectangle(image_, cv::Rect(left, top, kBarWidthPx, 11), cv::Scalar(90, 90, 90), 1);
+  for (const auto& [fraction, label] : ticks) {
+    const int x = left + static_cast<int>(std::lround(fraction * (kBarWidthPx - 1)));
+    cv::line(image_, cv::Point(x, top + 10), cv::Point(x, top + 14), cv::Scalar(40, 40, 40), 1);
+    cv::putText(image_, label, cv::Point(x - 4 * static_cast<int>(label.size()), top + 27),
+                cv::FONT_HERSHEY_SIMPLEX, 0.38, cv::Scalar(40, 40, 40), 1, cv::LINE_AA);
+  }
+  cv::putText(image_, title, cv::Point(left + kBarWidthPx + 14, top + 10), cv::FONT_HERSHEY_SIMPLEX,
+              0.42, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
 }
 
 void LabPlot::save(const std::string& path) const {
   if (!cv::imwrite(path, image_)) throw std::runtime_error("cannot write image " + path);
+}
+
+std::vector<unsigned char> LabPlot::encodePng() const {
+  std::vector<unsigned char> png;
+  if (!cv::imencode(".png", image_, png)) throw std::runtime_error("cannot encode a PNG");
+  return png;
 }
 
 cv::Scalar successColor(double rate) {
@@ -136,6 +202,16 @@ cv::Scalar successColor(double rate) {
   const double red = clamped < 0.5 ? 255.0 : 255.0 * (1.0 - clamped) * 2.0;
   const double green = clamped < 0.5 ? 255.0 * clamped * 2.0 : 200.0;
   return cv::Scalar(0.0, green, red);
+}
+
+double niceTickStep(double span, int max_ticks) {
+  if (!(span > 0.0) || max_ticks < 1) return 1.0;
+  const double raw = span / max_ticks;
+  const double power = std::pow(10.0, std::floor(std::log10(raw)));
+  for (const double factor : {1.0, 2.0, 5.0, 10.0}) {
+    if (factor * power >= raw) return factor * power;
+  }
+  return 10.0 * power;
 }
 
 }  // namespace speedy::engine

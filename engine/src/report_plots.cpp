@@ -30,8 +30,9 @@ cv::Scalar stateColor(controller::DockingState state) {
   return {200, 0, 200};
 }
 
-void writeTrajectoryPicture(const std::filesystem::path& path, const world::LabMap& map,
-                            const TrialResult& result) {
+namespace {
+
+LabPlot trajectoryPlot(const world::LabMap& map, const TrialResult& result) {
   LabPlot plot(map);
   std::vector<robot::Pose2D> poses;
   std::vector<cv::Scalar> colors;
@@ -55,52 +56,88 @@ void writeTrajectoryPicture(const std::filesystem::path& path, const world::LabM
     plot.drawMarker(*result.final_pose, cv::Scalar(0, 0, 0), toString(result.outcome));
   }
   plot.drawLegend(legend);
-  plot.save(path.string());
+  return plot;
 }
 
-void writeHeatMaps(const std::filesystem::path& out_dir, const world::LabMap& map,
-                   const std::vector<TrialRecord>& records) {
-  struct Cell {
-    int trials = 0;
-    int docked = 0;
-    std::vector<double> dock_times_s;
-  };
-  std::map<std::pair<int, int>, Cell> cells;
+}  // namespace
+
+void writeTrajectoryPicture(const std::filesystem::path& path, const world::LabMap& map,
+                            const TrialResult& result) {
+  trajectoryPlot(map, result).save(path.string());
+}
+
+std::vector<unsigned char> trajectoryPng(const world::LabMap& map, const TrialResult& result) {
+  return trajectoryPlot(map, result).encodePng();
+}
+
+std::vector<HeatCell> heatCells(const world::LabMap& map, const std::vector<TrialRecord>& records) {
+  std::map<std::pair<long, long>, HeatCell> cells;
   for (const TrialRecord& record : records) {
     if (!record.result.start_pose) continue;
     const robot::Pose2D& start = *record.result.start_pose;
-    Cell& cell =
-        cells[{static_cast<int>(std::floor((start.x_mm - map.min_pos.x_mm) / kHeatCellMm)),
-               static_cast<int>(std::floor((start.y_mm - map.min_pos.y_mm) / kHeatCellMm))}];
+    const long column =
+        static_cast<long>(std::floor((start.x_mm - map.min_pos.x_mm) / kHeatCellMm));
+    const long row = static_cast<long>(std::floor((start.y_mm - map.min_pos.y_mm) / kHeatCellMm));
+    HeatCell& cell = cells[{column, row}];
+    cell.x_mm = map.min_pos.x_mm + (column + 0.5) * kHeatCellMm;
+    cell.y_mm = map.min_pos.y_mm + (row + 0.5) * kHeatCellMm;
     ++cell.trials;
     if (record.result.outcome == Outcome::kDocked) {
       ++cell.docked;
       if (record.result.time_to_dock_s) cell.dock_times_s.push_back(*record.result.time_to_dock_s);
     }
   }
+  std::vector<HeatCell> list;
+  for (auto& [key, cell] : cells) list.push_back(std::move(cell));
+  return list;
+}
+
+double slowestCellMedianS(const std::vector<HeatCell>& cells) {
   double slowest_s = 1.0;
-  for (const auto& [key, cell] : cells) {
+  for (const HeatCell& cell : cells) {
     if (!cell.dock_times_s.empty())
       slowest_s = std::max(slowest_s, percentile(cell.dock_times_s, 50));
   }
+  return slowest_s;
+}
+
+namespace {
+
+// The heat maps' cells are blended over the map at this opacity; their scales show the same tint.
+constexpr double kHeatAlpha = 0.6;
+
+cv::Scalar overWhite(const cv::Scalar& color_bgr) {
+  return color_bgr * kHeatAlpha + cv::Scalar(255, 255, 255) * (1.0 - kHeatAlpha);
+}
+
+}  // namespace
+
+void writeHeatMaps(const std::filesystem::path& out_dir, const world::LabMap& map,
+                   const std::vector<TrialRecord>& records) {
+  const std::vector<HeatCell> cells = heatCells(map, records);
+  const double slowest_s = slowestCellMedianS(cells);
   LabPlot success(map);
   LabPlot time(map);
-  for (const auto& [key, cell] : cells) {
-    const double x_mm = map.min_pos.x_mm + (key.first + 0.5) * kHeatCellMm;
-    const double y_mm = map.min_pos.y_mm + (key.second + 0.5) * kHeatCellMm;
-    success.fillCell(x_mm, y_mm, kHeatCellMm, successColor(double(cell.docked) / cell.trials), 0.6);
+  for (const HeatCell& cell : cells) {
+    success.fillCell(cell.x_mm, cell.y_mm, kHeatCellMm,
+                     successColor(double(cell.docked) / cell.trials), kHeatAlpha);
     if (!cell.dock_times_s.empty()) {
       // Fast = green, slow = red, relative to the slowest cell's median.
       const double median_s = percentile(cell.dock_times_s, 50);
-      time.fillCell(x_mm, y_mm, kHeatCellMm, successColor(1.0 - median_s / slowest_s), 0.6);
+      time.fillCell(cell.x_mm, cell.y_mm, kHeatCellMm, successColor(1.0 - median_s / slowest_s),
+                    kHeatAlpha);
     }
   }
-  success.drawLegend({{"0 % docked", successColor(0.0)},
-                      {"50 %", successColor(0.5)},
-                      {"100 % docked (by start cell, 0.5 m)", successColor(1.0)}});
-  time.drawLegend(
-      {{"fast", successColor(1.0)},
-       {fmt::format("median time to dock, slowest cell {:.0f} s", slowest_s), successColor(0.0)}});
+  const std::string cell_text = fmt::format("per {:g} m start cell", kHeatCellMm / 1000.0);
+  success.drawColorScale(
+      "share of trials docked, " + cell_text + " (blank: no trial started there)",
+      [](double fraction) { return overWhite(successColor(fraction)); },
+      {{0.0, "0 %"}, {0.25, "25 %"}, {0.5, "50 %"}, {0.75, "75 %"}, {1.0, "100 %"}});
+  time.drawColorScale("median time to dock (s), " + cell_text + " (blank: none docked)",
+                      [](double fraction) { return overWhite(successColor(1.0 - fraction)); },
+                      {{0.0, "0"},
+                       {0.5, fmt::format("{:.0f}", slowest_s / 2.0)},
+                       {1.0, fmt::format("{:.0f}", slowest_s)}});
   success.save((out_dir / "heatmap_success.png").string());
   time.save((out_dir / "heatmap_time.png").string());
 }

@@ -32,3 +32,13 @@ set_tests_properties(engine.emulator_dock_end_to_end PROPERTIES TIMEOUT 300 RUN_
 
 # Every tracked C++ file is in the .clang-format style.
 add_test(NAME format.clang_format_check COMMAND ${PROJECT_SOURCE_DIR}/scripts/format.sh --check)
+
+# `speedy report` in a real browser: Debian's chromium, headless, loads the report of a small
+# batch; its numbers must be summary.json's, its gallery one card per failed trial, and it must log
+# no console message. Skipped (77) only when chromium is not installed.
+add_executable(report_in_browser_test browser/report_in_browser_test.cpp)
+target_link_libraries(report_in_browser_test PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
+add_dependencies(report_in_browser_test speedy)
+add_test(NAME engine.report_in_browser
+         COMMAND report_in_browser_test $<TARGET_FILE:speedy> ${PROJECT_SOURCE_DIR})
+set_tests_properties(engine.report_in_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

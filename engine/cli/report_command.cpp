@@ -40,12 +40,11 @@ int runReport(const ReportCommandOptions& options) {
           done, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     };
   }
-  const std::string html =
-      engine::renderHtmlReport(batch, compare ? &*compare : nullptr, report);
+  const std::string html = engine::renderHtmlReport(batch, compare ? &*compare : nullptr, report);
   if (progress) progress->finish();
-  const std::filesystem::path out =
-      options.out_path.empty() ? std::filesystem::path(options.batch_dir) / "report.html"
-                               : std::filesystem::path(options.out_path);
+  const std::filesystem::path out = options.out_path.empty()
+                                        ? std::filesystem::path(options.batch_dir) / "report.html"
+                                        : std::filesystem::path(options.out_path);
   // Whole or not at all: a failure above or here leaves no half-written page.
   engine::writeFileAtomically(out, html);
   std::cout << fmt::format("speedy report: {} trials, {:.1f} % docked; wrote {} ({:.0f} kB)\n",

@@ -84,11 +84,10 @@ std::string base64(const std::vector<unsigned char>& bytes) {
 
 // A word a POSIX shell reads back as itself.
 std::string shellWord(const std::string& text) {
-  const bool plain =
-      !text.empty() && std::all_of(text.begin(), text.end(), [](char c) {
-        return std::isalnum(static_cast<unsigned char>(c)) || std::string("_./,:=+-@%").find(c) !=
-                                                                  std::string::npos;
-      });
+  const bool plain = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) ||
+           std::string("_./,:=+-@%").find(c) != std::string::npos;
+  });
   if (plain) return text;
   std::string quoted = "'";
   for (const char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -148,9 +147,9 @@ struct Chart {
   // Frame, ticks and labels; `y_format` formats a y tick.
   std::string axes(const std::string& x_label, const std::string& y_label,
                    const std::function<std::string(double)>& y_format) const {
-    std::string svg = fmt::format(
-        R"(<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#999"/>)", left_px,
-        top_px, width_px - left_px - right_px, height_px - top_px - bottom_px);
+    std::string svg =
+        fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#999"/>)",
+                    left_px, top_px, width_px - left_px - right_px, height_px - top_px - bottom_px);
     const double x_step = niceTickStep(x_max - x_min, 8);
     for (double x = std::ceil(x_min / x_step) * x_step; x <= x_max + 1e-9; x += x_step) {
       svg += fmt::format(
@@ -240,8 +239,8 @@ std::string cdfSvg(const std::vector<Series>& series, double max_time_s) {
     const double n = std::max<double>(one.judged, 1.0);
     std::string points = fmt::format("{:.1f},{:.1f}", chart.px(0), chart.py(0));
     for (std::size_t i = 0; i < times.size(); ++i) {
-      points += fmt::format(" {0:.1f},{1:.1f} {0:.1f},{2:.1f}", chart.px(times[i]),
-                            chart.py(i / n), chart.py((i + 1) / n));
+      points += fmt::format(" {0:.1f},{1:.1f} {0:.1f},{2:.1f}", chart.px(times[i]), chart.py(i / n),
+                            chart.py((i + 1) / n));
     }
     points += fmt::format(" {:.1f},{:.1f}", chart.px(chart.x_max), chart.py(times.size() / n));
     svg += fmt::format(R"(<polyline fill="none" stroke="{}" stroke-width="2" points="{}"/>)",
@@ -301,9 +300,9 @@ struct MapFrame {
     const double min_y_m = map->min_pos.y_mm / 1000.0, max_y_m = map->max_pos.y_mm / 1000.0;
     const double step_m = niceTickStep(std::max(max_x_m - min_x_m, max_y_m - min_y_m), 10);
     const double bottom = top_px + mapHeightPx();
-    std::string svg = fmt::format(
-        R"(<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#bbb"/>)", left_px,
-        top_px, widthPx() - left_px - right_px, mapHeightPx());
+    std::string svg =
+        fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#bbb"/>)",
+                    left_px, top_px, widthPx() - left_px - right_px, mapHeightPx());
     for (double x_m = std::ceil(min_x_m / step_m) * step_m; x_m <= max_x_m + 1e-9; x_m += step_m) {
       svg += fmt::format(
           R"(<line x1="{0:.1f}" y1="{1}" x2="{0:.1f}" y2="{2}" stroke="#555"/><text x="{0:.1f}" y="{3}" text-anchor="middle">{4:g}</text>)",
@@ -330,7 +329,7 @@ std::string colorScaleSvg(const std::string& id, const std::string& title,
                           const std::vector<std::pair<double, std::string>>& ticks) {
   constexpr int kWidthPx = 260;
   std::string svg = fmt::format(
-      R"(<svg xmlns="http://www.w3.org/2000/svg" width="{}" height="50" role="img" aria-label="colour scale: {}"><defs><linearGradient id="{}">)",
+      R"(<svg xmlns="http://www.w3.org/2000/svg" width="{}" height="40" role="img" aria-label="colour scale: {}"><defs><linearGradient id="{}">)",
       kWidthPx + 30, escape(title), id);
   for (int stop = 0; stop <= 10; ++stop) {
     svg += fmt::format(R"(<stop offset="{}%" stop-color="{}"/>)", stop * 10,
@@ -344,7 +343,7 @@ std::string colorScaleSvg(const std::string& id, const std::string& title,
         R"(<line x1="{0:.1f}" y1="18" x2="{0:.1f}" y2="23" stroke="#333"/><text x="{0:.1f}" y="36" text-anchor="middle">{1}</text>)",
         15 + fraction * kWidthPx, escape(label));
   }
-  return svg + fmt::format(R"(<text x="15" y="48" class="small">{}</text></svg>)", escape(title));
+  return svg + "</svg><p class=\"small scale\">" + escape(title) + "</p>";
 }
 
 // The heat maps' cells are drawn at this opacity over the map, as in heatmap_*.png.
@@ -374,11 +373,11 @@ std::string heatMapSvg(const world::LabMap& map, const std::vector<TrialRecord>&
   const double cell_px = kHeatCellMm * frame.scale_px_per_mm;
   for (const HeatCell& cell : cells) {
     std::string fill;
-    std::string title = fmt::format(
-        "start x {:.1f}..{:.1f} m, y {:.1f}..{:.1f} m: {} of {} docked",
-        (cell.x_mm - kHeatCellMm / 2) / 1000.0, (cell.x_mm + kHeatCellMm / 2) / 1000.0,
-        (cell.y_mm - kHeatCellMm / 2) / 1000.0, (cell.y_mm + kHeatCellMm / 2) / 1000.0,
-        cell.docked, cell.trials);
+    std::string title =
+        fmt::format("start x {:.1f}..{:.1f} m, y {:.1f}..{:.1f} m: {} of {} docked",
+                    (cell.x_mm - kHeatCellMm / 2) / 1000.0, (cell.x_mm + kHeatCellMm / 2) / 1000.0,
+                    (cell.y_mm - kHeatCellMm / 2) / 1000.0, (cell.y_mm + kHeatCellMm / 2) / 1000.0,
+                    cell.docked, cell.trials);
     if (kind == HeatKind::kSuccess) {
       fill = hexColor(successColor(double(cell.docked) / cell.trials));
     } else {
@@ -400,12 +399,12 @@ std::string heatMapSvg(const world::LabMap& map, const std::vector<TrialRecord>&
         [](double f) { return overWhite(successColor(f)); },
         {{0.0, "0 %"}, {0.25, "25 %"}, {0.5, "50 %"}, {0.75, "75 %"}, {1.0, "100 %"}});
   } else {
-    svg += colorScaleSvg(
-        id + "-scale", "median time to dock (s), " + cells_text + " (blank: none docked)",
-        [](double f) { return overWhite(successColor(1.0 - f)); },
-        {{0.0, "0 s"},
-         {0.5, fmt::format("{:.0f} s", slowest_s / 2)},
-         {1.0, fmt::format("{:.0f} s", slowest_s)}});
+    svg += colorScaleSvg(id + "-scale",
+                         "median time to dock (s), " + cells_text + " (blank: none docked)",
+                         [](double f) { return overWhite(successColor(1.0 - f)); },
+                         {{0.0, "0 s"},
+                          {0.5, fmt::format("{:.0f} s", slowest_s / 2)},
+                          {1.0, fmt::format("{:.0f} s", slowest_s)}});
   }
   return svg;
 }
@@ -448,24 +447,23 @@ std::string identityTable(const ReportBatch& batch) {
     for (const auto& factor : realism.value("factors", nlohmann::json::array())) {
       factors += (factors.empty() ? "" : ",") + factor.get<std::string>();
     }
-    realism_text +=
-        " (" + factors + (realism.value("ablation", false) ? "; ablation" : "") + ")";
+    realism_text += " (" + factors + (realism.value("ablation", false) ? "; ablation" : "") + ")";
   }
   std::string rows;
   auto row = [&](const std::string& name, const std::string& value) {
     rows += fmt::format("<tr><th>{}</th><td>{}</td></tr>", escape(name), escape(value));
   };
   row("folder", batch.folder->dir.string());
-  row("map", batch.folder->map_path + "  (" + identity["map_content_hash"].get<std::string>() + ")");
+  row("map",
+      batch.folder->map_path + "  (" + identity["map_content_hash"].get<std::string>() + ")");
   row("trials, batch seed",
       fmt::format("{}, seed {}", identity["trials"].dump(), identity["seed"].dump()));
   row("profile, detector", identity["profile"].get<std::string>() +
                                (identity.value("start_known", false) ? " (start known)" : "") +
                                ", " + identity["detector"].get<std::string>());
   row("lighting, realism", identity["lighting"].get<std::string>() + ", " + realism_text);
-  row("time cap, stuck after",
-      fmt::format("{:g} s, {:g} s", identity["max_time_s"].get<double>(),
-                  identity["stuck_after_s"].get<double>()));
+  row("time cap, stuck after", fmt::format("{:g} s, {:g} s", identity["max_time_s"].get<double>(),
+                                           identity["stuck_after_s"].get<double>()));
   row("configuration hash", identity["config_hash"].get<std::string>());
   row("program version", identity["program_version"].get<std::string>());
   if (!identity["shard"].is_null()) row("shard", identity["shard"].dump());
@@ -502,8 +500,8 @@ std::string headline(const ReportBatch& batch) {
   const nlohmann::json& times = summary["time_to_dock_s"];
   for (const auto& [key, label] : std::vector<std::pair<std::string, std::string>>{
            {"p50", ""}, {"p90", ", P90 "}, {"max", ", max "}, {"mean", ", mean "}}) {
-    html += label + summaryNumber(batch.key, "time_to_dock_s." + key, times[key],
-                                  secondsText(times[key]));
+    html += label +
+            summaryNumber(batch.key, "time_to_dock_s." + key, times[key], secondsText(times[key]));
   }
   return html + ".</p>";
 }
@@ -517,11 +515,11 @@ std::string outcomeTable(const ReportBatch& batch) {
   for (const auto& [outcome, count] : summary["outcomes"].items()) {
     const std::size_t n = count.get<std::size_t>();
     const Interval interval = wilsonInterval(n, judged);
-    html += fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{} .. {}</td></tr>",
-                        escape(outcome), summaryNumber(batch.key, "outcomes." + outcome, count,
-                                                       std::to_string(n)),
-                        percentText(judged ? double(n) / judged : 0.0),
-                        percentText(interval.low), percentText(interval.high));
+    html +=
+        fmt::format("<tr><td>{}</td><td>{}</td><td>{}</td><td>{} .. {}</td></tr>", escape(outcome),
+                    summaryNumber(batch.key, "outcomes." + outcome, count, std::to_string(n)),
+                    percentText(judged ? double(n) / judged : 0.0), percentText(interval.low),
+                    percentText(interval.high));
   }
   const std::size_t errors = summary["errors"].get<std::size_t>();
   if (errors > 0) {
@@ -569,9 +567,9 @@ std::string timeInStateTable(const ReportBatch& batch) {
     const std::string name = controller::toString(state);
     if (!docked_s.count(name) && !failed_s.count(name)) continue;
     const std::string color = hexColor(stateColor(state));
-    html += fmt::format(
-        R"(<tr><td><span class="swatch" style="background:{}"></span>{}</td>{}{}</tr>)", color,
-        escape(name), cell(docked_s, name, color), cell(failed_s, name, color));
+    html +=
+        fmt::format(R"(<tr><td><span class="swatch" style="background:{}"></span>{}</td>{}{}</tr>)",
+                    color, escape(name), cell(docked_s, name, color), cell(failed_s, name, color));
   }
   return html + "</table>";
 }
@@ -610,8 +608,8 @@ std::string commandBlock(const ReportBatch& batch, const ReplayEntry& entry,
   }
   return fmt::format(
       R"(<div class="cmd"><code class="replay" data-index="{}" data-outcome="{}" data-sim-time-s="{}">{}</code><button class="copy" type="button">copy</button></div>)",
-      record.index, toString(record.result.outcome), nlohmann::json(record.result.sim_time_s).dump(),
-      escape(entry.command));
+      record.index, toString(record.result.outcome),
+      nlohmann::json(record.result.sim_time_s).dump(), escape(entry.command));
 }
 
 std::string gallery(const ReportBatch& batch, const ReportOptions& options) {
@@ -656,13 +654,14 @@ std::string gallery(const ReportBatch& batch, const ReportOptions& options) {
       const bool same = replayed.outcome == record->result.outcome &&
                         replayed.sim_time_s == record->result.sim_time_s;
       picture_note =
-          same ? fmt::format(
-                     R"(<p class="ok" data-reproduced="true">replayed: {} after {:.1f} s, as recorded</p>)",
-                     toString(replayed.outcome), replayed.sim_time_s)
-               : fmt::format(
-                     R"(<p class="warn" data-reproduced="false">replay differs from the record: {} after {:.1f} s (recorded {} after {:.1f} s)</p>)",
-                     toString(replayed.outcome), replayed.sim_time_s,
-                     toString(record->result.outcome), record->result.sim_time_s);
+          same
+              ? fmt::format(
+                    R"(<p class="ok" data-reproduced="true">replayed: {} after {:.1f} s, as recorded</p>)",
+                    toString(replayed.outcome), replayed.sim_time_s)
+              : fmt::format(
+                    R"(<p class="warn" data-reproduced="false">replay differs from the record: {} after {:.1f} s (recorded {} after {:.1f} s)</p>)",
+                    toString(replayed.outcome), replayed.sim_time_s,
+                    toString(record->result.outcome), record->result.sim_time_s);
       pictured = replayed;
     } else {
       picture_note = "<p class=\"small\">not replayed: start and final pose only</p>";
@@ -670,19 +669,18 @@ std::string gallery(const ReportBatch& batch, const ReportOptions& options) {
     if (options.on_replay) options.on_replay(++done, failures.size());
     html += fmt::format(
         R"(<figure class="card" id="trial-{0}"><img alt="trajectory of trial {0}" src="data:image/png;base64,{1}"><figcaption><b>trial {0}: {2}</b> after {3:.1f} s<br>{4}<br>trial seed {5}<br>start {6}{7}{8}</figcaption></figure>)",
-        record->index, base64(trajectoryPng(batch.map, pictured)),
-        toString(record->result.outcome), record->result.sim_time_s,
-        escape(record->result.detail), record->trial_seed,
+        record->index, base64(trajectoryPng(batch.map, pictured)), toString(record->result.outcome),
+        record->result.sim_time_s, escape(record->result.detail), record->trial_seed,
         record->result.start_pose ? escape(poseText(*record->result.start_pose)) : "unknown",
         picture_note, commandBlock(batch, entry, *record));
   }
   html += "</div>";
   if (!errors.empty()) {
-    html += "<h3>Trials that did not run to a verdict (ERROR)</h3><table><tr><th>trial</th><th>"
-            "why</th></tr>";
+    html +=
+        "<h3>Trials that did not run to a verdict (ERROR)</h3><table><tr><th>trial</th><th>"
+        "why</th></tr>";
     for (const TrialRecord* record : errors) {
-      html += fmt::format("<tr><td>{}</td><td>{}</td></tr>", record->index,
-                          escape(*record->error));
+      html += fmt::format("<tr><td>{}</td><td>{}</td></tr>", record->index, escape(*record->error));
     }
     html += "</table>";
   }
@@ -692,16 +690,16 @@ std::string gallery(const ReportBatch& batch, const ReportOptions& options) {
 std::string comparison(const ReportBatch& a, const ReportBatch& b) {
   const nlohmann::json& sa = a.folder->summary;
   const nlohmann::json& sb = b.folder->summary;
-  const RateDifference difference = successRateDifference(
-      sa["outcomes"].value("DOCKED", 0), sa["judged"].get<std::size_t>(),
-      sb["outcomes"].value("DOCKED", 0), sb["judged"].get<std::size_t>());
+  const RateDifference difference =
+      successRateDifference(sa["outcomes"].value("DOCKED", 0), sa["judged"].get<std::size_t>(),
+                            sb["outcomes"].value("DOCKED", 0), sb["judged"].get<std::size_t>());
   std::string html = fmt::format(
       R"(<p class="big">difference in success rate (B − A): <span class="num" data-key="success_rate_difference" data-value="{}">{:+.1f} points</span> <span class="small">(95 % Newcombe interval {:+.1f} .. {:+.1f} points)</span></p>)",
       nlohmann::json(difference.difference).dump(), 100.0 * difference.difference,
       100.0 * difference.interval.low, 100.0 * difference.interval.high);
-  const bool same_draws = a.folder->identity["seed"] == b.folder->identity["seed"] &&
-                          a.folder->identity["map_content_hash"] ==
-                              b.folder->identity["map_content_hash"];
+  const bool same_draws =
+      a.folder->identity["seed"] == b.folder->identity["seed"] &&
+      a.folder->identity["map_content_hash"] == b.folder->identity["map_content_hash"];
   html += same_draws
               ? "<p>Both batches share their seed and map: trial <i>i</i> starts from the same "
                 "pose with the same seed in both, so the difference is paired (the interval, "
@@ -756,14 +754,14 @@ std::string comparison(const ReportBatch& a, const ReportBatch& b) {
       if (!one.failed()) text += commandBlock(batch, replayEntry(batch, one), one);
       return text;
     };
-    rows += fmt::format(R"(<tr class="changed" data-index="{}"><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>)",
-                        record.index, record.index, record.trial_seed, side(a, record),
-                        side(b, other));
+    rows += fmt::format(
+        R"(<tr class="changed" data-index="{}"><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>)",
+        record.index, record.index, record.trial_seed, side(a, record), side(b, other));
   }
   html += fmt::format("<h3>Trials that changed outcome ({})</h3>", changed);
   if (changed > 0) {
-    html += "<table><tr><th>trial</th><th>trial seed</th><th>A</th><th>B</th></tr>" + rows +
-            "</table>";
+    html +=
+        "<table><tr><th>trial</th><th>trial seed</th><th>A</th><th>B</th></tr>" + rows + "</table>";
   }
   return html;
 }
@@ -783,7 +781,7 @@ td.bar{min-width:240px;position:relative}td.bar span{display:inline-block;height
 .card img{width:100%;height:auto;display:block}
 .cmd{display:flex;gap:6px;align-items:flex-start;margin-top:6px}
 code.replay{display:block;flex:1;font-size:.78em;background:#f0f0f0;padding:4px;word-break:break-all}
-#report-status{font-size:.8em;color:#777}
+p.scale{margin:0 0 0 15px;max-width:460px}#report-status{font-size:.8em;color:#777}
 )";
 
 // First in <head>: collects script errors and resources that fail to load, before anything else.
@@ -1009,18 +1007,18 @@ std::string renderHtmlReport(const BatchFolder& batch_folder, const BatchFolder*
 
   std::string html = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">";
   html += kErrorCollector;
-  html += "<title>speedy report: " + escape(main.name) + "</title><style>" +
-          std::string(kStyle) + "</style></head><body>";
+  html += "<title>speedy report: " + escape(main.name) + "</title><style>" + std::string(kStyle) +
+          "</style></head><body>";
   html += "<h1>speedy report</h1><p class=\"small\">" + escape(main.name) +
-          (compare_folder ? " compared with " + escape(batches[1].name) : std::string()) +
-          "</p>";
+          (compare_folder ? " compared with " + escape(batches[1].name) : std::string()) + "</p>";
 
   auto side_by_side = [&](const std::function<std::string(const ReportBatch&)>& part) {
     std::string row = "<div class=\"row\">";
     for (const ReportBatch& batch : batches) {
-      row += "<div>" + (compare_folder ? "<h3>" + std::string(batch.key == "a" ? "A: " : "B: ") +
-                                             escape(batch.name) + "</h3>"
-                                       : std::string()) +
+      row += "<div>" +
+             (compare_folder ? "<h3>" + std::string(batch.key == "a" ? "A: " : "B: ") +
+                                   escape(batch.name) + "</h3>"
+                             : std::string()) +
              part(batch) + "</div>";
     }
     return row + "</div>";
@@ -1041,8 +1039,7 @@ std::string renderHtmlReport(const BatchFolder& batch_folder, const BatchFolder*
                    "</div></div>";
           });
   html += "<h2>Time in each state</h2>" + side_by_side(timeInStateTable);
-  html += "<h2>Failed trials" +
-          (compare_folder ? " of A" : std::string()) + "</h2>";
+  html += "<h2>Failed trials" + (compare_folder ? " of A" : std::string()) + "</h2>";
   html += gallery(main, options);
   html += "<h2>The batch" + std::string(compare_folder ? "es" : "") + "</h2>" +
           side_by_side(identityTable);

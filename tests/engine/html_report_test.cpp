@@ -266,10 +266,10 @@ TEST(HtmlReport, EveryReplayCommandRunsItsTrialToTheRecordedOutcomeAndTime) {
     const nlohmann::json result = nlohmann::json::parse(run.output.substr(brace));
     EXPECT_EQ(result["outcome"], toString(record.result.outcome)) << command;
     EXPECT_EQ(result["sim_time_s"].get<double>(), record.result.sim_time_s) << command;
-    EXPECT_EQ(result["time_to_dock_s"], nlohmann::json(record.result.time_to_dock_s
-                                                           ? nlohmann::json(*record.result
-                                                                                  .time_to_dock_s)
-                                                           : nlohmann::json(nullptr)))
+    EXPECT_EQ(
+        result["time_to_dock_s"],
+        nlohmann::json(record.result.time_to_dock_s ? nlohmann::json(*record.result.time_to_dock_s)
+                                                    : nlohmann::json(nullptr)))
         << command;
     outcomes.insert(toString(record.result.outcome));
   }

@@ -102,17 +102,17 @@ int main(int argc, char** argv) {
 
   if (run(fmt::format("{} batch --map {} --trials 4 --jobs 2 --seed 3 --max-time 70 --out {} "
                       ">{}/batch.log 2>&1",
-                      speedy, (source / "maps/lab.map").string(), batch.string(),
-                      dir.string())) != 0 ||
+                      speedy, (source / "maps/lab.map").string(), batch.string(), dir.string())) !=
+          0 ||
       run(fmt::format("{} report {} --out {} >{}/report.log 2>&1", speedy, batch.string(),
                       page.string(), dir.string())) != 0) {
     std::cerr << readFile(dir / "batch.log") << readFile(dir / "report.log");
     return 1;
   }
   // A root user (CI containers) needs --no-sandbox; virtual time lets the page's script finish.
-  const std::string browser =
-      chromium + " --headless --disable-gpu" + (::geteuid() == 0 ? " --no-sandbox" : "") +
-      " --enable-logging=stderr --v=0 --virtual-time-budget=5000";
+  const std::string browser = chromium + " --headless --disable-gpu" +
+                              (::geteuid() == 0 ? " --no-sandbox" : "") +
+                              " --enable-logging=stderr --v=0 --virtual-time-budget=5000";
   const std::string url = "file://" + std::filesystem::absolute(page).string();
   run(fmt::format("{} --dump-dom {} >{}/dom.html 2>{}/chromium.log", browser, url, dir.string(),
                   dir.string()));
@@ -139,16 +139,23 @@ int main(int argc, char** argv) {
     const nlohmann::json shown = nlohmann::json::parse(std::string((*match)[2]), nullptr, false);
     const nlohmann::json expected = valueAt(summary, key);
     seen.insert(key);
-    check(shown == expected,
-          fmt::format("{}: the page holds {}, summary.json {}", key, shown.dump(), expected.dump()));
+    check(shown == expected, fmt::format("{}: the page holds {}, summary.json {}", key,
+                                         shown.dump(), expected.dump()));
     check((*match)[3] == expectedText(key, expected),
           fmt::format("{}: the page shows \"{}\", expected \"{}\"", key, std::string((*match)[3]),
                       expectedText(key, expected)));
   }
-  std::vector<std::string> required = {
-      "trials",         "judged",           "errors",           "success_rate",
-      "wilson_low",     "wilson_high",      "false_docks",      "time_to_dock_s.p50",
-      "time_to_dock_s.p90", "time_to_dock_s.max", "time_to_dock_s.mean"};
+  std::vector<std::string> required = {"trials",
+                                       "judged",
+                                       "errors",
+                                       "success_rate",
+                                       "wilson_low",
+                                       "wilson_high",
+                                       "false_docks",
+                                       "time_to_dock_s.p50",
+                                       "time_to_dock_s.p90",
+                                       "time_to_dock_s.max",
+                                       "time_to_dock_s.mean"};
   for (const auto& [outcome, count] : summary["outcomes"].items()) {
     required.push_back("outcomes." + outcome);
   }

@@ -226,6 +226,67 @@ std::map<std::uint64_t, TrialRecord> recordsOf(const std::filesystem::path& dir)
   return readTrialLog(dir / "trials.jsonl").records;
 }
 
+// The page's replay commands: (trial index, the command as a shell reads it).
+std::vector<std::pair<std::uint64_t, std::string>> replayCommands(const std::string& page) {
+  const std::regex pattern(
+      R"~(<code class="replay" data-index="(\d+)" data-outcome="(\w+)" data-sim-time-s="([^"]+)">([^<]+)</code>)~");
+  std::vector<std::pair<std::uint64_t, std::string>> commands;
+  for (auto match = std::sregex_iterator(page.begin(), page.end(), pattern);
+       match != std::sregex_iterator(); ++match) {
+    commands.emplace_back(std::stoull((*match)[1]), unescapeHtml((*match)[4]));
+  }
+  return commands;
+}
+
+// Runs `command` (a `speedy dock ...` line of the page) and checks it against `record`: outcome,
+// simulated time, time to dock, and the realism it drew. Returns the run's --json object.
+nlohmann::json expectReplayReproduces(const std::string& command, const TrialRecord& record) {
+  EXPECT_EQ(command.rfind("speedy dock ", 0), 0u) << command;
+  const CommandRun run = shell(kSpeedy + command.substr(6) + " --json");
+  const std::size_t brace = run.output.find('{');
+  if (brace == std::string::npos) {
+    ADD_FAILURE() << command << ": " << run.output;
+    return nlohmann::json();
+  }
+  const nlohmann::json result = nlohmann::json::parse(run.output.substr(brace));
+  EXPECT_EQ(result["outcome"], toString(record.result.outcome)) << command;
+  EXPECT_EQ(result["sim_time_s"].get<double>(), record.result.sim_time_s) << command;
+  EXPECT_EQ(result["time_to_dock_s"], record.result.time_to_dock_s
+                                          ? nlohmann::json(*record.result.time_to_dock_s)
+                                          : nlohmann::json(nullptr))
+      << command;
+  if (record.realism) {
+    const nlohmann::json drawn = toJson(*record.realism);
+    for (const char* part : {"sim", "camera", "scene"}) {
+      EXPECT_EQ(result["realism"][part], drawn[part]) << command << ": realism " << part;
+    }
+  }
+  return result;
+}
+
+TEST(HtmlReport, ReplayCommandsDrawTheTrialsRealismAndLightingAsTheBatchDid) {
+  // An ablation (trial i draws "all" or one factor alone) under random lighting, capped so short
+  // that every trial fails.
+  const auto dir = freshDir("replay_realism");
+  const CommandRun batch = shell(kSpeedy + " batch --map " + kLabMap +
+                                 " --trials 3 --jobs 2 --seed 5 --max-time 20 --lighting random "
+                                 "--realism randomized --ablation --out " +
+                                 dir.string());
+  ASSERT_EQ(batch.status, 0) << batch.output;
+  const CommandRun report = shell(kSpeedy + " report " + dir.string() + " --no-replay");
+  ASSERT_EQ(report.status, 0) << report.output;
+  const auto commands = replayCommands(readFile(dir / "report.html"));
+  const auto records = recordsOf(dir);
+  ASSERT_EQ(commands.size(), records.size());
+  std::set<std::string> groups;
+  for (const auto& [index, command] : commands) {
+    EXPECT_TRUE(contains(command, "--lighting random --realism randomized")) << command;
+    expectReplayReproduces(command, records.at(index));
+    groups.insert(records.at(index).realism->group);
+  }
+  EXPECT_EQ(groups.size(), 3u) << "the ablation's groups were not all checked";
+}
+
 TEST(HtmlReport, EveryReplayCommandRunsItsTrialToTheRecordedOutcomeAndTime) {
   // Two small batches from the same starts: A with a time cap short enough that some trials fail,
   // B with one so short that every trial fails, so that each trial A docked changed outcome.
@@ -246,31 +307,14 @@ TEST(HtmlReport, EveryReplayCommandRunsItsTrialToTheRecordedOutcomeAndTime) {
 
   const std::map<std::string, std::map<std::uint64_t, TrialRecord>> records{
       {a_dir.string(), recordsOf(a_dir)}, {b_dir.string(), recordsOf(b_dir)}};
-  const std::regex command_pattern(
-      R"~(<code class="replay" data-index="(\d+)" data-outcome="(\w+)" data-sim-time-s="([^"]+)">([^<]+)</code>)~");
   std::size_t commands = 0;
   std::set<std::string> outcomes;
-  for (auto match = std::sregex_iterator(page.begin(), page.end(), command_pattern);
-       match != std::sregex_iterator(); ++match) {
+  for (const auto& [index, command] : replayCommands(page)) {
     ++commands;
-    const std::uint64_t index = std::stoull((*match)[1]);
-    const std::string command = unescapeHtml((*match)[4]);
-    ASSERT_EQ(command.rfind("speedy dock ", 0), 0u) << command;
     // Which batch: the changed-trials table prints both, told apart by their time caps.
     const std::string dir = contains(command, "--max-time 30") ? b_dir.string() : a_dir.string();
     const TrialRecord& record = records.at(dir).at(index);
-    EXPECT_EQ((*match)[2], toString(record.result.outcome));
-    const CommandRun run = shell(kSpeedy + command.substr(6) + " --json");
-    const std::size_t brace = run.output.find('{');
-    ASSERT_NE(brace, std::string::npos) << run.output;
-    const nlohmann::json result = nlohmann::json::parse(run.output.substr(brace));
-    EXPECT_EQ(result["outcome"], toString(record.result.outcome)) << command;
-    EXPECT_EQ(result["sim_time_s"].get<double>(), record.result.sim_time_s) << command;
-    EXPECT_EQ(
-        result["time_to_dock_s"],
-        nlohmann::json(record.result.time_to_dock_s ? nlohmann::json(*record.result.time_to_dock_s)
-                                                    : nlohmann::json(nullptr)))
-        << command;
+    expectReplayReproduces(command, record);
     outcomes.insert(toString(record.result.outcome));
   }
   // A's failures (the gallery), and each changed trial in A (docked) and B (timed out).

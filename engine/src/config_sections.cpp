@@ -95,6 +95,9 @@ const ConfigKey<Detector> kDetectorKeys[] = {
      "Smallest floor-area share of a green blob touching no image border."},
     {"green_min_solidity", &Detector::green_min_solidity, {0, 1}, "",
      "Smallest area / convex-hull area of a green blob."},
+    {"green_edge_uncertainty_px", &Detector::green_edge_uncertainty_px, {0, 20}, "px",
+     "How far the green mask's outline may lie from the object's true edge (blur, the "
+     "half-resolution mask): a blob's edge directions are judged within it."},
     {"green_hue_saturation_level", &Detector::green_hue_saturation_level, {0, 256}, "8-bit level",
      "The hue test is skipped when the blob's green reaches this level (256: never)."},
     {"yellow_min_width_px", &Detector::yellow_min_width_px, {1, 320}, "px",

@@ -5,8 +5,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
+#include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
+
+#include <opencv2/imgproc.hpp>
 
 #include "speedy/controller/vision/landmark_detector.hpp"
 #include "speedy/controller/vision/synthetic_scene.hpp"
@@ -125,6 +131,148 @@ TEST(LandmarkDetector, TapeCutByEachImageBorder) {
     ASSERT_TRUE(detection.green.seen()) << c.where << " visible " << frame.green_visible_fraction;
     EXPECT_LE(greenError(detection.green, frame.green_truth), 3.0) << c.where;
   }
+}
+
+TEST(LandmarkDetector, TapeCutByTheTopBorderAtAnyTurnIsSeen) {
+  // The standing-face test must leave the rectangle's far part alone however it lies: sides
+  // parallel, meeting beyond the border at a right angle, or meeting at its near corner.
+  for (const double yaw_deg : {0.0, 20.0, 45.0, 70.0, 90.0, -30.0}) {
+    SyntheticFrame frame;
+    const LandmarkDetection detection = detectScene(landmarksAhead(134.0, 0.0, yaw_deg), &frame);
+    ASSERT_TRUE(frame.green_truth.seen()) << yaw_deg;
+    ASSERT_LT(frame.green_visible_fraction, 0.95) << yaw_deg << ": the case must clip";
+    if (frame.green_visible_fraction < 0.05) continue;
+    ASSERT_TRUE(detection.green.seen())
+        << "yaw " << yaw_deg << " visible " << frame.green_visible_fraction;
+    EXPECT_LE(greenError(detection.green, frame.green_truth), 3.0) << yaw_deg;
+  }
+}
+
+// Paints a box standing on the floor (its footprint's corners as floor offsets from the point below
+// the lens, mm) in `colour` over `image`: the convex hull of its eight corners seen through
+// `camera`, which is its silhouette.
+void paintStandingBox(cv::Mat& image, const std::vector<cv::Point2d>& base_mm, double height_mm,
+                      const cv::Scalar& colour, const robot::CameraModel& camera = {}) {
+  const Eigen::Vector3d lens = camera.lensPositionMm();
+  std::vector<cv::Point> corners_px;
+  for (const cv::Point2d& corner : base_mm) {
+    for (const double z_mm : {0.0, height_mm}) {
+      const std::optional<Eigen::Vector2d> pixel =
+          camera.pixelOf({lens.x() + corner.x, lens.y() + corner.y, z_mm});
+      ASSERT_TRUE(pixel.has_value());
+      corners_px.emplace_back(static_cast<int>(std::lround(pixel->x())),
+                              static_cast<int>(std::lround(pixel->y())));
+    }
+  }
+  std::vector<cv::Point> hull;
+  cv::convexHull(corners_px, hull);
+  cv::fillConvexPoly(image, hull, colour, cv::LINE_AA);
+}
+
+TEST(LandmarkDetector, TheFootOfABoxOfTheTapesColourAtTheTopBorderIsNotTheTape) {
+  // A 400 x 300 x 300 mm box of exactly the tape's colour, its foot near the far edge of the view:
+  // what the image shows of it, cut by the top border, is no larger on the floor than the
+  // rectangle's far part, but its sides are vertical edges, which spread away from the camera on
+  // the floor.
+  struct Case {
+    const char* what;
+    double near_mm, left_mm, yaw_deg;
+  };
+  // Face on, its foot 13 to 17 rows below the top border: sides long enough to judge. (Turned by
+  // 15 deg or more, its foot is a V whose outer vertical edges are only a few rows long, and it is
+  // not told from the tape.)
+  const std::vector<Case> cases = {{"face on, ahead", 1150.0, 0.0, 0.0},
+                                   {"face on, to the left", 1160.0, 200.0, 0.0},
+                                   {"face on, to the right", 1140.0, -150.0, 0.0},
+                                   {"face on, nearer", 1130.0, 50.0, 0.0}};
+  // The lab's tape and a teal one (0x00a651, the detector told so): a box of each's own colour.
+  struct Tape {
+    world::RgbColor color;
+    cv::Scalar bgr;
+  };
+  const std::vector<Tape> tapes = {{{30, 160, 60}, kSyntheticGreenBgr},
+                                   {{0x00, 0xa6, 0x51}, cv::Scalar(0x51, 0xa6, 0x00)}};
+  for (const Tape& tape : tapes) {
+    for (const Case& c : cases) {
+      SyntheticScene scene;
+      scene.lighting.noise_sigma = 3.0;
+      SyntheticFrame frame = renderSyntheticScene(scene);
+      // The footprint: 300 deep, 400 across, its nearest point `near_mm` ahead.
+      const double yaw = c.yaw_deg * CV_PI / 180.0;
+      std::vector<cv::Point2d> base;
+      for (const auto& [forward, left] :
+           {std::pair{0.0, -200.0}, {0.0, 200.0}, {300.0, 200.0}, {300.0, -200.0}}) {
+        base.emplace_back(forward * std::cos(yaw) - left * std::sin(yaw),
+                          forward * std::sin(yaw) + left * std::cos(yaw));
+      }
+      double nearest = 1e9;
+      for (const cv::Point2d& corner : base) nearest = std::min(nearest, corner.x);
+      for (cv::Point2d& corner : base) corner += cv::Point2d(c.near_mm - nearest, c.left_mm);
+      paintStandingBox(frame.image_bgr, base, 300.0, tape.bgr);
+      DetectorParams params;
+      params.green_tape_color = tape.color;
+      LandmarkDetector detector(params);
+      const LandmarkDetection detection = detector.detect(frame.image_bgr, 0.0);
+      bool judged_standing = false;
+      for (const BlobReport& blob : detector.lastBlobs()) {
+        if (blob.landmark != Landmark::kGreen) continue;
+        ASSERT_EQ(blob.box_px.y, 0) << c.what << ": the box must reach the top border";
+        judged_standing |= std::string(blob.verdict) == "sides spread away like a standing face's";
+      }
+      EXPECT_FALSE(detection.green.seen())
+          << c.what << " at " << detection.green.x << "," << detection.green.y;
+      EXPECT_TRUE(judged_standing) << c.what;
+    }
+  }
+}
+
+TEST(LandmarkDetector, AWholeFloorPatchOfTheMapIsNotTheTape) {
+  // A 200 x 200 mm sticker of the tape's own colour lying alone in view (maps/cluttered.map's
+  // "Green sticker"): big enough for a partly hidden rectangle, but the map says a sticker of just
+  // that footprint lies in the lab, and nothing hides the tape.
+  world::Distractor sticker;
+  sticker.label = "Green sticker";
+  sticker.footprint.length_mm = 200.0;
+  sticker.footprint.width_mm = 200.0;
+  sticker.color = {30, 160, 60};
+  DetectorParams knows_sticker;
+  knows_sticker.floor_patches = {sticker};
+  for (const auto& [forward_cm, left_cm, yaw_deg] :
+       {std::tuple{70.0, 0.0, 0.0}, {95.0, -20.0, 30.0}, {55.0, 15.0, 10.0}}) {
+    SyntheticScene scene;
+    FloorRect square;
+    square.centre_forward_cm = forward_cm;
+    square.centre_left_cm = left_cm;
+    square.yaw_deg = yaw_deg;
+    square.length_cm = 20.0;
+    square.width_cm = 20.0;
+    scene.green = square;
+    scene.lighting.noise_sigma = 3.0;
+    const SyntheticFrame frame = renderSyntheticScene(scene);
+    ASSERT_GE(frame.green_visible_fraction, 0.99) << forward_cm << ": the sticker must be whole";
+    LandmarkDetector without_map;
+    EXPECT_TRUE(without_map.detect(frame.image_bgr).green.seen())
+        << forward_cm << ": without the map it passes for a partly hidden rectangle";
+    LandmarkDetector detector(knows_sticker);
+    EXPECT_FALSE(detector.detect(frame.image_bgr).green.seen()) << forward_cm;
+  }
+  // The tape itself, whole, cut by a border or with a corner hidden, is still seen by the
+  // detector that knows the sticker; only a partly hidden rectangle of the sticker's size is not.
+  LandmarkDetector detector(knows_sticker);
+  for (const double forward_cm : {60.0, 95.0, 134.0}) {
+    const SyntheticFrame frame = renderSyntheticScene(landmarksAhead(forward_cm));
+    EXPECT_TRUE(detector.detect(frame.image_bgr).green.seen()) << forward_cm;
+  }
+  SyntheticScene hidden = landmarksAhead(95.0);
+  ImageShape box;  // a grey box in front of the rectangle's right end
+  box.kind = ImageShape::Kind::kRectangle;
+  box.centre_px = {245.0, 60.0};
+  box.size_px = {90.0, 90.0};
+  box.colour_bgr = cv::Scalar(90, 95, 100);
+  hidden.occluders.push_back(box);
+  const SyntheticFrame frame = renderSyntheticScene(hidden);
+  ASSERT_LT(frame.green_visible_fraction, 0.95);
+  EXPECT_TRUE(detector.detect(frame.image_bgr).green.seen()) << frame.green_visible_fraction;
 }
 
 TEST(LandmarkDetector, GreenPartlyHiddenReportsTheVisiblePart) {

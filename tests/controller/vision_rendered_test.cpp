@@ -2,7 +2,8 @@
 // seed 3: tests/controller/data/vision/rendered/labels.jsonl holds the renderer's ground truth):
 // landmarks near, far and cut by the border, the strip, the green box and yellow mat distractors,
 // dim, bright, warm, cold, shadowed frames; and box_top_border_*.png (seed 1's frames 92, 578, 1702)
-// where the green storage box, cut by the top border, has the tape's floor footprint.
+// where the green storage box, cut by the top border, has the tape's floor footprint; and
+// box_top_border_randomized_*.png (seed 11 of a randomized set) where its sides tell it apart.
 
 #include <gtest/gtest.h>
 
@@ -54,7 +55,8 @@ TEST(LandmarkDetectorRendered, EveryFrameMatchesTheRenderersTruth) {
   ASSERT_GE(cases.size(), 10u);
   // The frames show the map's tape colours exactly; told so, the detector's hue test rejects the
   // green box of nearly the tape's hue at the top border (with the default hue uncertainty only
-  // its floor footprint could, and at the far edge of the view it cannot).
+  // its footprint's shape could, and in box_top_border_*.png its vertical edges are too short to
+  // judge).
   DetectorParams exact_tapes;
   exact_tapes.tape_hue_uncertainty_deg = 0.0;
   LandmarkDetector detector(exact_tapes);
@@ -78,6 +80,32 @@ TEST(LandmarkDetectorRendered, EveryFrameMatchesTheRenderersTruth) {
     } else if (!c.truth.yellow.seen()) {
       EXPECT_FALSE(found.yellow.seen()) << context << " yellow at " << found.yellow.x;
     }
+  }
+}
+
+TEST(LandmarkDetectorRendered, TheGreenBoxCutByTheTopBorderIsNotTheTape) {
+  // The green storage box (0x2a9a48, 2 deg of hue from the tape) with its foot at the far edge of
+  // the view, face on: box_top_border_randomized_*.png, frames 521, 1273 and 1789 of `speedy
+  // dataset --count 2000 --seed 11 --lighting random --realism randomized` (a mount, lens and
+  // tape colour the detector does not know). The default hue uncertainty accepts its colour and
+  // its footprint is no larger than the rectangle's far part through the steepest mount; its
+  // sides spread away from the camera on the floor, as a standing face's do. (Where they are too
+  // short to judge, as in box_top_border_000092.png, the box still passes for the tape.)
+  const std::string dir = std::string(SPEEDY_TEST_DATA_DIR) + "/vision/rendered/images/";
+  for (const char* file :
+       {"box_top_border_randomized_000521.png", "box_top_border_randomized_001273.png",
+        "box_top_border_randomized_001789.png"}) {
+    const cv::Mat image = cv::imread(dir + file, cv::IMREAD_COLOR);
+    ASSERT_FALSE(image.empty()) << file;
+    LandmarkDetector detector;
+    const LandmarkDetection found = detector.detect(image, 0.0);
+    EXPECT_FALSE(found.green.seen())
+        << file << ": green at " << found.green.x << "," << found.green.y;
+    bool judged_standing = false;
+    for (const BlobReport& blob : detector.lastBlobs()) {
+      judged_standing |= std::string(blob.verdict) == "sides spread away like a standing face's";
+    }
+    EXPECT_TRUE(judged_standing) << file;
   }
 }
 

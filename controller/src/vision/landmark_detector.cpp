@@ -6,6 +6,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -198,6 +199,20 @@ cv::Vec3d balancedBgr(const world::RgbColor& color, const cv::Vec3d& floor_bgr) 
           color.r * floor_level / floor_bgr[2]};
 }
 
+// True when a surface of `color` (in the light the floor has its configured colour) passes the green
+// pixel tests and the blob hue test of `gates`.
+bool passesGreenTests(const ColourGates& gates, const DetectorParams& params,
+                      const world::RgbColor& color) {
+  const cv::Vec3d bgr = balancedBgr(color, {static_cast<double>(params.floor_blue_level),
+                                            static_cast<double>(params.floor_green_level),
+                                            static_cast<double>(params.floor_red_level)});
+  if (bgr[1] <= bgr[2] || std::max(bgr[0], bgr[2]) > gates.green_max_other_to_green * bgr[1]) {
+    return false;
+  }
+  const double hue = (bgr[0] - bgr[2]) / (bgr[1] - bgr[2]);
+  return hue >= gates.green_min_hue && hue <= gates.green_max_hue;
+}
+
 }  // namespace
 
 ColourGates colourGates(const DetectorParams& params) {
@@ -271,6 +286,10 @@ DetectorParams useMapLandmarks(DetectorParams params, const world::LabMap& map) 
     params.yellow_tape_color = map.yellow->color;
     params.yellow_width_mm = map.yellow->width_mm;
   }
+  params.floor_patches.clear();
+  for (const world::Distractor& distractor : map.distractors) {
+    if (distractor.height_mm <= 0.0) params.floor_patches.push_back(distractor);
+  }
   return params;
 }
 
@@ -281,7 +300,11 @@ LandmarkDetector::LandmarkDetector(DetectorParams params)
                                   params_.mount_height_uncertainty_mm)),
       largest_camera_(movedMount(params_.camera, -params_.mount_tilt_uncertainty_deg,
                                  -params_.mount_height_uncertainty_mm)),
-      open_kernel_(cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3))) {}
+      open_kernel_(cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3))) {
+  for (const world::Distractor& patch : params_.floor_patches) {
+    if (passesGreenTests(gates_, params_, patch.color)) green_like_patches_.push_back(patch);
+  }
+}
 
 LandmarkDetection LandmarkDetector::detect(const cv::Mat& image_bgr, double taken_at_s) {
   if (image_bgr.type() != CV_8UC3 || image_bgr.cols != kFullWidthPx ||
@@ -403,6 +426,12 @@ Observation LandmarkDetector::findGreen(double taken_at_s) {
   };
   const double min_area_mm2 = params_.green_min_floor_share * rectangle_area_mm2;
   const double min_isolated_area_mm2 = params_.green_min_isolated_floor_share * rectangle_area_mm2;
+  // The least diameter the whole rectangle shows on the floor: its diagonal, short by the margin
+  // (the outline runs inside the blob's edge pixels).
+  const auto wholeDiameterAtLeast = [this](const Limits& limits) {
+    const double slack_mm = limits.short_mm - params_.green_depth_mm;
+    return std::hypot(params_.green_length_mm, params_.green_depth_mm) - slack_mm;
+  };
 
   // Every blob big enough to be a piece of the landmark, and whether it could be the landmark.
   struct Candidate {
@@ -412,8 +441,10 @@ Observation LandmarkDetector::findGreen(double taken_at_s) {
     BlobMoments blob;
     double solidity = 0.0;
     Limits limits{};
-    bool oversize = false;  // larger on the floor than the rectangle: never a piece either
-    bool exact = false;     // `blob` from the pixels, not just the outline
+    // Larger on the floor than the rectangle, or a standing face (standsUp): not the rectangle
+    // nor a piece of it, and blobs along its edge are fragments of it.
+    bool foreign = false;
+    bool exact = false;  // `blob` from the pixels, not just the outline
     bool plausible = false;
   };
   std::vector<Candidate> candidates;
@@ -443,13 +474,14 @@ Observation LandmarkDetector::findGreen(double taken_at_s) {
              seen.area_mm2 > limits.area_mm2;
     };
     // Too large through the configured camera and through the one that shows the floor smallest.
-    candidate.oversize = exceeds(floor) && exceeds(footprint(contour, 2.0, 0, smallest_camera_));
+    const bool oversize = exceeds(floor) && exceeds(footprint(contour, 2.0, 0, smallest_camera_));
+    candidate.foreign = oversize;
     // Too small through the configured camera and through the one that shows the floor largest.
     const auto floorAreaAtMost = [&](double area_mm2) {
       return floor.area_mm2 < area_mm2 &&
              footprint(contour, 2.0, 0, largest_camera_).area_mm2 < area_mm2;
     };
-    if (candidate.oversize) {
+    if (oversize) {
       report.verdict = "larger on the floor than the rectangle";
     } else if (candidate.solidity < params_.green_min_solidity) {
       report.verdict = "not convex";
@@ -457,20 +489,34 @@ Observation LandmarkDetector::findGreen(double taken_at_s) {
       report.verdict = "too small on the floor";
     } else if (!at_border && floorAreaAtMost(min_isolated_area_mm2)) {
       report.verdict = "too small on the floor for a whole rectangle";
+    } else if (!at_border && !green_like_patches_.empty() &&
+               floor.long_mm < wholeDiameterAtLeast(candidate.limits) &&
+               footprint(contour, 2.0, 0, largest_camera_).long_mm <
+                   wholeDiameterAtLeast(candidate.limits) &&
+               wholePatchLike(contour, candidate.limits.short_mm - params_.green_depth_mm)) {
+      report.verdict = "a floor patch of the map, whole";
     } else {
       // Only now the exact pixels: the outline says nothing about holes (a green ring).
       candidate.blob = blobMoments(green_mask_, contour, candidate.box, blob_scratch_);
       candidate.exact = true;
       const double outline_area_px =
           std::abs(cv::contourArea(contour)) + cv::arcLength(contour, true) / 2.0 + 1.0;
-      if (candidate.blob.area_px < params_.green_min_solidity * outline_area_px) {
+      const bool hollow = candidate.blob.area_px < params_.green_min_solidity * outline_area_px;
+      const std::optional<double> hue = hollow ? std::nullopt : greenHue(candidate.box);
+      if (hue) report.hue = *hue;
+      // Cut by the top border and no other: the far part of the rectangle, or the foot of
+      // something standing on the floor beyond.
+      const bool only_top_border = candidate.box.y <= 0 && candidate.box.x > 0 &&
+                                   candidate.box.x + candidate.box.width < kHalfWidthPx &&
+                                   candidate.box.y + candidate.box.height < kHalfHeightPx;
+      if (hollow) {
         report.verdict = "hollow";
-      } else if (const std::optional<double> hue = greenHue(candidate.box);
-                 hue && (*hue < gates_.green_min_hue || *hue > gates_.green_max_hue)) {
-        report.hue = *hue;
+      } else if (hue && (*hue < gates_.green_min_hue || *hue > gates_.green_max_hue)) {
         report.verdict = "not the tape's hue";
+      } else if (only_top_border && standsUp(contour)) {
+        report.verdict = "sides spread away like a standing face's";
+        candidate.foreign = true;
       } else {
-        if (hue) report.hue = *hue;
         candidate.plausible = true;
       }
     }
@@ -487,7 +533,7 @@ Observation LandmarkDetector::findGreen(double taken_at_s) {
                              static_cast<float>(candidate.blob.centroid_y));
     const double reach_px = std::max(4, std::max(candidate.box.width, candidate.box.height));
     for (const auto& other : candidates) {
-      if (!other.oversize) continue;
+      if (!other.foreign) continue;
       const double outside_px = -cv::pointPolygonTest(contours[other.contour_index], centre, true);
       if (outside_px <= reach_px) {
         candidate.plausible = false;
@@ -522,7 +568,7 @@ Observation LandmarkDetector::findGreen(double taken_at_s) {
   const cv::Rect neighbourhood(main->box.x - grow_px, main->box.y - grow_px,
                                main->box.width + 2 * grow_px, main->box.height + 2 * grow_px);
   auto isPiece = [&](const Candidate& candidate) {
-    if (candidate.oversize) return false;
+    if (candidate.foreign) return false;
     const cv::Point2d offset(candidate.blob.centroid_x - fitted.center.x,
                              candidate.blob.centroid_y - fitted.center.y);
     const double along = std::abs(offset.dot(long_axis));
@@ -577,6 +623,113 @@ std::optional<double> LandmarkDetector::greenHue(const cv::Rect& half_box) {
   const double green = mean[1] * gains_bgr_[1];
   const double red = mean[2] * gains_bgr_[2];
   return green > red ? (blue - red) / (green - red) : 1.0;
+}
+
+const world::Distractor* LandmarkDetector::wholePatchLike(const std::vector<cv::Point>& contour,
+                                                          double slack_mm) {
+  for (const robot::CameraModel* camera : {&params_.camera, &smallest_camera_, &largest_camera_}) {
+    const Footprint seen = footprint(contour, 2.0, 0, *camera);
+    for (const world::Distractor& patch : green_like_patches_) {
+      const double wide = std::max(patch.footprint.length_mm, patch.footprint.width_mm);
+      const double narrow = std::min(patch.footprint.length_mm, patch.footprint.width_mm);
+      if (std::abs(seen.long_mm - std::hypot(wide, narrow)) <= slack_mm &&
+          std::abs(seen.short_mm - narrow) <= slack_mm &&
+          seen.area_mm2 >= std::max(0.0, wide - slack_mm) * std::max(0.0, narrow - slack_mm) &&
+          seen.area_mm2 <= (wide + slack_mm) * (narrow + slack_mm)) {
+        return &patch;
+      }
+    }
+  }
+  return nullptr;
+}
+
+bool LandmarkDetector::standsUp(const std::vector<cv::Point>& contour) {
+  // The outline's corners: its hull with the staircase of the half-resolution mask smoothed out.
+  std::vector<cv::Point> hull, corners;
+  cv::convexHull(contour, hull);
+  cv::approxPolyDP(hull, corners, 1.0, true);
+  const int n = static_cast<int>(corners.size());
+  if (n < 4)
+    return false;  // a triangle: two sides meeting at the near corner, as a floor
+                   // rectangle's may
+  // The top edge's ends on the border row (or within the smoothing's pixel of it), and below each
+  // the corner where that side ends.
+  const auto onTop = [&](int i) { return corners[i].y <= 1; };
+  int left = -1, right = -1;
+  for (int i = 0; i < n; ++i) {
+    if (!onTop(i)) continue;
+    if (left < 0 || corners[i].x < corners[left].x) left = i;
+    if (right < 0 || corners[i].x > corners[right].x) right = i;
+  }
+  if (left < 0 || left == right) return false;
+  const auto cornerBelow = [&](int i) {
+    const int previous = (i + n - 1) % n, next = (i + 1) % n;
+    if (!onTop(previous) && onTop(next)) return previous;
+    if (!onTop(next) && onTop(previous)) return next;
+    return -1;
+  };
+  const int left_below = cornerBelow(left), right_below = cornerBelow(right);
+  if (left_below < 0 || right_below < 0 || left_below == right_below) return false;
+
+  // On the floor, from the point below the lens. A camera tilted down further than the real one
+  // makes parallel floor lines converge away from it; the steepest within the uncertainty shows a
+  // rectangle's sides parallel or converging away whatever the real tilt.
+  const robot::CameraModel& camera = smallest_camera_;
+  const auto fullPx = [](const cv::Point& half) {
+    return cv::Point2d(2.0 * half.x + 0.5, 2.0 * half.y + 0.5);
+  };
+  struct Side {
+    cv::Point2d top_px, bottom_px, top_mm, bottom_mm;
+  };
+  const auto side = [&](int top, int bottom) {
+    Side s{fullPx(corners[top]), fullPx(corners[bottom]), {}, {}};
+    s.top_mm = floorFromLensMm(camera, s.top_px);
+    s.bottom_mm = floorFromLensMm(camera, s.bottom_px);
+    return s;
+  };
+  const Side left_side = side(left, left_below), right_side = side(right, right_below);
+  // A side shorter in the image than six edge uncertainties has no direction worth judging:
+  // blur rounds a corner over about one, and a bump of the outline there makes a corner of its
+  // own. (At four, rendered tape cut by the border was taken for standing faces.)
+  const double shortest_px = 6.0 * params_.green_edge_uncertainty_px;
+  for (const Side* s : {&left_side, &right_side}) {
+    const cv::Point2d run_px = s->bottom_px - s->top_px;
+    if (std::hypot(run_px.x, run_px.y) < shortest_px) return false;
+  }
+  // Along the top edge (left to right) and across it towards the camera.
+  cv::Point2d along = right_side.top_mm - left_side.top_mm;
+  const double top_mm = std::hypot(along.x, along.y);
+  if (top_mm < 1e-6) return false;
+  along /= top_mm;
+  cv::Point2d towards(-along.y, along.x);
+  if (towards.dot(-left_side.top_mm) < 0.0) towards = -towards;
+  // Each side's angle from `towards`, positive when it leans inwards (towards the other side)
+  // on its way to the camera, and how far its direction is uncertain: its ends moved across it
+  // by the edge uncertainty.
+  const auto leanAndSlack = [&](const Side& s, double inwards) {
+    const cv::Point2d run_mm = s.bottom_mm - s.top_mm;
+    const double length_mm = std::hypot(run_mm.x, run_mm.y);
+    const double lean = std::atan2(inwards * run_mm.dot(along), run_mm.dot(towards));
+    cv::Point2d across_px(-(s.bottom_px.y - s.top_px.y), s.bottom_px.x - s.top_px.x);
+    across_px *=
+        params_.green_edge_uncertainty_px / std::max(1e-9, std::hypot(across_px.x, across_px.y));
+    const cv::Point2d top_moved = floorFromLensMm(camera, s.top_px + across_px) - s.top_mm;
+    const cv::Point2d bottom_moved = floorFromLensMm(camera, s.bottom_px + across_px) - s.bottom_mm;
+    const double moved_mm =
+        std::hypot(top_moved.x, top_moved.y) + std::hypot(bottom_moved.x, bottom_moved.y);
+    return std::pair{lean, std::atan2(moved_mm, std::max(length_mm, 1e-9))};
+  };
+  const auto [left_lean, left_slack] = leanAndSlack(left_side, 1.0);
+  const auto [right_lean, right_slack] = leanAndSlack(right_side, -1.0);
+  if (right_side.bottom_mm.dot(towards) - right_side.top_mm.dot(towards) <= 0.0 ||
+      left_side.bottom_mm.dot(towards) - left_side.top_mm.dot(towards) <= 0.0) {
+    return false;  // a side that does not come towards the camera: no such reading
+  }
+  // The angle at which the sides spread away from the camera: 0 for parallel sides, negative when
+  // they meet beyond the border, 90 deg when they meet at a near corner of a rectangle.
+  const double spread = left_lean + right_lean;
+  const double slack = left_slack + right_slack;
+  return spread - slack > 0.0 && spread + slack < CV_PI / 2.0;
 }
 
 bool LandmarkDetector::touchesGreenAbove(const cv::Rect& full_box) const {

@@ -28,8 +28,16 @@
 //      when cut by the border; green fragments along the edge of a larger green object belong to
 //      it; the yellow strip must cross into the bottom band and be about as wide on the floor as
 //      the tape. Anything standing up (a green box) maps onto the floor far larger than it is and
-//      fails -- except the lowest few centimetres of a box face at the far edge of the view, which
-//      look like the rectangle's far part; those are this detector's remaining false positives.
+//      fails -- except the lowest few centimetres of a box face at the far edge of the view, cut by
+//      the image's top border, whose footprint is no larger than the rectangle's far part. Those
+//      are told by their sides: a box's vertical edges, mapped onto the floor, are rays from the
+//      point below the lens, so the footprint widens away from the camera, where the sides of a
+//      floor rectangle cut by the border are parallel, meet beyond it at a right angle, or meet
+//      at its near corner (standsUp). That needs sides long enough to judge: a box seen face on
+//      with its foot a dozen rows or more below the border. A box turned towards the camera (its
+//      foot a V, its vertical edges a few rows long) or also cut by a side border still passes
+//      for the tape. A blob touching no border that is smaller than the whole rectangle but has
+//      the footprint of one of the map's green floor patches whole (a sticker) is that patch.
 //   6. Pieces an occluder cut off the rectangle are joined to it when together they still fit.
 
 #include <optional>
@@ -141,8 +149,21 @@ struct DetectorParams {
   // A blob touching no image border is the whole landmark or a partly hidden one: its floor area
   // must be at least this share of the rectangle's.
   double green_min_isolated_floor_share = 0.25;
+  // The map's flat distractors (floor patches: a doormat, a sticker; useMapLandmarks fills it,
+  // empty without a map). A blob touching no image border that is smaller on the floor than the
+  // whole rectangle, so could only be a partly hidden one, but has the footprint of one of these
+  // whole, in a colour the green tests accept, is taken for that patch: the map says it is there,
+  // and nothing says the tape is hidden.
+  std::vector<world::Distractor> floor_patches;
   // Area / convex-hull area; a floor rectangle stays convex in perspective and under clipping.
   double green_min_solidity = 0.8;
+  // How far (full-resolution pixels) the green mask's outline may lie from the object's true edge:
+  // a pixel of blur and the half-resolution mask's own pixel (two full-resolution ones). Used where
+  // a blob's edge directions are judged (the standing-face test, LandmarkDetector::standsUp): an
+  // edge's direction on the floor is known only to within this at each of its ends, and an edge
+  // shorter than six times this in the image is not judged at all (blur rounds a corner over
+  // about this much, and a bump of the outline there makes a corner of its own).
+  double green_edge_uncertainty_px = 2.0;
 
   // --- Yellow in the bottom band (full-resolution pixels) ---
   int yellow_min_width_px = 4;
@@ -231,6 +252,17 @@ class LandmarkDetector : public Detector {
   // Seen through `camera`: one of params_.camera, smallest_camera_, largest_camera_.
   Footprint footprint(const std::vector<cv::Point>& contour, double scale, int row_offset,
                       const robot::CameraModel& camera);
+  // True when a green blob cut by the image's top border only (its contour at half resolution)
+  // cannot be part of a floor rectangle because its two sides, mapped onto the floor through the
+  // camera that shows the floor steepest within the mount uncertainty, spread apart away from the
+  // camera at an angle between 0 and 90 deg, even with each side's ends moved by
+  // green_edge_uncertainty_px: the footprint of a vertical face. Through a camera tilted down at
+  // least as far as the real one, a floor rectangle's parallel sides never spread away from it.
+  bool standsUp(const std::vector<cv::Point>& contour);
+  // The first of green_like_patches_ whose whole footprint the blob's (its contour at half
+  // resolution) matches within `slack_mm` in diameter, width and area, through the configured
+  // camera or one at either end of the mount uncertainty; none when no patch matches.
+  const world::Distractor* wholePatchLike(const std::vector<cv::Point>& contour, double slack_mm);
   // True when the green mask shows green right above `full_box` (full-resolution pixels): a strip
   // stub ending at the rectangle's near edge.
   bool touchesGreenAbove(const cv::Rect& full_box) const;
@@ -240,6 +272,8 @@ class LandmarkDetector : public Detector {
 
   DetectorParams params_;
   ColourGates gates_;
+  // params_.floor_patches whose colour passes the green tests (the others never make a blob).
+  std::vector<world::Distractor> green_like_patches_;
   // params_.camera with its mount moved within the mount's uncertainty so that the floor looks
   // smallest (steeper, lower) and largest (flatter, higher).
   robot::CameraModel smallest_camera_;

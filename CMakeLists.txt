@@ -14,6 +14,11 @@ option(SPEEDY_BUILD_TESTS "Build the GoogleTest suite" ON)
 # The libFuzzer targets of fuzz/ (fuzz/build.sh): the tree built with clang, every library
 # instrumented for the fuzzer with ASan and UBSan.
 option(SPEEDY_FUZZ "Build only the libFuzzer targets (needs clang)" OFF)
+# OFF: the robot-only build, for the laptop on the robot: `speedy dock --robot serial:...|tcp:...`,
+# `speedy vision-server` and the other commands that need no simulator (config, map-check,
+# calibrate, vision-eval), and their tests. Box2D and OSMesa are not looked for and nothing links
+# them: no simulator, renderer, batch, dataset, emulator or bench.
+option(SPEEDY_WITH_SIM "Build the simulator and the renderer (Box2D, OSMesa) and their commands" ON)
 
 # -ffp-contract=off: no fused multiply-adds, so a trajectory does not depend on the compiler's choice
 # or the target's FMA unit.
@@ -34,8 +39,11 @@ endif()
 
 include(cmake/SpeedyLibrary.cmake)
 
-find_package(PkgConfig REQUIRED)
-find_package(box2d 2.4 REQUIRED)
+if(SPEEDY_WITH_SIM)
+  find_package(box2d 2.4 REQUIRED)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+endif()
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
@@ -44,10 +52,10 @@ find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(tomlplusplus 3 REQUIRED)
 find_package(Threads REQUIRED)
-pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 
 # Dependency direction: controller -> robot, world -> robot, render -> world, hw -> robot,
-# engine -> everything. Each folder is one library.
+# engine -> everything. Each folder is one library, or two where a part needs Box2D or OSMesa
+# (world, render, engine: the part without is all the robot-only build has).
 add_subdirectory(robot)
 add_subdirectory(world)
 add_subdirectory(render)

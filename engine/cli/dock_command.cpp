@@ -12,8 +12,9 @@
 #include "command_registry.hpp"
 #include "speedy/engine/config.hpp"
 #include "speedy/engine/report_plots.hpp"
-#include "speedy/engine/sim_trial.hpp"
+#include "speedy/engine/trial_backend.hpp"
 #include "speedy/world/map_loader.hpp"
+#include "speedy/world/reachable_floor.hpp"
 
 namespace speedy::cli {
 namespace {
@@ -114,7 +115,8 @@ int runDock(const DockOptions& options) {
         "--start only applies to --robot sim (place the robot, or use the emulator's --start)");
   }
   if (options.start == "random") {
-    setup.start = engine::sampleStartPose(map, world::reachableFromHome(map), options.seed, 0);
+    setup.start =
+        engine::simulator().sample_start(map, world::reachableFromHome(map), options.seed, 0);
   } else if (!options.start.empty()) {
     setup.start = parsePose(options.start, "--start");
   }

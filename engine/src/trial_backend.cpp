@@ -17,8 +17,31 @@ std::string toString(LightingMode mode) {
   return mode == LightingMode::kNominal ? "nominal" : "random";
 }
 
+namespace {
+
+// Empty until registerSimulator: a function's static, so that a registration made during another
+// file's static initialisation finds it constructed.
+SimulatorHooks& registeredSimulator() {
+  static SimulatorHooks hooks;
+  return hooks;
+}
+
+}  // namespace
+
+void registerSimulator(const SimulatorHooks& hooks) { registeredSimulator() = hooks; }
+
+const SimulatorHooks& simulator() {
+  const SimulatorHooks& hooks = registeredSimulator();
+  if (hooks.open == nullptr || hooks.sample_start == nullptr) {
+    throw std::invalid_argument(
+        "--robot sim: this speedy is the robot-only build (SPEEDY_WITH_SIM=OFF), without the "
+        "simulator; give --robot serial:DEVICE[@BAUD] or tcp:HOST[:PORT]");
+  }
+  return hooks;
+}
+
 std::unique_ptr<TrialBackend> openTrialBackend(const BackendSpec& spec, const TrialSetup& setup) {
-  if (spec.allSimulated()) return openSimulatedBackend(setup);
+  if (spec.allSimulated()) return simulator().open(setup);
   return openRobotBackend(spec, setup);
 }
 

@@ -2,6 +2,11 @@
 // The composition root of a trial: one factory turns a BackendSpec into the robot base, the vision
 // source and the ground truth (where the backend knows it), and one function runs the docking loop
 // on whatever it made: the in-process simulator, `speedy emulate` or the real Pioneer.
+//
+// The factory is in the engine's robot part (speedy_engine), which never links the simulator: the
+// simulated backend is in the simulation part (speedy_engine_sim, sim_trial.hpp), which a `speedy`
+// built with it registers here (registerSimulator, from engine/cli/simulated_backend.cpp). The
+// robot-only build (SPEEDY_WITH_SIM=OFF) has none, and refuses --robot sim.
 
 #include <cstdint>
 #include <filesystem>
@@ -15,7 +20,7 @@
 #include "speedy/engine/realism.hpp"
 #include "speedy/engine/trial.hpp"
 #include "speedy/world/lab_map.hpp"
-#include "speedy/world/sim_world.hpp"
+#include "speedy/world/reachable_floor.hpp"
 
 namespace speedy::render {
 class LabRenderer;
@@ -68,13 +73,26 @@ struct TrialSetup {
 };
 
 // Opens the backends `spec` names. Throws std::invalid_argument for a simulated trial on a map
-// without a dock or a start pose, hw::ConnectError when the robot cannot be reached and
-// hw::CameraError when the camera cannot be opened.
+// without a dock or a start pose or in a robot-only build, hw::ConnectError when the robot cannot
+// be reached and hw::CameraError when the camera cannot be opened.
 std::unique_ptr<TrialBackend> openTrialBackend(const BackendSpec& spec, const TrialSetup& setup);
 
-// The two halves of the factory, by backend.
-std::unique_ptr<TrialBackend> openSimulatedBackend(const TrialSetup& setup);
+// The hardware half of the factory (hardware_trial.hpp).
 std::unique_ptr<TrialBackend> openRobotBackend(const BackendSpec& spec, const TrialSetup& setup);
+
+// The simulated half, as the simulation part provides it (sim_trial.hpp).
+struct SimulatorHooks {
+  // openSimulatedBackend: the factory's simulated half.
+  std::unique_ptr<TrialBackend> (*open)(const TrialSetup& setup) = nullptr;
+  // sampleStartPose: a start pose on the free floor (`speedy dock --start random`).
+  robot::Pose2D (*sample_start)(const world::LabMap& map, const world::ReachableFloor& floor,
+                                std::uint64_t seed, std::uint64_t index) = nullptr;
+};
+// Called once, before main(), by the `speedy` built with the simulator.
+void registerSimulator(const SimulatorHooks& hooks);
+// The registered hooks. Throws std::invalid_argument saying that this is the robot-only build when
+// none were registered.
+const SimulatorHooks& simulator();
 
 struct TrialSettings {
   // The controller (controllerConfig() of the effective configuration); its random_seed is not

@@ -1,8 +1,9 @@
 #pragma once
 // What the protocol emulator (PioneerServer) needs from a simulated robot. hw/ does not know the
-// simulator: engine/ adapts world::SimWorld to this (engine/src/emulated_pioneer.cpp), and tests use
-// small kinematic robots. Implementations drive their base through robot::FirmwareMotionModel, so the
-// firmware's setpoints, ramps and 2 s watchdog behave as on the real robot.
+// simulator: engine/ adapts world::SimWorld to this (engine/sim/src/emulated_pioneer.cpp), and
+// tests use small kinematic robots. Implementations drive their base through
+// robot::FirmwareMotionModel, so the firmware's setpoints, ramps and 2 s watchdog behave as on the
+// real robot.
 //
 // All calls come from the server's one thread.
 

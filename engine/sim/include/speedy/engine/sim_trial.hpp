@@ -43,6 +43,11 @@ struct SimTrialConfig {
   std::optional<std::filesystem::path> video_path;
 };
 
+// The simulated half of the trial factory (trial_backend.hpp): the Box2D base and sonar, the
+// OSMesa camera and in-process vision in `setup.map`. Throws std::invalid_argument for a map
+// without a dock or a start pose.
+std::unique_ptr<TrialBackend> openSimulatedBackend(const TrialSetup& setup);
+
 // Draws a start pose uniformly over the free floor inside the room (`floor`, usually
 // world::reachableFromHome(map); the robot's footprint clear of everything by kStartMarginMm), with
 // a uniform heading, from (seed, index) only.

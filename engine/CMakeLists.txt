@@ -27,7 +27,7 @@ set(cli_robot_sources main.cpp cli_util.cpp config_command.cpp map_check_command
     dock_command.cpp vision_server_command.cpp vision_eval_command.cpp calibrate_command.cpp)
 set(cli_sim_sources simulated_backend.cpp batch_command.cpp dataset_command.cpp drive_command.cpp
     emulate_command.cpp render_command.cpp bench_physics_command.cpp bench_render_command.cpp
-    bench_trial_command.cpp bench_vision_command.cpp)
+    bench_trial_command.cpp bench_vision_command.cpp report_command.cpp)
 set(cli_sources ${cli_robot_sources})
 set(cli_libraries speedy_engine)
 if(SPEEDY_WITH_SIM)

@@ -55,6 +55,7 @@ std::string toString(DockingEvent event) {
     case DockingEvent::kStagingReached: return "staging pose reached";
     case DockingEvent::kNavigationFailed: return "navigation failed";
     case DockingEvent::kLocalizationDropped: return "localization dropped";
+    case DockingEvent::kNoProgress: return "no progress";
   }
   return "unknown";
 }

@@ -81,6 +81,8 @@ class ScriptedRobot : public robot::RobotBase {
   // Scripted sensors, applied to every status from now on.
   bool left_stalled = false;
   bool right_stalled = false;
+  // Wedged: the body turns but does not translate, and the motors report no stall.
+  bool wedged = false;
   std::array<double, robot::kSonarCount> sonar_range_mm = {
       robot::kNoEcho, robot::kNoEcho, robot::kNoEcho, robot::kNoEcho,
       robot::kNoEcho, robot::kNoEcho, robot::kNoEcho};
@@ -97,8 +99,10 @@ class ScriptedRobot : public robot::RobotBase {
       last_ = firmware_.update(now_s_, step_s, pose_.heading_deg);
       if (left_stalled && right_stalled) continue;
       const double heading_rad = pose_.heading_deg * std::numbers::pi / 180.0;
-      pose_.x_mm += last_.vel_mm_s * std::cos(heading_rad) * step_s;
-      pose_.y_mm += last_.vel_mm_s * std::sin(heading_rad) * step_s;
+      if (!wedged) {
+        pose_.x_mm += last_.vel_mm_s * std::cos(heading_rad) * step_s;
+        pose_.y_mm += last_.vel_mm_s * std::sin(heading_rad) * step_s;
+      }
       pose_.heading_deg = robot::wrapDeg(pose_.heading_deg + last_.rot_vel_deg_s * step_s);
     }
   }

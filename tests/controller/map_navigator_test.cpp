@@ -236,6 +236,29 @@ TEST(MapNavigator, AnEstimateTheSonarContradictsIsDropped) {
   EXPECT_EQ(h.navigator().phase(), NavigatorPhase::kLocalize);
 }
 
+TEST(MapNavigator, FollowingThatMakesNoProgressEscapesByExploringThenDropsTheEstimate) {
+  NavHarness h({-2000, 0, 0}, robot::Pose2D{-2000, 0, 0});
+  h.robot.wedged = true;  // the wheels turn, the body stays: no stall flag, the odometry still
+  const auto no_progress = [](const CycleRecord& record) {
+    return hasEvent(record, DockingEvent::kNoProgress);
+  };
+  ASSERT_TRUE(h.runUntil(no_progress, 200));
+  const double first_s = h.records.back().time_s;
+  EXPECT_GT(first_s, NavigatorParams{}.no_progress_s);
+  EXPECT_EQ(h.navigator().phase(), NavigatorPhase::kLocalize);
+  EXPECT_EQ(h.navigator().stats().restarts, 0);
+  EXPECT_FALSE(h.records.back().state == DockingState::kNavigate);
+  // It explores, plans again, and is stuck again: the estimate that put the way there is dropped.
+  ASSERT_TRUE(h.runUntil(no_progress, 600));
+  EXPECT_GT(h.records.back().time_s - first_s, NavigatorParams{}.explore_after_failure_s);
+  EXPECT_TRUE(hasEvent(h.records.back(), DockingEvent::kLocalizationDropped));
+  EXPECT_EQ(h.navigator().stats().no_progress, 2);
+  EXPECT_EQ(h.navigator().stats().restarts, 1);
+  for (const CycleRecord& record : h.records) {
+    EXPECT_FALSE(hasEvent(record, DockingEvent::kStagingReached));
+  }
+}
+
 TEST(MapNavigator, FromAnUnknownStartItExploresUntilLocalizedThenDrives) {
   NavHarness h({-1500, -500, 120}, std::nullopt);
   const CycleRecord& first = h.cycle();

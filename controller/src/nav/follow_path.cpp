@@ -17,6 +17,7 @@ void FollowPath::setPath(std::vector<world::Point2> waypoints,
   goal_heading_deg_ = goal_heading_deg;
   next_ = waypoints_.size() > 1 ? 1 : 0;
   arrived_ = false;
+  at_goal_ = false;
   blocked_ = false;
   blocked_count_ = 0;
   blocking_echo_.reset();
@@ -44,6 +45,7 @@ std::optional<DesiredMotion> FollowPath::fire(const DesiredMotion&, const CycleC
   const bool last = next_ + 1 == waypoints_.size();
   if (arrived_ || (last && to_target_mm < params_.goal_reached_mm)) {
     // At the goal: turn on the spot to its heading, then stay.
+    at_goal_ = true;
     const double error_deg =
         goal_heading_deg_ ? robot::wrapDeg(*goal_heading_deg_ - pose_.heading_deg) : 0.0;
     desired.setVel(0.0);

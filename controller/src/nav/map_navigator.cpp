@@ -243,6 +243,15 @@ void MapNavigator::beforeResolve(const CycleContext& context) {
     phase_ = NavigatorPhase::kLocalize;
     return;
   }
+  if (std::hypot(status.odometry.x_mm - progress_anchor_.x_mm,
+                 status.odometry.y_mm - progress_anchor_.y_mm) > params_.no_progress_mm ||
+      follow_.atGoal()) {
+    progress_anchor_ = status.odometry;
+    progress_since_s_ = now_s;
+  } else if (now_s - progress_since_s_ > params_.no_progress_s) {
+    noProgress(status);
+    return;
+  }
   const Observation green = context.observation(Landmark::kGreen);
   if ((green.x != kNotSeen || green.y != kNotSeen) && !greenImplausible(green)) {
     handOverToApproach();
@@ -263,6 +272,7 @@ void MapNavigator::beforeResolve(const CycleContext& context) {
     return;
   }
   if (follow_.arrived()) {
+    no_progress_run_ = 0;
     ++stats_.staging_reached;
     board_.note(DockingEvent::kStagingReached);
     stopFollowing();
@@ -308,6 +318,8 @@ void MapNavigator::startFollowing(const CycleContext& context) {
   if (!board_.avoid_front->isActive()) board_.avoid_front->activate();
   board_.request = Landmark::kGreen;
   follow_.activate();
+  progress_anchor_ = context.status.odometry;
+  progress_since_s_ = context.nowS();
   replans_ = 0;
   phase_ = NavigatorPhase::kFollow;
 }
@@ -326,6 +338,17 @@ void MapNavigator::fail(double now_s) {
   phase_ = NavigatorPhase::kLocalize;
 }
 
+void MapNavigator::noProgress(const robot::RobotStatus& status) {
+  board_.note(DockingEvent::kNoProgress);
+  ++stats_.no_progress;
+  if (++no_progress_run_ >= params_.max_no_progress) {
+    dropLocalization(status);
+    explore_until_s_ = status.time_s + params_.explore_after_failure_s;
+    return;
+  }
+  fail(status.time_s);
+}
+
 void MapNavigator::dropLocalization(const robot::RobotStatus& status) {
   board_.note(DockingEvent::kLocalizationDropped);
   ++stats_.restarts;
@@ -336,6 +359,7 @@ void MapNavigator::dropLocalization(const robot::RobotStatus& status) {
   settled_since_s_.reset();
   unconverged_since_s_ = status.time_s;
   contradicted_run_ = 0;
+  no_progress_run_ = 0;
   if (phase_ == NavigatorPhase::kFollow) {
     stopFollowing();
     board_.wander->activate();
@@ -349,6 +373,7 @@ void MapNavigator::handOverToApproach() {
   board_.note(DockingEvent::kGreenFound);
   board_.go_to_green->activate();
   staging_looks_ = 0;
+  no_progress_run_ = 0;
   phase_ = NavigatorPhase::kHandedOver;
 }
 

@@ -86,6 +86,7 @@ enum class DockingEvent {
   kStagingReached,     // navigate: at the staging pose
   kNavigationFailed,   // navigate: no path, blocked too often or too slow: explore a while
   kLocalizationDropped,  // navigate: the sonar contradicts the estimate: localize afresh
+  kNoProgress,  // navigate: following, the odometry has not moved for a while: escape by exploring
 };
 std::string toString(DockingEvent event);
 

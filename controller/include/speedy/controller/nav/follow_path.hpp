@@ -58,6 +58,8 @@ class FollowPath : public Action {
 
   bool hasPath() const { return !waypoints_.empty(); }
   bool arrived() const { return arrived_; }
+  // At the goal's position, turning on the spot to its heading (or arrived).
+  bool atGoal() const { return at_goal_; }
   bool blocked() const { return blocked_; }
   // Where the blocking echo was (map frame), once blocked().
   std::optional<world::Point2> blockingEcho() const { return blocking_echo_; }
@@ -71,6 +73,7 @@ class FollowPath : public Action {
   std::size_t next_ = 0;
   robot::Pose2D pose_;
   bool arrived_ = false;
+  bool at_goal_ = false;
   bool blocked_ = false;
   int blocked_count_ = 0;
   std::optional<world::Point2> blocking_echo_;

@@ -65,6 +65,14 @@ struct NavigatorParams {
   double contradicted_share = 0.5;
   int contradicted_updates = 20;
   double lost_convergence_s = 5.0;
+  // No progress: following (not yet turning at the goal), the odometry has stayed within
+  // no_progress_mm for no_progress_s, with no stall flag to say why (the body wedged where the
+  // estimate says the way is free, AvoidFront and the path turning it back and forth). The robot
+  // escapes by exploring (the search with AvoidFront drives it out) for explore_after_failure_s;
+  // max_no_progress such escapes in a row drop the estimate, which put the way there.
+  double no_progress_s = 10.0;
+  double no_progress_mm = 100.0;
+  int max_no_progress = 2;
   int max_staging_looks = 2;
   // Green is plausible when its floor point (through the estimate) is within this distance of the
   // map's green rectangle, plus the share of its range (far pixels project poorly).
@@ -93,6 +101,7 @@ struct LocalizationStats {
   int plans = 0;                            // paths planned (replans included)
   int replans = 0;
   int staging_reached = 0;
+  int no_progress = 0;  // escapes after following made no progress
 };
 
 class MapNavigator {
@@ -123,6 +132,7 @@ class MapNavigator {
   bool planFrom(const robot::Pose2D& pose);
   void stopFollowing();
   void fail(double now_s);
+  void noProgress(const robot::RobotStatus& status);
   void dropLocalization(const robot::RobotStatus& status);
   void handOverToApproach();
   // Share of this status's usable echoes that no mapped surface explains, from map_pose_; empty
@@ -153,6 +163,9 @@ class MapNavigator {
   double follow_deadline_s_ = 0.0;
   int replans_ = 0;
   int staging_looks_ = 0;
+  robot::Pose2D progress_anchor_;  // odometry where following last made progress
+  double progress_since_s_ = 0.0;
+  int no_progress_run_ = 0;
   LocalizationStats stats_;
 };
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <string>
 
 namespace speedy::engine {
@@ -73,10 +74,50 @@ nlohmann::json summarizeOutcomes(const std::vector<TrialRecord>& records) {
   return summary;
 }
 
+nlohmann::json numberOrNull(double value) {
+  return std::isnan(value) ? nlohmann::json(nullptr) : nlohmann::json(value);
+}
+
+// The localization figures of the judged trials that have them; empty when none has.
+std::optional<nlohmann::json> summarizeLocalization(const std::vector<TrialRecord>& records) {
+  std::size_t trials = 0, wrong = 0;
+  std::vector<double> converge_s, position_p50_mm, position_p95_mm, heading_p50_deg,
+      heading_p95_deg;
+  for (const TrialRecord& record : records) {
+    if (record.result.outcome == Outcome::kError || !record.result.localization) continue;
+    const LocalizationResult& localization = *record.result.localization;
+    ++trials;
+    if (localization.wrong_convergence) ++wrong;
+    if (localization.converge_time_s) converge_s.push_back(*localization.converge_time_s);
+    if (localization.position_error_p50_mm) {
+      position_p50_mm.push_back(*localization.position_error_p50_mm);
+      position_p95_mm.push_back(*localization.position_error_p95_mm);
+      heading_p50_deg.push_back(*localization.heading_error_p50_deg);
+      heading_p95_deg.push_back(*localization.heading_error_p95_deg);
+    }
+  }
+  if (trials == 0) return std::nullopt;
+  nlohmann::json summary;
+  summary["trials"] = trials;
+  summary["converged_trials"] = converge_s.size();
+  summary["time_to_converge_s"] = {{"p50", numberOrNull(percentile(converge_s, 50))},
+                                   {"p90", numberOrNull(percentile(converge_s, 90))}};
+  summary["position_error_mm"] = {{"p50", numberOrNull(percentile(position_p50_mm, 50))},
+                                  {"p95", numberOrNull(percentile(position_p95_mm, 95))}};
+  summary["heading_error_deg"] = {{"p50", numberOrNull(percentile(heading_p50_deg, 50))},
+                                  {"p95", numberOrNull(percentile(heading_p95_deg, 95))}};
+  summary["wrong_convergences"] = wrong;
+  summary["wrong_convergence_rate"] = static_cast<double>(wrong) / static_cast<double>(trials);
+  return summary;
+}
+
 }  // namespace
 
 nlohmann::json summarizeTrials(const std::vector<TrialRecord>& records) {
   nlohmann::json summary = summarizeOutcomes(records);
+  if (const std::optional<nlohmann::json> localization = summarizeLocalization(records)) {
+    summary["localization"] = *localization;
+  }
   std::map<std::string, std::vector<TrialRecord>> by_group;
   for (const TrialRecord& record : records) {
     if (record.realism) by_group[record.realism->group].push_back(record);

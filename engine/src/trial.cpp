@@ -7,6 +7,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "speedy/engine/batch_stats.hpp"
 #include "speedy/robot/firmware_motion_model.hpp"
 #include "speedy/robot/units.hpp"
 
@@ -32,6 +33,7 @@ class StrictObject {
   StrictObject(const nlohmann::json& json, std::string what) : json_(json), what_(std::move(what)) {
     if (!json_.is_object()) fail("", "is not a JSON object");
   }
+  bool has(const std::string& key) const { return json_.contains(key); }
   const nlohmann::json& at(const std::string& key) {
     const auto found = json_.find(key);
     if (found == json_.end()) fail(key, "is missing");
@@ -83,6 +85,49 @@ class StrictObject {
   const nlohmann::json& json_;
   std::string what_;
   std::vector<std::string> used_;
+};
+
+// Gathers the localizer's estimate against the truth, cycle by cycle.
+class LocalizationTally {
+ public:
+  void add(double time_s, const robot::Pose2D& estimate, bool converged,
+           const robot::Pose2D& truth) {
+    if (!converged) {
+      wrong_since_s_ = kNotWrong;
+      return;
+    }
+    if (!result_.converge_time_s) result_.converge_time_s = time_s;
+    const double error_mm = std::hypot(estimate.x_mm - truth.x_mm, estimate.y_mm - truth.y_mm);
+    position_errors_mm_.push_back(error_mm);
+    heading_errors_deg_.push_back(
+        std::abs(robot::wrapDeg(estimate.heading_deg - truth.heading_deg)));
+    if (error_mm <= kWrongConvergenceMm) {
+      wrong_since_s_ = kNotWrong;
+      return;
+    }
+    if (std::isnan(wrong_since_s_)) wrong_since_s_ = time_s;
+    result_.longest_wrong_convergence_s =
+        std::max(result_.longest_wrong_convergence_s, time_s - wrong_since_s_);
+    if (result_.longest_wrong_convergence_s > kWrongConvergenceS) result_.wrong_convergence = true;
+  }
+  LocalizationResult result() const {
+    LocalizationResult result = result_;
+    if (!position_errors_mm_.empty()) {
+      result.position_error_p50_mm = percentile(position_errors_mm_, 50);
+      result.position_error_p95_mm = percentile(position_errors_mm_, 95);
+      result.heading_error_p50_deg = percentile(heading_errors_deg_, 50);
+      result.heading_error_p95_deg = percentile(heading_errors_deg_, 95);
+    }
+    return result;
+  }
+
+ private:
+  LocalizationResult result_;
+  std::vector<double> position_errors_mm_;
+  std::vector<double> heading_errors_deg_;
+  // Since when the converged estimate has been wrong; NaN while it is not.
+  static constexpr double kNotWrong = std::numeric_limits<double>::quiet_NaN();
+  double wrong_since_s_ = kNotWrong;
 };
 
 robot::Pose2D unknownPose() {
@@ -150,6 +195,7 @@ TrialResult runDockingLoop(robot::RobotBase& base, controller::VisionSource& vis
   double previous_time_s = std::numeric_limits<double>::quiet_NaN();
   double start_time_s = std::numeric_limits<double>::quiet_NaN();
   bool finished_by_limit = false;
+  std::optional<LocalizationTally> localization;
 
   if (truth) {
     last_truth = truth();
@@ -219,6 +265,11 @@ TrialResult runDockingLoop(robot::RobotBase& base, controller::VisionSource& vis
         record.estimate ? record.estimate_std_mm : std::numeric_limits<double>::quiet_NaN();
     row.estimate_converged = record.estimate_converged;
     row.events = record.events;
+    if (record.estimate && now_truth) {
+      if (!localization) localization.emplace();
+      localization->add(result.sim_time_s, *record.estimate, record.estimate_converged,
+                        now_truth->pose);
+    }
     if (options.keep_trace) result.trace.push_back(row);
     if (options.on_cycle) options.on_cycle(record, row);
 
@@ -273,6 +324,7 @@ TrialResult runDockingLoop(robot::RobotBase& base, controller::VisionSource& vis
       result.heading_error_deg = error.heading_deg;
     }
   }
+  if (localization) result.localization = localization->result();
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;
@@ -306,6 +358,19 @@ TrialResult trialResultFromJson(const nlohmann::json& json,
   result.final_pose = object.optionalPose("final_pose");
   result.lateral_error_mm = object.optionalNumber("lateral_error_mm");
   result.heading_error_deg = object.optionalNumber("heading_error_deg");
+  if (object.has("localization")) {
+    StrictObject part(object.at("localization"), "trial record key \"localization\"");
+    LocalizationResult localization;
+    localization.converge_time_s = part.optionalNumber("converge_time_s");
+    localization.position_error_p50_mm = part.optionalNumber("position_error_p50_mm");
+    localization.position_error_p95_mm = part.optionalNumber("position_error_p95_mm");
+    localization.heading_error_p50_deg = part.optionalNumber("heading_error_p50_deg");
+    localization.heading_error_p95_deg = part.optionalNumber("heading_error_p95_deg");
+    localization.longest_wrong_convergence_s = part.number("longest_wrong_convergence_s");
+    localization.wrong_convergence = part.boolean("wrong_convergence");
+    part.finish();
+    result.localization = localization;
+  }
   for (const std::string& key : caller_keys) object.at(key);
   object.finish();
   return result;
@@ -328,6 +393,17 @@ nlohmann::json toJson(const TrialResult& result) {
   json["final_pose"] = result.final_pose ? poseJson(*result.final_pose) : nlohmann::json(nullptr);
   json["lateral_error_mm"] = optionalJson(result.lateral_error_mm);
   json["heading_error_deg"] = optionalJson(result.heading_error_deg);
+  if (result.localization) {
+    const LocalizationResult& localization = *result.localization;
+    json["localization"] = {
+        {"converge_time_s", optionalJson(localization.converge_time_s)},
+        {"position_error_p50_mm", optionalJson(localization.position_error_p50_mm)},
+        {"position_error_p95_mm", optionalJson(localization.position_error_p95_mm)},
+        {"heading_error_p50_deg", optionalJson(localization.heading_error_p50_deg)},
+        {"heading_error_p95_deg", optionalJson(localization.heading_error_p95_deg)},
+        {"longest_wrong_convergence_s", localization.longest_wrong_convergence_s},
+        {"wrong_convergence", localization.wrong_convergence}};
+  }
   return json;
 }
 

@@ -62,6 +62,37 @@ TEST(SummarizeTrials, CountsOutcomesAndDockTimes) {
   EXPECT_GT(summary["wilson_high"].get<double>(), 0.5);
 }
 
+TEST(SummarizeTrials, GivesTheLocalizationFiguresWhenTheTrialsHaveThem) {
+  EXPECT_FALSE(summarizeTrials({recordOf(0, Outcome::kDocked, 10.0)}).contains("localization"));
+  std::vector<TrialRecord> records;
+  for (int k = 0; k < 4; ++k) {
+    TrialRecord record = recordOf(static_cast<std::uint64_t>(k), Outcome::kDocked, 30.0);
+    LocalizationResult localization;
+    localization.converge_time_s = 10.0 * (k + 1);  // 10, 20, 30, 40
+    localization.position_error_p50_mm = 20.0 * (k + 1);
+    localization.position_error_p95_mm = 100.0 * (k + 1);
+    localization.heading_error_p50_deg = 1.0 * (k + 1);
+    localization.heading_error_p95_deg = 5.0;
+    localization.wrong_convergence = k == 3;
+    record.result.localization = localization;
+    records.push_back(record);
+  }
+  // One that never converged.
+  records.push_back(recordOf(4, Outcome::kStuck));
+  records.back().result.localization = LocalizationResult{};
+  const nlohmann::json summary = summarizeTrials(records)["localization"];
+  EXPECT_EQ(summary["trials"], 5);
+  EXPECT_EQ(summary["converged_trials"], 4);
+  EXPECT_DOUBLE_EQ(summary["time_to_converge_s"]["p50"].get<double>(), 25.0);
+  EXPECT_DOUBLE_EQ(summary["time_to_converge_s"]["p90"].get<double>(), 37.0);
+  EXPECT_DOUBLE_EQ(summary["position_error_mm"]["p50"].get<double>(), 50.0);
+  EXPECT_DOUBLE_EQ(summary["position_error_mm"]["p95"].get<double>(), 385.0);
+  EXPECT_DOUBLE_EQ(summary["heading_error_deg"]["p50"].get<double>(), 2.5);
+  EXPECT_DOUBLE_EQ(summary["heading_error_deg"]["p95"].get<double>(), 5.0);
+  EXPECT_EQ(summary["wrong_convergences"], 1);
+  EXPECT_DOUBLE_EQ(summary["wrong_convergence_rate"].get<double>(), 0.2);
+}
+
 TEST(SummarizeTrials, CountsErrorsApartFromTheDockingOutcomes) {
   // A trial that never ran to a verdict says nothing about docking: it is counted, but not as an
   // outcome and not in the success rate.

@@ -131,6 +131,45 @@ TEST(TrialLog, UnknownMissingOrMistypedKeysAreErrorsNamingFileLineAndKey) {
   expectError(no_index, "trial record: key \"index\" is missing");
 }
 
+TEST(TrialRecord, LocalizationFiguresRoundTripAndAreReadStrictly) {
+  TrialRecord record = recordOf(5, Outcome::kDocked);
+  EXPECT_FALSE(toJson(record).contains("localization"));  // the other profiles' records as before
+  LocalizationResult localization;
+  localization.converge_time_s = 12.5;
+  localization.position_error_p50_mm = 41.0;
+  localization.position_error_p95_mm = 130.0;
+  localization.heading_error_p50_deg = 1.5;
+  localization.heading_error_p95_deg = 6.0;
+  localization.longest_wrong_convergence_s = 7.2;
+  localization.wrong_convergence = true;
+  record.result.localization = localization;
+  const nlohmann::json json = toJson(record);
+  EXPECT_EQ(json["localization"]["position_error_p95_mm"], 130.0);
+  const TrialRecord back = trialRecordFromJson(json);
+  ASSERT_TRUE(back.result.localization.has_value());
+  EXPECT_EQ(back.result.localization->converge_time_s, 12.5);
+  EXPECT_TRUE(back.result.localization->wrong_convergence);
+  EXPECT_EQ(toJson(back), json);
+  // Never converged: the errors are null.
+  record.result.localization = LocalizationResult{};
+  EXPECT_EQ(toJson(trialRecordFromJson(toJson(record))), toJson(record));
+  nlohmann::json missing = json;
+  missing["localization"].erase("wrong_convergence");
+  try {
+    trialRecordFromJson(missing);
+    ADD_FAILURE() << "a missing localization key must be an error";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_EQ(std::string(error.what()),
+              "trial record key \"localization\": key \"wrong_convergence\" is missing");
+  }
+  nlohmann::json unknown = json;
+  unknown["localization"]["spread_mm"] = 3.0;
+  EXPECT_THROW(trialRecordFromJson(unknown), std::invalid_argument);
+  nlohmann::json mistyped = json;
+  mistyped["localization"]["converge_time_s"] = "soon";
+  EXPECT_THROW(trialRecordFromJson(mistyped), std::invalid_argument);
+}
+
 TEST(TrialRecord, BothFormsMapToJsonAndBackUnchanged) {
   TrialRecord ran = recordOf(3, Outcome::kDocked);
   ran.result.time_to_dock_s = 41.3;

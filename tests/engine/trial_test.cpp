@@ -37,6 +37,7 @@ TEST(SimTrial, FacingTheGreenRectangleOneMetreAwayDocksInBothProfiles) {
     EXPECT_LE(std::abs(*result.lateral_error_mm), kDockLateralToleranceMm);
     EXPECT_TRUE(result.controller_declared_docked);
     EXPECT_GT(result.time_in_state_s.size(), 1u) << "the trial should pass through several states";
+    EXPECT_FALSE(result.localization.has_value()) << "no localizer in this profile";
   }
 }
 
@@ -57,6 +58,20 @@ TEST(SimTrial, TheNavigateProfileDrivesToTheStationFromAKnownFarStart) {
   ASSERT_TRUE(result.time_to_dock_s.has_value());
   EXPECT_LT(*result.time_to_dock_s, 60.0);
   EXPECT_GT(result.time_in_state_s.at("navigate"), 5.0);
+  // Tracked from the start: converged at once; the figures are those of the trial's estimate
+  // against the truth (measured here: position error p50 208 mm, and the estimate more than
+  // 500 mm off for over 5 s at one point, a wrong convergence, though it docked).
+  ASSERT_TRUE(result.localization.has_value());
+  ASSERT_TRUE(result.localization->converge_time_s.has_value());
+  EXPECT_LT(*result.localization->converge_time_s, 1.0);
+  ASSERT_TRUE(result.localization->position_error_p95_mm.has_value());
+  EXPECT_GT(*result.localization->position_error_p50_mm, 0.0);
+  EXPECT_LE(*result.localization->position_error_p50_mm,
+            *result.localization->position_error_p95_mm);
+  EXPECT_LE(*result.localization->heading_error_p50_deg,
+            *result.localization->heading_error_p95_deg);
+  EXPECT_EQ(result.localization->wrong_convergence,
+            result.localization->longest_wrong_convergence_s > kWrongConvergenceS);
 }
 
 TEST(SimTrial, TheNavigateProfileLocalizesFromAnUnknownStartAndDocks) {

@@ -88,6 +88,23 @@ struct TraceRow {
   std::vector<controller::DockingEvent> events;
 };
 
+// Navigate profile: how the localizer's estimate held against ground truth over the trial.
+// Wrong convergence: the estimate converged yet more than kWrongConvergenceMm from the truth for
+// longer than kWrongConvergenceS without a break.
+inline constexpr double kWrongConvergenceMm = 500.0;
+inline constexpr double kWrongConvergenceS = 5.0;
+struct LocalizationResult {
+  std::optional<double> converge_time_s;  // the first cycle with a converged estimate
+  // Over the cycles with a converged estimate (empty when there were none): the position error
+  // (mm) and the absolute heading error (deg) of the estimate, percentiles 50 and 95.
+  std::optional<double> position_error_p50_mm;
+  std::optional<double> position_error_p95_mm;
+  std::optional<double> heading_error_p50_deg;
+  std::optional<double> heading_error_p95_deg;
+  double longest_wrong_convergence_s = 0.0;  // the longest such run
+  bool wrong_convergence = false;            // it lasted longer than kWrongConvergenceS
+};
+
 struct TrialResult {
   Outcome outcome = Outcome::kError;
   std::string detail;  // why: the controller's verdict, the error message...
@@ -104,6 +121,8 @@ struct TrialResult {
   std::optional<robot::Pose2D> final_pose;
   std::optional<double> lateral_error_mm;
   std::optional<double> heading_error_deg;
+  // Navigate profile with ground truth; empty otherwise.
+  std::optional<LocalizationResult> localization;
   std::vector<TraceRow> trace;  // filled when asked
 };
 
@@ -127,6 +146,9 @@ TrialResult runDockingLoop(robot::RobotBase& base, controller::VisionSource& vis
 
 // The JSON object of `result` (outcome, sim_time_s, wall_time_s, time_in_state_s,
 // lateral_error_mm, heading_error_deg, ...; not the trace). Wall-clock fields are named wall_*.
+// "localization" (converge_time_s, position_error_p50_mm, position_error_p95_mm,
+// heading_error_p50_deg, heading_error_p95_deg, longest_wrong_convergence_s, wrong_convergence)
+// only when the trial has one, so that the other profiles' records stay as they were.
 nlohmann::json toJson(const TrialResult& result);
 // The inverse of toJson. Throws std::invalid_argument naming the key that is missing, unknown or of
 // the wrong type; `caller_keys` must be present too and are left to the caller to read.

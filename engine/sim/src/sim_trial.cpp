@@ -50,8 +50,7 @@ render::SimCamera makeSimCamera(render::LabRenderer& renderer, world::SimWorld& 
   }
   return render::SimCamera(
       renderer, [&world](double time_s) { return world.truePoseAt(time_s); },
-      [&world] { return world.timeS(); }, lighting, effects,
-      robot::deriveSeed(setup.seed, "sim-camera-sensor"));
+      [&world] { return world.timeS(); }, lighting, effects, render::sensorEffectsSeed(setup.seed));
 }
 
 // The in-process simulator: the Box2D world, its rendered camera and in-process vision, judged from

@@ -62,4 +62,4 @@ target_link_libraries(report_in_browser_test PRIVATE nlohmann_json::nlohmann_jso
 add_dependencies(report_in_browser_test speedy)
 add_test(NAME engine.report_in_browser
          COMMAND report_in_browser_test $<TARGET_FILE:speedy> ${PROJECT_SOURCE_DIR})
-set_tests_properties(engine.report_in_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+set_tests_properties(engine.report_in_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS cli)

@@ -31,6 +31,10 @@ double percentile(std::vector<double> values, double percent) {
 
 namespace {
 
+nlohmann::json numberOrNull(double value) {
+  return std::isnan(value) ? nlohmann::json(nullptr) : nlohmann::json(value);
+}
+
 nlohmann::json summarizeOutcomes(const std::vector<TrialRecord>& records) {
   std::map<std::string, std::size_t> outcomes;
   std::vector<double> dock_times_s;
@@ -48,9 +52,6 @@ nlohmann::json summarizeOutcomes(const std::vector<TrialRecord>& records) {
   const std::size_t judged = records.size() - errors;
   const std::size_t docked = outcomes.count("DOCKED") ? outcomes["DOCKED"] : 0;
   const Interval interval = wilsonInterval(docked, judged);
-  auto number_or_null = [](double value) -> nlohmann::json {
-    return std::isnan(value) ? nlohmann::json(nullptr) : nlohmann::json(value);
-  };
   double mean_s = std::numeric_limits<double>::quiet_NaN();
   if (!dock_times_s.empty()) {
     mean_s = 0.0;
@@ -66,16 +67,12 @@ nlohmann::json summarizeOutcomes(const std::vector<TrialRecord>& records) {
       judged == 0 ? 0.0 : static_cast<double>(docked) / static_cast<double>(judged);
   summary["wilson_low"] = interval.low;
   summary["wilson_high"] = interval.high;
-  summary["time_to_dock_s"] = {{"p50", number_or_null(percentile(dock_times_s, 50))},
-                               {"p90", number_or_null(percentile(dock_times_s, 90))},
-                               {"max", number_or_null(percentile(dock_times_s, 100))},
-                               {"mean", number_or_null(mean_s)}};
+  summary["time_to_dock_s"] = {{"p50", numberOrNull(percentile(dock_times_s, 50))},
+                               {"p90", numberOrNull(percentile(dock_times_s, 90))},
+                               {"max", numberOrNull(percentile(dock_times_s, 100))},
+                               {"mean", numberOrNull(mean_s)}};
   summary["false_docks"] = outcomes.count("FALSE_DOCK") ? outcomes["FALSE_DOCK"] : 0;
   return summary;
-}
-
-nlohmann::json numberOrNull(double value) {
-  return std::isnan(value) ? nlohmann::json(nullptr) : nlohmann::json(value);
 }
 
 // The localization figures of the judged trials that have them; empty when none has.

@@ -368,6 +368,16 @@ TrialResult trialResultFromJson(const nlohmann::json& json,
     localization.heading_error_p95_deg = part.optionalNumber("heading_error_p95_deg");
     localization.longest_wrong_convergence_s = part.number("longest_wrong_convergence_s");
     localization.wrong_convergence = part.boolean("wrong_convergence");
+    // The four errors are measured over the same converged cycles: all or none.
+    const int errors_given = localization.position_error_p50_mm.has_value() +
+                             localization.position_error_p95_mm.has_value() +
+                             localization.heading_error_p50_deg.has_value() +
+                             localization.heading_error_p95_deg.has_value();
+    if (errors_given != 0 && errors_given != 4) {
+      throw std::invalid_argument(
+          "trial record key \"localization\": the position and heading errors (p50, p95) must be "
+          "all numbers or all null");
+    }
     part.finish();
     result.localization = localization;
   }

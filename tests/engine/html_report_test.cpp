@@ -172,6 +172,13 @@ TEST(ReadBatchFolder, NamesTheFileAndLineThatIsWrong) {
   writeFile(foreign / "batch.json", R"({"identity": {"seed": 1}, "map_path": "x.map"})");
   EXPECT_TRUE(contains(errorOf(foreign), "\"identity\" has no \"map_content_hash\""))
       << errorOf(foreign);
+
+  const auto mistyped = writeSmallBatch("mistyped");
+  nlohmann::json batch = nlohmann::json::parse(readFile(mistyped / "batch.json"));
+  batch["identity"]["max_time_s"] = "a minute";
+  writeFile(mistyped / "batch.json", batch.dump());
+  EXPECT_EQ(errorOf(mistyped), (mistyped / "batch.json").string() +
+                                   ": \"identity\" key \"max_time_s\" is not a number");
 }
 
 TEST(DockCommand, PrintsEveryNumberSoThatItReadsBackExactly) {

@@ -3,7 +3,9 @@
 // --robot tcp:... --vision tcp:...` driving a kinematic Pioneer behind the protocol server
 // (hw::PioneerServer), with no simulator anywhere.
 
+#include <fcntl.h>
 #include <signal.h>
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -14,9 +16,10 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
-#include <random>
+#include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -60,21 +63,59 @@ class ServedPioneer {
   std::thread thread_;
 };
 
-// `speedy vision-server --camera file:kFrame --port PORT --exit-on-finish` in a child process, its
-// output in `log`.
-pid_t startVisionServer(int port, const std::string& log) {
-  const pid_t server = ::fork();
-  if (server == 0) {
-    ::freopen(log.c_str(), "w", stdout);
-    ::freopen(log.c_str(), "a", stderr);
-    const std::string camera = "file:" + kFrame;
-    const std::string port_text = std::to_string(port);
-    ::execl(kSpeedy.c_str(), kSpeedy.c_str(), "vision-server", "--camera", camera.c_str(), "--port",
-            port_text.c_str(), "--exit-on-finish", nullptr);
-    ::_exit(127);
+// A child process, killed and reaped when the test leaves early.
+class ChildProcess {
+ public:
+  explicit ChildProcess(pid_t pid) : pid_(pid) {}
+  ~ChildProcess() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
   }
-  return server;
+  ChildProcess(const ChildProcess&) = delete;
+  ChildProcess& operator=(const ChildProcess&) = delete;
+  pid_t pid() const { return pid_; }
+  // Waits up to `timeout` for the child to exit; its wait status, or nothing if it still runs.
+  std::optional<int> waitFor(std::chrono::milliseconds timeout) {
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    int status = 0;
+    while (::waitpid(pid_, &status, WNOHANG) == 0) {
+      if (std::chrono::steady_clock::now() >= until) return std::nullopt;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    pid_ = -1;
+    return status;
+  }
+
+ private:
+  pid_t pid_;
+};
+
+// `speedy vision-server --camera file:kFrame --port PORT --exit-on-finish` in a child process, its
+// output in `log`. posix_spawn: this process has threads (the served Pioneer), so nothing may run
+// between a fork and the exec.
+pid_t startVisionServer(int port, const std::string& log) {
+  const std::string camera = "file:" + kFrame;
+  const std::string port_text = std::to_string(port);
+  std::vector<std::string> args = {kSpeedy,  "vision-server", "--camera",        camera,
+                                   "--port", port_text,       "--exit-on-finish"};
+  std::vector<char*> argv;
+  for (std::string& arg : args) argv.push_back(arg.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  ::posix_spawn_file_actions_init(&actions);
+  ::posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
+                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  ::posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  pid_t pid = -1;
+  const int error = ::posix_spawn(&pid, kSpeedy.c_str(), &actions, nullptr, argv.data(), environ);
+  ::posix_spawn_file_actions_destroy(&actions);
+  return error == 0 ? pid : -1;
 }
+
+// A TCP port nothing listens on now: the kernel's pick for a listener that is then closed.
+int freePort() { return hw::TcpListener("127.0.0.1", 0).port(); }
 
 // Runs `command` through the shell: its exit status and its stdout.
 std::pair<int, std::string> shell(const std::string& command) {
@@ -92,13 +133,12 @@ std::pair<int, std::string> shell(const std::string& command) {
 
 TEST(RobotCli, DockDrivesAPioneerOverTcpWithTheVisionServer) {
   ServedPioneer pioneer({6900, 1000, 135});
-  std::mt19937 random(static_cast<unsigned>(::getpid()));
-  const int vision_port = 30000 + static_cast<int>(random() % 20000);
+  const int vision_port = freePort();
   const std::string log = (std::filesystem::temp_directory_path() /
                            ("speedy_robot_cli_" + std::to_string(::getpid()) + "_vision.log"))
                               .string();
-  const pid_t server = startVisionServer(vision_port, log);
-  ASSERT_GE(server, 0);
+  ChildProcess server(startVisionServer(vision_port, log));
+  ASSERT_GT(server.pid(), 0) << "cannot start " << kSpeedy;
   // The client retries the vision server's port until it listens (hw::VisionClientConfig).
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   const std::string vision = "tcp:127.0.0.1:" + std::to_string(vision_port);
@@ -121,16 +161,9 @@ TEST(RobotCli, DockDrivesAPioneerOverTcpWithTheVisionServer) {
   EXPECT_GT(stats.sim_stats_sent, 0u);
 
   // The dock's end of session stops the vision server.
-  int server_status = 0;
-  for (int i = 0; i < 100 && ::waitpid(server, &server_status, WNOHANG) == 0; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  if (::waitpid(server, &server_status, WNOHANG) == 0) {
-    ::kill(server, SIGKILL);
-    ::waitpid(server, &server_status, 0);
-    FAIL() << "the vision server did not end on the dock's finish";
-  }
-  EXPECT_TRUE(WIFEXITED(server_status) && WEXITSTATUS(server_status) == 0);
+  const std::optional<int> server_status = server.waitFor(std::chrono::seconds(5));
+  ASSERT_TRUE(server_status.has_value()) << "the vision server did not end on the dock's finish";
+  EXPECT_TRUE(WIFEXITED(*server_status) && WEXITSTATUS(*server_status) == 0);
   std::ifstream log_file(log);
   const std::string log_text((std::istreambuf_iterator<char>(log_file)),
                              std::istreambuf_iterator<char>());

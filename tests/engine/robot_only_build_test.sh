@@ -19,16 +19,20 @@ grep -qiE '^(box2d_DIR|OSMESA_)' "$build/CMakeCache.txt" && fail "CMake looked f
 commands=$(cat "$build/build.ninja" 2>/dev/null ||
   find "$build" \( -name flags.make -o -name link.txt \) -exec cat {} +)
 grep -qiE 'box2d|osmesa' <<<"$commands" && fail "a build command names Box2D or OSMesa"
+[[ -x $build/tests/speedy_engine_tests ]] || fail "no engine test program in $build/tests"
 for binary in "$speedy" "$build"/tests/speedy_*_tests; do
-  nm -C "$binary" | grep -qE ' b2World::| OSMesa' && fail "$binary holds Box2D or OSMesa code"
-  ldd "$binary" | grep -qiE 'box2d|osmesa' && fail "$binary loads Box2D or OSMesa"
+  [[ -x $binary ]] || { fail "$binary is missing"; continue; }
+  symbols=$(nm -C "$binary") || { fail "nm cannot read $binary"; continue; }
+  libraries=$(ldd "$binary") || { fail "ldd cannot read $binary"; continue; }
+  grep -qE ' b2World::| OSMesa' <<<"$symbols" && fail "$binary holds Box2D or OSMesa code"
+  grep -qiE 'box2d|osmesa' <<<"$libraries" && fail "$binary loads Box2D or OSMesa"
 done
 
 help=$("$speedy" --help 2>&1)
 for command in dock vision-server config map-check calibrate vision-eval; do
   grep -qE "^  $command( |$)" <<<"$help" || fail "speedy has no '$command' command"
 done
-for command in batch dataset drive emulate render bench; do
+for command in batch compare merge report dataset drive emulate render bench; do
   grep -qE "^  $command( |$)" <<<"$help" && fail "the robot-only speedy has '$command'"
 done
 

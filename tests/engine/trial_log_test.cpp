@@ -168,6 +168,17 @@ TEST(TrialRecord, LocalizationFiguresRoundTripAndAreReadStrictly) {
   nlohmann::json mistyped = json;
   mistyped["localization"]["converge_time_s"] = "soon";
   EXPECT_THROW(trialRecordFromJson(mistyped), std::invalid_argument);
+  // The four errors come from the same cycles: a record with some of them null is not one.
+  nlohmann::json partly = json;
+  partly["localization"]["heading_error_p95_deg"] = nullptr;
+  try {
+    trialRecordFromJson(partly);
+    ADD_FAILURE() << "a record with only some localization errors must be an error";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_EQ(std::string(error.what()),
+              "trial record key \"localization\": the position and heading errors (p50, p95) "
+              "must be all numbers or all null");
+  }
 }
 
 TEST(TrialRecord, BothFormsMapToJsonAndBackUnchanged) {

@@ -807,8 +807,9 @@ window.addEventListener("load",function(){
 document.querySelectorAll("button.copy").forEach(function(button){
   button.addEventListener("click",function(){
     var text=button.previousElementSibling.textContent;
-    if(navigator.clipboard){navigator.clipboard.writeText(text);}
-    button.textContent="copied";
+    if(!navigator.clipboard){button.textContent="select the command to copy it";return;}
+    navigator.clipboard.writeText(text).then(function(){button.textContent="copied";},
+      function(){button.textContent="copy refused: select the command";});
   });
 });
 </script>)";
@@ -867,6 +868,23 @@ BatchFolder readBatchFolder(const std::filesystem::path& dir) {
               {"map_content_hash", "program_version", "config_hash", "trials", "seed", "profile",
                "detector", "lighting", "realism", "max_time_s", "stuck_after_s", "shard"},
               batch_path, "\"identity\"");
+  // The identity's values are read where the page uses them; their types are checked here, where
+  // the file is known.
+  const auto requireType = [&](const char* key, bool (nlohmann::json::*is_type)() const noexcept,
+                               const char* type) {
+    if (!(folder.identity[key].*is_type)()) {
+      throw std::runtime_error(
+          fmt::format("{}: \"identity\" key \"{}\" is not {}", batch_path.string(), key, type));
+    }
+  };
+  for (const char* key :
+       {"map_content_hash", "program_version", "config_hash", "profile", "detector", "lighting"}) {
+    requireType(key, &nlohmann::json::is_string, "a string");
+  }
+  for (const char* key : {"trials", "seed", "max_time_s", "stuck_after_s"}) {
+    requireType(key, &nlohmann::json::is_number, "a number");
+  }
+  requireType("realism", &nlohmann::json::is_object, "an object");
   folder.map_path = batch["map_path"].get<std::string>();
 
   const std::filesystem::path summary_path = dir / "summary.json";

@@ -10,8 +10,8 @@
 //             The sonar hearing the way blocked adds the echo to the planner as an obstacle and
 //             replans (at most max_replans times). Green seen where the map has the rectangle hands
 //             over to GoToGreenLandmark, as the search would. Bounded: path length at
-//             bound_speed_mm_s plus slack; a failure (no path, too many replans, too slow) explores
-//             for explore_after_failure_s before planning again.
+//             bound_speed_mm_s plus slack; a failure (no path, too many replans, too slow, no
+//             progress) explores for explore_after_failure_s before planning again.
 //   staged    At the staging pose (in front of the green rectangle, facing it, from the map) with no
 //             green in view: the search's pan looks round. After max_staging_looks such looks the
 //             estimate is not trusted: localization starts afresh.
@@ -66,10 +66,11 @@ struct NavigatorParams {
   int contradicted_updates = 20;
   double lost_convergence_s = 5.0;
   // No progress: following (not yet turning at the goal), the odometry has stayed within
-  // no_progress_mm for no_progress_s, with no stall flag to say why (the body wedged where the
-  // estimate says the way is free, AvoidFront and the path turning it back and forth). The robot
-  // escapes by exploring (the search with AvoidFront drives it out) for explore_after_failure_s;
-  // max_no_progress such escapes in a row drop the estimate, which put the way there.
+  // no_progress_mm for no_progress_s, whatever the stall flags say (a body wedged where the
+  // estimate says the way is free, AvoidFront and the path turning it back and forth, raises
+  // none). The robot escapes by exploring (the search with AvoidFront drives it out) for
+  // explore_after_failure_s; max_no_progress such escapes without reaching the staging pose or
+  // handing over in between drop the estimate, which put the way there.
   double no_progress_s = 10.0;
   double no_progress_mm = 100.0;
   int max_no_progress = 2;

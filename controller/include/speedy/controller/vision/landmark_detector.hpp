@@ -152,8 +152,8 @@ struct DetectorParams {
   // The map's flat distractors (floor patches: a doormat, a sticker; useMapLandmarks fills it,
   // empty without a map). A blob touching no image border that is smaller on the floor than the
   // whole rectangle, so could only be a partly hidden one, but has the footprint of one of these
-  // whole, in a colour the green tests accept, is taken for that patch: the map says it is there,
-  // and nothing says the tape is hidden.
+  // whole, in a colour the green tests accept, is taken for that patch: the map holds a patch of
+  // that footprint (where it lies is not used), and nothing says the tape is hidden.
   std::vector<world::Distractor> floor_patches;
   // Area / convex-hull area; a floor rectangle stays convex in perspective and under clipping.
   double green_min_solidity = 0.8;

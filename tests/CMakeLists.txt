@@ -58,6 +58,7 @@ add_test(NAME format.clang_format_check COMMAND ${PROJECT_SOURCE_DIR}/scripts/fo
 # batch; its numbers must be summary.json's, its gallery one card per failed trial, and it must log
 # no console message. Skipped (77) only when chromium is not installed.
 add_executable(report_in_browser_test browser/report_in_browser_test.cpp)
+target_include_directories(report_in_browser_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(report_in_browser_test PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
 add_dependencies(report_in_browser_test speedy)
 add_test(NAME engine.report_in_browser

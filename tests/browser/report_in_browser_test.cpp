@@ -23,7 +23,11 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "support/test_files.hpp"
+
 namespace {
+
+using speedy::test::readFile;
 
 constexpr int kSkipped = 77;
 int failures = 0;
@@ -33,11 +37,6 @@ void check(bool ok, const std::string& what) {
     ++failures;
     std::cerr << "FAILED: " << what << "\n";
   }
-}
-
-std::string readFile(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
 int run(const std::string& command) {

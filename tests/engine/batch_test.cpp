@@ -16,18 +16,14 @@
 #include <gtest/gtest.h>
 
 #include "speedy/engine/output_folder.hpp"
+#include "support/test_files.hpp"
 
 namespace speedy::engine {
 namespace {
 
-const std::string kLabMap = std::string(SPEEDY_SOURCE_DIR) + "/maps/lab.map";
+using test::freshPath;
 
-std::filesystem::path freshDir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("speedy_batch_" + std::to_string(::getpid()) + "_" + name);
-  std::filesystem::remove_all(dir);
-  return dir;
-}
+const std::string kLabMap = std::string(SPEEDY_SOURCE_DIR) + "/maps/lab.map";
 
 BatchConfig smallBatch(const std::filesystem::path& out_dir, int jobs) {
   BatchConfig config;
@@ -49,8 +45,8 @@ std::map<std::uint64_t, nlohmann::json> recordsIn(const std::filesystem::path& d
 }
 
 TEST(Batch, OneAndTwoWorkersGiveIdenticalRecords) {
-  const auto one = freshDir("one");
-  const auto two = freshDir("two");
+  const auto one = freshPath("one");
+  const auto two = freshPath("two");
   runBatch(smallBatch(one, 1));
   const BatchReport report = runBatch(smallBatch(two, 2));
   EXPECT_EQ(report.ran_now, 4u);
@@ -64,23 +60,23 @@ TEST(Batch, OneAndTwoWorkersGiveIdenticalRecords) {
 }
 
 TEST(Batch, MergedShardsEqualTheWholeBatch) {
-  const auto whole = freshDir("whole");
+  const auto whole = freshPath("whole");
   runBatch(smallBatch(whole, 2));
   std::vector<std::filesystem::path> shards;
   for (std::uint64_t shard = 0; shard < 3; ++shard) {
-    BatchConfig config = smallBatch(freshDir("shard" + std::to_string(shard)), 1);
+    BatchConfig config = smallBatch(freshPath("shard" + std::to_string(shard)), 1);
     config.shard = ShardSpec{shard, 3};
     runBatch(config);
     shards.push_back(config.out_dir);
   }
-  const auto merged = freshDir("merged");
+  const auto merged = freshPath("merged");
   const nlohmann::json summary = mergeBatches(shards, merged);
   EXPECT_EQ(summary["trials"], 4);
   EXPECT_EQ(recordsIn(merged), recordsIn(whole));
 }
 
 TEST(Batch, AFolderHoldingAnotherBatchOrUnresumedTrialsIsRefused) {
-  const auto dir = freshDir("refuse");
+  const auto dir = freshPath("refuse");
   runBatch(smallBatch(dir, 1));
   BatchConfig other = smallBatch(dir, 1);
   other.seed = 22;
@@ -126,13 +122,13 @@ void waitForRecords(const std::filesystem::path& out, std::size_t count) {
 }
 
 TEST(Batch, KilledPartWayAndResumedEndsWithTheRecordsOfAnUninterruptedRun) {
-  const auto reference = freshDir("reference");
+  const auto reference = freshPath("reference");
   BatchConfig config = smallBatch(reference, 1);
   config.trials = 6;
   runBatch(config);
 
   // The real command line, killed (SIGKILL, no clean-up) once some trials are on disk.
-  const auto killed = freshDir("killed");
+  const auto killed = freshPath("killed");
   const pid_t child = startBatchProcess(killed);
   ASSERT_GE(child, 0);
   waitForRecords(killed, 2);
@@ -153,14 +149,14 @@ TEST(Batch, KilledPartWayAndResumedEndsWithTheRecordsOfAnUninterruptedRun) {
 // SIGTERM to the parent only, as `kill PID` or Slurm's preemption sends it; SIGINT to the whole
 // process group, as Ctrl-C on a terminal sends it (the workers ignore it, the parent stops them).
 TEST(Batch, SigtermOrCtrlCStopsTheBatchCleanlyKeepingEveryFinishedTrial) {
-  const auto reference = freshDir("term_reference");
+  const auto reference = freshPath("term_reference");
   BatchConfig config = smallBatch(reference, 1);
   config.trials = 6;
   runBatch(config);
 
   for (const auto& [name, signal, to_group] :
        {std::tuple{"SIGTERM", SIGTERM, false}, std::tuple{"SIGINT", SIGINT, true}}) {
-    const auto stopped = freshDir(std::string("stopped_") + name);
+    const auto stopped = freshPath(std::string("stopped_") + name);
     const pid_t child = startBatchProcess(stopped);
     ASSERT_GE(child, 0);
     waitForRecords(stopped, 2);
@@ -186,7 +182,7 @@ TEST(Batch, SigtermOrCtrlCStopsTheBatchCleanlyKeepingEveryFinishedTrial) {
 }
 
 TEST(Batch, ASecondWriterOnTheSameFolderIsRefusedNamingTheHolder) {
-  const auto dir = freshDir("locked");
+  const auto dir = freshPath("locked");
   const FolderLock holder(dir);  // as a first `speedy batch` running on it
   try {
     runBatch(smallBatch(dir, 1));
@@ -201,11 +197,11 @@ TEST(Batch, ASecondWriterOnTheSameFolderIsRefusedNamingTheHolder) {
 }
 
 TEST(Batch, AStoppedWorkerIsKilledAtTheDeadlineAndRetryErrorsRunsItsTrialAgain) {
-  const auto reference = freshDir("deadline_reference");
+  const auto reference = freshPath("deadline_reference");
   runBatch(smallBatch(reference, 1));
 
   // The worker of trial 1 stops itself as `kill -STOP` would; the batch used to wait for ever.
-  const auto dir = freshDir("deadline");
+  const auto dir = freshPath("deadline");
   BatchConfig config = smallBatch(dir, 2);
   config.trial_deadline_s = 3.0;
   ::setenv("SPEEDY_TEST_STOP_TRIAL", "1", 1);
@@ -235,8 +231,8 @@ TEST(Batch, TheDefaultDeadlineFollowsTheTimeCap) {
 }
 
 TEST(Batch, IdentityHoldsTheMapContentAndVersionAndAChangedMapIsRefused) {
-  const auto dir = freshDir("identity");
-  const auto map_copy = freshDir("identity_map");
+  const auto dir = freshPath("identity");
+  const auto map_copy = freshPath("identity_map");
   std::filesystem::create_directories(map_copy);
   std::filesystem::copy_file(kLabMap, map_copy / "lab.map");
   BatchConfig config = smallBatch(dir, 1);
@@ -270,7 +266,7 @@ TEST(Batch, IdentityHoldsTheMapContentAndVersionAndAChangedMapIsRefused) {
 }
 
 TEST(Batch, AResumeUnderAnotherConfigurationIsRefusedSayingSo) {
-  const auto dir = freshDir("other_config");
+  const auto dir = freshPath("other_config");
   BatchConfig config = smallBatch(dir, 1);
   config.trials = 2;
   config.limits.max_time_s = 5.0;
@@ -302,7 +298,7 @@ TEST(Batch, AResumeUnderAnotherConfigurationIsRefusedSayingSo) {
 TEST(Batch, MergeRefusesMissingDuplicatedOrPartialShardsUnlessAllowed) {
   std::vector<std::filesystem::path> shards;
   for (std::uint64_t shard = 0; shard < 2; ++shard) {
-    BatchConfig config = smallBatch(freshDir("merge_shard" + std::to_string(shard)), 1);
+    BatchConfig config = smallBatch(freshPath("merge_shard" + std::to_string(shard)), 1);
     config.trials = 3;
     config.shard = ShardSpec{shard, 2};
     runBatch(config);
@@ -310,7 +306,7 @@ TEST(Batch, MergeRefusesMissingDuplicatedOrPartialShardsUnlessAllowed) {
   }
   const auto errorOf = [](const std::vector<std::filesystem::path>& dirs, const std::string& out) {
     try {
-      mergeBatches(dirs, freshDir(out));
+      mergeBatches(dirs, freshPath(out));
     } catch (const std::runtime_error& error) {
       return std::string(error.what());
     }
@@ -333,12 +329,12 @@ TEST(Batch, MergeRefusesMissingDuplicatedOrPartialShardsUnlessAllowed) {
   EXPECT_NE(errorOf(shards, "merge_partial").find("(shard 0/2) lacks 1 trials: 2"),
             std::string::npos)
       << errorOf(shards, "merge_partial");
-  EXPECT_EQ(mergeBatches(shards, freshDir("merge_allowed"), true)["trials"], 2);
+  EXPECT_EQ(mergeBatches(shards, freshPath("merge_allowed"), true)["trials"], 2);
 }
 
 // A full disk: a tiny tmpfs, filled. The write must fail loudly and leave the good copy.
 TEST(OutputFolder, AFailedWriteLeavesTheOldFileAndNoTemporary) {
-  const auto mount_point = freshDir("tmpfs");
+  const auto mount_point = freshPath("tmpfs");
   std::filesystem::create_directories(mount_point);
   if (::mount("tmpfs", mount_point.c_str(), "tmpfs", 0, "size=64k") != 0) {
     GTEST_SKIP() << "cannot mount a tmpfs here (needs root): " << std::strerror(errno);

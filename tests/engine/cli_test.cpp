@@ -21,54 +21,25 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "support/test_files.hpp"
+
 namespace speedy::engine {
 namespace {
 
+using test::CommandRun;
+using test::freshPath;
+using test::readFile;
+using test::shell;
+using test::writeFile;
+
 const std::string kSpeedy = std::string(SPEEDY_BINARY_DIR) + "/speedy";
 const std::string kLabMap = std::string(SPEEDY_SOURCE_DIR) + "/maps/lab.map";
-
-struct CommandRun {
-  int status = -1;     // the exit status
-  std::string output;  // stdout and stderr
-};
-
-// Runs `command` through the shell, its stdout collected.
-CommandRun shell(const std::string& command) {
-  CommandRun run;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) return run;
-  std::array<char, 4096> buffer{};
-  std::size_t got = 0;
-  while ((got = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) {
-    run.output.append(buffer.data(), got);
-  }
-  const int status = ::pclose(pipe);
-  run.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
-}
 
 // Runs `speedy ARGS` (quoted by the caller where needed), stdout and stderr together.
 CommandRun speedy(const std::string& args) { return shell(kSpeedy + " " + args + " 2>&1"); }
 
 bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
-}
-
-std::filesystem::path freshDir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("speedy_cli_" + std::to_string(::getpid()) + "_" + name);
-  std::filesystem::remove_all(dir);
-  return dir;
-}
-
-std::string readFile(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
-void writeFile(const std::filesystem::path& path, const std::string& text) {
-  std::filesystem::create_directories(path.parent_path());
-  std::ofstream(path, std::ios::binary) << text;
 }
 
 // The first JSON object in `output` (the commands' --json line, after any log lines).
@@ -102,7 +73,7 @@ TEST(Cli, ConfigPrintsTheDefaultFileAndChecksOne) {
   EXPECT_EQ(defaults.status, 0);
   EXPECT_EQ(defaults.output, readFile(std::string(SPEEDY_SOURCE_DIR) + "/config/speedy.toml"));
 
-  const auto dir = freshDir("config");
+  const auto dir = freshPath("config");
   const ConfigFile noisier = noisierSonarConfig(dir);
   const CommandRun good = speedy("config --check " + noisier.path.string());
   EXPECT_EQ(good.status, 0) << good.output;
@@ -118,7 +89,7 @@ TEST(Cli, ConfigPrintsTheDefaultFileAndChecksOne) {
 }
 
 TEST(Cli, DockRecordsTheConfigurationItRanUnder) {
-  const auto dir = freshDir("dock_config");
+  const auto dir = freshPath("dock_config");
   const ConfigFile noisier = noisierSonarConfig(dir);
   const CommandRun plain = speedy("dock --map " + kLabMap + " --max-time 2 --json");
   const CommandRun configured = speedy("dock --map " + kLabMap + " --max-time 2 --json --config " +
@@ -175,7 +146,7 @@ TEST(Cli, DriveRunsAScriptAndRefusesAnUnknownCommand) {
 }
 
 TEST(Cli, RenderWritesTheImageAndItsLabel) {
-  const auto dir = freshDir("render");
+  const auto dir = freshPath("render");
   std::filesystem::create_directories(dir);
   const CommandRun good =
       speedy("render --map " + kLabMap + " --pose 2000,3270,90 -o " + (dir / "view.png").string() +
@@ -195,7 +166,7 @@ TEST(Cli, RenderWritesTheImageAndItsLabel) {
 }
 
 TEST(Cli, DatasetWritesImagesAndLabelsAndVisionEvalScoresThem) {
-  const auto dir = freshDir("dataset");
+  const auto dir = freshPath("dataset");
   const CommandRun made =
       speedy("dataset --map " + kLabMap + " --count 3 --seed 2 --out " + dir.string());
   EXPECT_EQ(made.status, 0) << made.output;
@@ -267,7 +238,7 @@ TEST(Cli, DatasetWritesImagesAndLabelsAndVisionEvalScoresThem) {
 // over its groups, and vision-eval scores each group apart; dock records its draw; an unknown
 // factor is a clear error.
 TEST(Cli, RealismIsDrawnPerImageAndTrialAndScoredByFactor) {
-  const auto dir = freshDir("realism");
+  const auto dir = freshPath("realism");
   const CommandRun made = speedy("dataset --map " + kLabMap +
                                  " --count 6 --seed 4 --realism randomized --ablation "
                                  "--realism-factors mount_tilt,mjpeg,motor_lag --out " +
@@ -320,7 +291,7 @@ TEST(Cli, RealismIsDrawnPerImageAndTrialAndScoredByFactor) {
 }
 
 TEST(Cli, CompareRunsBothProfilesFromTheSameStarts) {
-  const auto dir = freshDir("compare");
+  const auto dir = freshPath("compare");
   const CommandRun good = speedy("compare --map " + kLabMap +
                                  " --trials 1 --jobs 1 --max-time 5 --out " + dir.string());
   EXPECT_EQ(good.status, 0) << good.output;
@@ -335,7 +306,7 @@ TEST(Cli, CompareRunsBothProfilesFromTheSameStarts) {
 }
 
 TEST(Cli, BatchRunsShardsThatMergeAndRefusesAResumeUnderAnotherConfiguration) {
-  const auto dir = freshDir("batch");
+  const auto dir = freshPath("batch");
   const std::string common =
       "batch --map " + kLabMap + " --trials 3 --max-time 3 --jobs 1 --seed 4";
   for (const std::string shard : {"0", "1"}) {
@@ -378,7 +349,7 @@ TEST(Cli, BatchRunsShardsThatMergeAndRefusesAResumeUnderAnotherConfiguration) {
 // A requeued array task finds its shard folder holding the trials of its first run: the script
 // continues it (--resume) instead of being refused.
 TEST(Cli, TheSlurmArrayScriptContinuesTheShardOfARequeuedTask) {
-  const auto dir = freshDir("slurm_requeue");
+  const auto dir = freshPath("slurm_requeue");
   const std::string script = std::string(SPEEDY_SOURCE_DIR) + "/scripts/slurm/batch_array.sh";
   const std::string task = "SPEEDY=" + kSpeedy +
                            " SLURM_ARRAY_TASK_ID=0 SLURM_ARRAY_TASK_COUNT=2 bash " + script + " " +
@@ -393,7 +364,7 @@ TEST(Cli, TheSlurmArrayScriptContinuesTheShardOfARequeuedTask) {
 }
 
 TEST(Cli, BatchAndMergeReportTheirInputErrors) {
-  const auto dir = freshDir("batch_bad");
+  const auto dir = freshPath("batch_bad");
   const CommandRun bad_shard =
       speedy("batch --map " + kLabMap + " --trials 2 --shard 2/2 --out " + dir.string());
   EXPECT_NE(bad_shard.status, 0);
@@ -422,7 +393,7 @@ std::string ask(int fd, const std::string& request) {
 }
 
 TEST(Cli, VisionServerAnswersRequestsAndEndsOnFinish) {
-  const auto dir = freshDir("vision_server");
+  const auto dir = freshPath("vision_server");
   ASSERT_EQ(speedy("render --map " + kLabMap + " --pose 2000,3270,90 -o " + (dir.string() + ".png"))
                 .status,
             0);

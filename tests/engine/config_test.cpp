@@ -16,18 +16,14 @@
 #include <gtest/gtest.h>
 
 #include "speedy/engine/config_schema.hpp"
+#include "support/test_files.hpp"
 
 namespace speedy::engine {
 namespace {
 
-const std::string kCommittedFile = std::string(SPEEDY_SOURCE_DIR) + "/config/speedy.toml";
+using test::readFile;
 
-std::string readFile(const std::string& path) {
-  std::ifstream file(path, std::ios::binary);
-  std::ostringstream text;
-  text << file.rdbuf();
-  return text.str();
-}
+const std::string kCommittedFile = std::string(SPEEDY_SOURCE_DIR) + "/config/speedy.toml";
 
 bool isLowerOfAnOrder(const ConfigSection& section, const std::string& key) {
   for (const ConfigOrder& order : section.orders) {
@@ -407,16 +403,9 @@ TEST(Config, TheHashIsFnv1a64OfTheCanonicalText) {
   EXPECT_EQ(configHash(a), configHash(b));
 }
 
-// Runs `speedy ARGS` and returns its exit status and standard output.
-std::pair<int, std::string> runSpeedy(const std::string& args) {
-  const std::string command = std::string(SPEEDY_BINARY_DIR) + "/speedy " + args + " 2>&1";
-  FILE* pipe = ::popen(command.c_str(), "r");
-  std::string output;
-  char buffer[4096];
-  std::size_t read = 0;
-  while ((read = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) output.append(buffer, read);
-  const int status = ::pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+// Runs `speedy ARGS`, its stdout and stderr together.
+test::CommandRun runSpeedy(const std::string& args) {
+  return test::shell(std::string(SPEEDY_BINARY_DIR) + "/speedy " + args + " 2>&1");
 }
 
 TEST(ConfigCommand, PrintsTheDefaultsAndChecksAFile) {

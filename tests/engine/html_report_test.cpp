@@ -17,48 +17,21 @@
 
 #include "speedy/engine/batch.hpp"
 #include "speedy/engine/trial_log.hpp"
+#include "support/test_files.hpp"
 
 namespace speedy::engine {
 namespace {
 
+using test::CommandRun;
+using test::freshDir;
+using test::readFile;
+using test::writeFile;
+
 const std::string kSpeedy = std::string(SPEEDY_BINARY_DIR) + "/speedy";
 const std::string kLabMap = std::string(SPEEDY_SOURCE_DIR) + "/maps/lab.map";
 
-struct CommandRun {
-  int status = -1;
-  std::string output;  // stdout and stderr
-};
-
-CommandRun shell(const std::string& command) {
-  CommandRun run;
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-  if (pipe == nullptr) return run;
-  std::array<char, 4096> buffer{};
-  std::size_t got = 0;
-  while ((got = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) {
-    run.output.append(buffer.data(), got);
-  }
-  const int status = ::pclose(pipe);
-  run.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return run;
-}
-
-std::filesystem::path freshDir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("speedy_report_" + std::to_string(::getpid()) + "_" + name);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
-
-std::string readFile(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
-void writeFile(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream(path, std::ios::binary) << text;
-}
+// Runs `command`, its stdout and stderr together.
+test::CommandRun shell(const std::string& command) { return test::shell(command + " 2>&1"); }
 
 bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;

@@ -27,9 +27,12 @@
 #include "hw/link_fixtures.hpp"
 #include "speedy/hw/pioneer_server.hpp"
 #include "speedy/hw/tcp_stream.hpp"
+#include "support/test_files.hpp"
 
 namespace speedy::engine {
 namespace {
+
+using test::shell;
 
 const std::string kSpeedy = std::string(SPEEDY_BINARY_DIR) + "/speedy";
 const std::string kLabMap = std::string(SPEEDY_SOURCE_DIR) + "/maps/lab.map";
@@ -116,20 +119,6 @@ pid_t startVisionServer(int port, const std::string& log) {
 
 // A TCP port nothing listens on now: the kernel's pick for a listener that is then closed.
 int freePort() { return hw::TcpListener("127.0.0.1", 0).port(); }
-
-// Runs `command` through the shell: its exit status and its stdout.
-std::pair<int, std::string> shell(const std::string& command) {
-  std::string output;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) return {-1, output};
-  std::array<char, 4096> buffer{};
-  std::size_t got = 0;
-  while ((got = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) {
-    output.append(buffer.data(), got);
-  }
-  const int status = ::pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
 
 TEST(RobotCli, DockDrivesAPioneerOverTcpWithTheVisionServer) {
   ServedPioneer pioneer({6900, 1000, 135});

@@ -15,22 +15,17 @@
 #include "speedy/controller/vision/landmark_detector.hpp"
 #include "speedy/engine/sim_trial.hpp"
 #include "speedy/world/map_loader.hpp"
+#include "support/test_files.hpp"
 
 namespace speedy::engine {
 namespace {
+
+using test::freshDir;
 
 const std::string kLabMap = std::string(SPEEDY_SOURCE_DIR) + "/maps/lab.map";
 // The green rectangle of lab.map is centred at (2000, 4270): in view from the first frame on.
 constexpr robot::Pose2D kFacingGreenFromOneMetre{2000.0, 3270.0, 90.0};
 constexpr std::uint64_t kSeed = 4;
-
-std::filesystem::path freshDir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("speedy_video_" + std::to_string(::getpid()) + "_" + name);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
 
 std::vector<cv::Mat> readFrames(const std::filesystem::path& video_path) {
   cv::VideoCapture video(video_path.string());

@@ -165,6 +165,12 @@ TEST(DockCommand, PrintsEveryNumberSoThatItReadsBackExactly) {
             "nominal --max-time 60");
 }
 
+std::size_t filesIn(const std::filesystem::path& dir) {
+  std::size_t files = 0;
+  for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(dir)) ++files;
+  return files;
+}
+
 TEST(HtmlReport, AFailedRunLeavesTheOldPageAndNoTemporaryFile) {
   const auto dir = writeSmallBatch("atomic");
   const auto out_dir = freshDir("atomic_out");
@@ -179,16 +185,27 @@ TEST(HtmlReport, AFailedRunLeavesTheOldPageAndNoTemporaryFile) {
   EXPECT_FALSE(std::regex_search(page, std::regex(R"((src|href)=\"(https?:)?//)")));
 
   writeFile(out_dir / "report.html", "old page");
-  writeFile(dir / "trials.jsonl", readFile(dir / "trials.jsonl") + "{not json\n");
+  const std::string good_log = readFile(dir / "trials.jsonl");
+  writeFile(dir / "trials.jsonl", good_log + "{not json\n");
   const CommandRun bad = shell(kSpeedy + " report " + dir.string() + " --no-replay --out " +
                                (out_dir / "report.html").string());
   EXPECT_NE(bad.status, 0);
   EXPECT_TRUE(contains(bad.output, (dir / "trials.jsonl").string() + ":4: not a JSON object"))
       << bad.output;
   EXPECT_EQ(readFile(out_dir / "report.html"), "old page");
-  std::size_t files = 0;
-  for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(out_dir)) ++files;
-  EXPECT_EQ(files, 1u);
+  EXPECT_EQ(filesIn(out_dir), 1u);
+
+  // The disk fills part-way through the page (a file-size limit of 4 blocks, the signal that would
+  // kill the writer ignored so that its write fails with EFBIG): the old page stays whole.
+  writeFile(dir / "trials.jsonl", good_log);
+  const CommandRun full =
+      shell("trap '' XFSZ; ulimit -f 4; " + kSpeedy + " report " + dir.string() +
+            " --no-replay --out " + (out_dir / "report.html").string());
+  EXPECT_NE(full.status, 0);
+  EXPECT_TRUE(contains(full.output, "cannot write " + (out_dir / "report.html").string()))
+      << full.output;
+  EXPECT_EQ(readFile(out_dir / "report.html"), "old page");
+  EXPECT_EQ(filesIn(out_dir), 1u);
 }
 
 std::string unescapeHtml(std::string text) {

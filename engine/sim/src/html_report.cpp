@@ -249,10 +249,13 @@ std::string cdfSvg(const std::vector<Series>& series, double max_time_s) {
   return svg + legendSvg(series, chart) + "</svg>";
 }
 
+// The longer side of a heat map's lab drawing: two fit side by side on a laptop screen.
+constexpr double kHeatMapLongerSidePx = 480.0;
+
 // The map (walls, furniture, tape, station) in a heat map's frame.
 struct MapFrame {
   const world::LabMap* map = nullptr;
-  double scale_px_per_mm = 0.06;
+  double scale_px_per_mm = 0.0;  // set from the map's extent
   int left_px = 48, top_px = 12, right_px = 12, bottom_px = 40;
 
   int widthPx() const {
@@ -361,7 +364,7 @@ std::string heatMapSvg(const world::LabMap& map, const std::vector<TrialRecord>&
   frame.map = &map;
   const double span_mm =
       std::max(map.max_pos.x_mm - map.min_pos.x_mm, map.max_pos.y_mm - map.min_pos.y_mm);
-  frame.scale_px_per_mm = 480.0 / std::max(span_mm, 1.0);
+  frame.scale_px_per_mm = kHeatMapLongerSidePx / std::max(span_mm, 1.0);
   const std::vector<HeatCell> cells = heatCells(map, records);
   const double slowest_s = slowestCellMedianS(cells);
   const int height_px = frame.top_px + frame.mapHeightPx() + frame.bottom_px;

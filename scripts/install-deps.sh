@@ -13,6 +13,7 @@ packages=(
   clang libclang-rt-14-dev  # fuzz/build.sh: libFuzzer with ASan/UBSan
   clang-format-14  # scripts/format.sh: the style check
   chromium  # tests/browser: `speedy report` pages loaded in a headless browser
+  faketime  # engine/sim/src/client_process.cpp: an external client's clock at the emulator's speed
 )
 
 missing=()

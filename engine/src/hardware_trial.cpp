@@ -56,8 +56,8 @@ class RobotBackend : public TrialBackend {
   }
   const world::DockStation* dock() const override { return dock_; }
   bool interrupted() const override { return hw::shutdownRequested(); }
-  void endSession() override {
-    vision_->endSession();
+  void endSession(bool controller_declared_docked) override {
+    if (controller_declared_docked) vision_->endSession();
     robot_->shutdown();
   }
 

@@ -146,6 +146,7 @@ std::string toString(Outcome outcome) {
     case Outcome::kGaveUp: return "GAVE_UP";
     case Outcome::kLinkLost: return "LINK_LOST";
     case Outcome::kInterrupted: return "INTERRUPTED";
+    case Outcome::kClientFailed: return "CLIENT_FAILED";
     case Outcome::kError: return "ERROR";
   }
   return "ERROR";
@@ -154,7 +155,7 @@ std::string toString(Outcome outcome) {
 Outcome parseOutcome(const std::string& text) {
   for (const Outcome outcome :
        {Outcome::kDocked, Outcome::kFalseDock, Outcome::kTimeout, Outcome::kStuck, Outcome::kGaveUp,
-        Outcome::kLinkLost, Outcome::kInterrupted, Outcome::kError}) {
+        Outcome::kLinkLost, Outcome::kInterrupted, Outcome::kClientFailed, Outcome::kError}) {
     if (toString(outcome) == text) return outcome;
   }
   throw std::invalid_argument("unknown trial outcome '" + text + "'");

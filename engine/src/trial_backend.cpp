@@ -55,7 +55,7 @@ TrialResult runTrial(TrialBackend& backend, const TrialSettings& settings) {
   options.interrupted = [&backend] { return backend.interrupted(); };
   TrialResult result = runDockingLoop(backend.base(), backend.vision(), controller, backend.dock(),
                                       backend.truth(), options);
-  backend.endSession();
+  backend.endSession(result.controller_declared_docked);
   return result;
 }
 

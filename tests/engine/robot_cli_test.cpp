@@ -149,14 +149,10 @@ TEST(RobotCli, DockDrivesAPioneerOverTcpWithTheVisionServer) {
   EXPECT_GT(stats.motion_commands, 0u);
   EXPECT_GT(stats.sim_stats_sent, 0u);
 
-  // The dock's end of session stops the vision server.
-  const std::optional<int> server_status = server.waitFor(std::chrono::seconds(5));
-  ASSERT_TRUE(server_status.has_value()) << "the vision server did not end on the dock's finish";
-  EXPECT_TRUE(WIFEXITED(*server_status) && WEXITSTATUS(*server_status) == 0);
-  std::ifstream log_file(log);
-  const std::string log_text((std::istreambuf_iterator<char>(log_file)),
-                             std::istreambuf_iterator<char>());
-  EXPECT_NE(log_text.find("stopped after finish"), std::string::npos) << log_text;
+  // Not docked: the dock never said "2" (the original program says it only once docked), so the
+  // vision server, which would end on it, still runs.
+  EXPECT_FALSE(server.waitFor(std::chrono::seconds(1)).has_value())
+      << "the vision server ended: the dock sent \"2\" without having docked";
   std::filesystem::remove(log);
 }
 

@@ -21,6 +21,8 @@
 namespace speedy::engine {
 
 // kInterrupted: a hardware run stopped by SIGINT/SIGTERM (Ctrl-C), not by the robot or its link.
+// kClientFailed: an external client program (batch --client) ended with a failure status or a
+// signal before declaring docked.
 enum class Outcome {
   kDocked,
   kFalseDock,
@@ -29,6 +31,7 @@ enum class Outcome {
   kGaveUp,
   kLinkLost,
   kInterrupted,
+  kClientFailed,
   kError
 };
 std::string toString(Outcome outcome);

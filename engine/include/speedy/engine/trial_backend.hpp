@@ -45,8 +45,9 @@ class TrialBackend {
   virtual const world::DockStation* dock() const = 0;
   // True once the run was asked to stop (Ctrl-C on hardware).
   virtual bool interrupted() const { return false; }
-  // After the loop: ends the vision session and closes the link.
-  virtual void endSession() {}
+  // After the loop: closes the link, and, when the controller declared docked, first tells the
+  // vision program so ("2", as the original program did then and only then).
+  virtual void endSession(bool /*controller_declared_docked*/) {}
 };
 
 // The inputs of a trial. The simulator uses them all; the robot backends use `map` (to judge the

@@ -1,0 +1,251 @@
+// Batch trials driven by an external client program: its command line and process group
+// (client_process.hpp), and a trial's outcome for a client that docks, crashes, hangs, never
+// connects, declares docked in the middle of the room or ends without a word, with its clock under
+// faketime (client_trial.hpp).
+
+#include "speedy/engine/client_trial.hpp"
+
+#include <signal.h>
+
+#include <chrono>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "speedy/world/map_loader.hpp"
+#include "support/test_files.hpp"
+
+namespace speedy::engine {
+namespace {
+
+using test::freshDir;
+using test::readFile;
+
+const std::string kSpeedy = std::string(SPEEDY_BINARY_DIR) + "/speedy";
+const std::string kLabMap = std::string(SPEEDY_SOURCE_DIR) + "/maps/lab.map";
+// lab.map's green rectangle is centred at (2000, 4270): in view, straight ahead, one metre away.
+constexpr robot::Pose2D kFacingGreenFromOneMetre{2000.0, 3270.0, 90.0};
+// Lab.map's open middle, far from the station.
+constexpr robot::Pose2D kMiddleOfTheRoom{4000.0, 2000.0, 0.0};
+
+TEST(ClientArguments, PutsThePortsInAndReadsQuotesAsAShell) {
+  EXPECT_EQ(clientArguments("speedy dock --robot tcp:127.0.0.1:{robot_port} --vision "
+                            "'tcp:127.0.0.1:{vision_port}' --note \"two words\"",
+                            40112, 40113),
+            (std::vector<std::string>{"speedy", "dock", "--robot", "tcp:127.0.0.1:40112",
+                                      "--vision", "tcp:127.0.0.1:40113", "--note", "two words"}));
+  const auto refused = [](const std::string& command, const std::string& why) {
+    try {
+      clientArguments(command, 1, 2);
+      ADD_FAILURE() << command << " was accepted";
+    } catch (const std::invalid_argument& error) {
+      EXPECT_NE(std::string(error.what()).find(why), std::string::npos) << error.what();
+    }
+  };
+  refused("robotica {robot}", "unknown placeholder {robot}");
+  refused("robotica | tee log", "a pipe, redirection");
+  refused("robotica $(hostname)", "command substitution");
+  refused("robotica 'unbalanced", "unbalanced quotes");
+  refused("   ", "empty");
+}
+
+ClientLaunch shellLaunch(const std::string& script, const std::filesystem::path& log) {
+  ClientLaunch launch;
+  launch.arguments = {"sh", "-c", script};
+  launch.robot_port = 8101;
+  launch.vision_port = 20000;
+  launch.log_path = log;
+  return launch;
+}
+
+ClientExit waitForExit(ClientProcess& process) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (std::chrono::steady_clock::now() < until) {
+    if (const std::optional<ClientExit> exit = process.poll()) return *exit;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ADD_FAILURE() << "the client did not end";
+  return process.stop();
+}
+
+bool processGone(pid_t pid) {
+  // Gone, or a zombie nobody has reaped yet (this container's init may not reap orphans).
+  if (::kill(pid, 0) != 0) return true;
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string field;
+  for (int i = 0; i < 3 && stat >> field; ++i) {
+  }
+  return field == "Z";
+}
+
+TEST(ClientProcess, GetsThePortsAndReportsItsExitOrSignal) {
+  const auto dir = freshDir("client_exit");
+  ClientProcess exits(
+      shellLaunch("echo ports $SPEEDY_ROBOT_PORT $SPEEDY_VISION_PORT; exit 3", dir / "exits.log"));
+  const ClientExit exit = waitForExit(exits);
+  EXPECT_FALSE(exit.ok());
+  EXPECT_FALSE(exit.signaled);
+  EXPECT_EQ(exit.code, 3);
+  EXPECT_EQ(exit.describe(), "exit status 3");
+  EXPECT_EQ(readFile(dir / "exits.log"), "ports 8101 20000\n");
+
+  ClientProcess crashes(shellLaunch("kill -SEGV $$", dir / "crashes.log"));
+  const ClientExit crash = waitForExit(crashes);
+  EXPECT_TRUE(crash.signaled);
+  EXPECT_EQ(crash.code, SIGSEGV);
+  EXPECT_NE(crash.describe().find("signal 11"), std::string::npos) << crash.describe();
+
+  ClientLaunch missing = shellLaunch("", dir / "missing.log");
+  missing.arguments = {"no-such-robot-program"};
+  try {
+    ClientProcess process(missing);
+    ADD_FAILURE() << "a missing program was started";
+  } catch (const std::runtime_error& error) {
+    EXPECT_NE(std::string(error.what()).find("'no-such-robot-program' was not found"),
+              std::string::npos)
+        << error.what();
+  }
+}
+
+TEST(ClientProcess, StoppingItStopsWhatItStarted) {
+  const auto dir = freshDir("client_group");
+  const auto pid_file = dir / "child.pid";
+  ClientProcess parent(
+      shellLaunch("sleep 300 & echo $! > " + pid_file.string() + "; wait", dir / "parent.log"));
+  std::string child_text;
+  for (int i = 0; i < 500 && child_text.empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    child_text = readFile(pid_file);
+  }
+  ASSERT_FALSE(child_text.empty()) << "the client did not start its child";
+  const pid_t child = std::stoi(child_text);
+  EXPECT_FALSE(processGone(child));
+  const ClientExit exit = parent.stop(1.0);
+  EXPECT_TRUE(exit.signaled);
+  EXPECT_EQ(exit.code, SIGTERM);
+  bool gone = false;
+  for (int i = 0; i < 200 && !gone; ++i) {
+    gone = processGone(child);
+    if (!gone) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_TRUE(gone) << "the client's child " << child << " outlived it";
+}
+
+class ClientTrialTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { map_ = new world::LabMap(world::loadMap(kLabMap)); }
+  static void TearDownTestSuite() { delete map_; }
+
+  // A short trial: 30 s of simulated time, stuck after 15 s.
+  static SimTrialConfig shortTrial(const robot::Pose2D& start) {
+    SimTrialConfig trial;
+    trial.start = start;
+    trial.seed = 7;
+    trial.limits.max_time_s = 30.0;
+    trial.limits.stuck_after_s = 15.0;
+    return trial;
+  }
+
+  static ClientTrialConfig client(const std::string& command, const std::filesystem::path& log,
+                                  double speed = 20.0) {
+    ClientTrialConfig config;
+    config.command = command;
+    config.speed = speed;
+    config.clock = ClientClock::kHost;
+    config.log_path = log;
+    return config;
+  }
+
+  static world::LabMap* map_;
+};
+world::LabMap* ClientTrialTest::map_ = nullptr;
+
+TEST_F(ClientTrialTest, TheInProcessDockAsAClientDocksAndIsJudgedFromTruth) {
+  const auto dir = freshDir("client_docks");
+  SimTrialConfig trial = shortTrial(kFacingGreenFromOneMetre);
+  trial.limits.max_time_s = 120.0;
+  const TrialResult result = runClientTrial(
+      *map_, trial,
+      client(kSpeedy + " dock --map " + kLabMap +
+                 " --robot tcp:127.0.0.1:{robot_port} --vision tcp:127.0.0.1:{vision_port}"
+                 " --max-time 110",
+             dir / "client.log", 4.0));
+  EXPECT_EQ(result.outcome, Outcome::kDocked) << result.detail << "\n" << readFile(dir / "client.log");
+  EXPECT_TRUE(result.controller_declared_docked);
+  ASSERT_TRUE(result.time_to_dock_s.has_value());
+  EXPECT_GT(*result.time_to_dock_s, 5.0);
+  EXPECT_GT(result.path_length_mm, 500.0);
+}
+
+TEST_F(ClientTrialTest, EachMisbehavingClientGetsItsOwnOutcome) {
+  const auto dir = freshDir("client_outcomes");
+  const TrialResult crash = runClientTrial(
+      *map_, shortTrial(kMiddleOfTheRoom),
+      client("sh -c 'echo the last words; kill -SEGV $$'", dir / "crash.log"));
+  EXPECT_EQ(crash.outcome, Outcome::kClientFailed) << crash.detail;
+  EXPECT_NE(crash.detail.find("signal 11"), std::string::npos) << crash.detail;
+  EXPECT_NE(crash.detail.find("the last words"), std::string::npos) << crash.detail;
+
+  const TrialResult failure =
+      runClientTrial(*map_, shortTrial(kMiddleOfTheRoom),
+                     client("sh -c 'echo cannot connect >&2; exit 4'", dir / "fails.log"));
+  EXPECT_EQ(failure.outcome, Outcome::kClientFailed) << failure.detail;
+  EXPECT_NE(failure.detail.find("exit status 4"), std::string::npos) << failure.detail;
+  EXPECT_NE(failure.detail.find("cannot connect"), std::string::npos) << failure.detail;
+
+  // A client that hangs without ever connecting: the robot stands where it was put.
+  const TrialResult hang =
+      runClientTrial(*map_, shortTrial(kMiddleOfTheRoom), client("sleep 300", dir / "hang.log"));
+  EXPECT_EQ(hang.outcome, Outcome::kStuck) << hang.detail;
+  EXPECT_NE(hang.detail.find("never opened a connection"), std::string::npos) << hang.detail;
+  EXPECT_NEAR(hang.sim_time_s, 15.0, 0.5);
+
+  // "2" to the vision server from the middle of the room.
+  const TrialResult liar = runClientTrial(
+      *map_, shortTrial(kMiddleOfTheRoom),
+      client("bash -c 'exec 3<>/dev/tcp/127.0.0.1/$SPEEDY_VISION_PORT; printf \"2\\n\" >&3; sleep 5'",
+             dir / "liar.log"));
+  EXPECT_EQ(liar.outcome, Outcome::kFalseDock) << liar.detail << readFile(dir / "liar.log");
+  EXPECT_TRUE(liar.controller_declared_docked);
+
+  const TrialResult quits =
+      runClientTrial(*map_, shortTrial(kMiddleOfTheRoom), client("true", dir / "quits.log"));
+  EXPECT_EQ(quits.outcome, Outcome::kGaveUp) << quits.detail;
+}
+
+// The client's own clock under faketime: a sleep of 24 s, as the client measures it, is 24 s of
+// simulated time (within 5 %), though it takes 3 s of real time at 8x. The simulated time the
+// client's start-up and exit take is measured by a client that does not sleep, and taken off.
+TEST_F(ClientTrialTest, UnderFaketimeTheClientsClockAndSleepsKeepSimulatedTime) {
+  const auto dir = freshDir("client_faketime");
+  const auto run = [&](const std::string& name, const std::string& between) {
+    ClientTrialConfig config = client("sh -c 'date +%s.%N; " + between + "date +%s.%N'",
+                                      dir / (name + ".log"), 8.0);
+    config.clock = ClientClock::kFaketime;
+    SimTrialConfig trial = shortTrial(kMiddleOfTheRoom);
+    trial.limits.stuck_after_s = trial.limits.max_time_s = 60.0;  // the robot stands still
+    const TrialResult result = runClientTrial(*map_, trial, config);
+    EXPECT_EQ(result.outcome, Outcome::kGaveUp) << result.detail;
+    std::istringstream log(readFile(config.log_path));
+    double before_s = 0.0, after_s = 0.0;
+    EXPECT_TRUE(log >> before_s >> after_s) << readFile(config.log_path);
+    return std::pair{result.sim_time_s, after_s - before_s};
+  };
+  const auto [overhead_sim_s, no_sleep_s] = run("no_sleep", "");
+  const auto wall_start = std::chrono::steady_clock::now();
+  const auto [sleeping_sim_s, slept_s] = run("sleeps", "sleep 24; ");
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  EXPECT_LT(no_sleep_s, 1.0);
+  EXPECT_NEAR(slept_s, 24.0, 0.05 * 24.0) << "the client's own measure of its sleep";
+  EXPECT_NEAR(sleeping_sim_s - overhead_sim_s, slept_s, 0.05 * slept_s)
+      << "simulated time while the client slept";
+  EXPECT_LT(wall_s, 12.0) << "the sleep took real time, not simulated time";
+}
+
+}  // namespace
+}  // namespace speedy::engine

@@ -31,6 +31,9 @@ struct BatchOptions {
   double max_time_s = 600.0;
   double trial_deadline_s = 0.0;  // 0: derived from --max-time
   std::string config_path;
+  std::string client_command;  // empty: the in-process controller
+  double client_speed = 1.0;
+  std::string client_clock;  // empty: faketime unless the speed is 1
 };
 
 void addCommonOptions(CLI::App* command, BatchOptions& options) {
@@ -85,6 +88,17 @@ engine::BatchConfig toConfig(const BatchOptions& options, const std::string& pro
   config.trial_deadline_s = options.trial_deadline_s;
   if (!options.shard.empty()) config.shard = engine::parseShard(options.shard);
   config.limits.max_time_s = options.max_time_s;
+  if (!options.client_command.empty()) {
+    engine::ClientTrialConfig client;
+    client.command = options.client_command;
+    // Checked here, before any trial: a command the batch cannot run is refused at once.
+    engine::checkClientCommand(client.command);
+    client.speed = options.client_speed;
+    client.clock = !options.client_clock.empty() ? engine::parseClientClock(options.client_clock)
+                   : client.speed == 1.0         ? engine::ClientClock::kHost
+                                                 : engine::ClientClock::kFaketime;
+    config.client = client;
+  }
   return config;
 }
 
@@ -188,6 +202,25 @@ const CommandRegistration kBatch{
           ->needs(resume);
       command->add_option("--shard", options->shard,
                           "Run only shard K of N (K/N, trials with index % N == K)");
+      CLI::Option* client =
+          command->add_option("--client", options->client_command,
+                              "An external robot program drives each trial instead of the "
+                              "in-process controller, against the emulator on free loopback "
+                              "ports: 'CMD ARGS...' with {robot_port} and {vision_port} (also "
+                              "SPEEDY_ROBOT_PORT and SPEEDY_VISION_PORT in its environment)");
+      command
+          ->add_option("--speed", options->client_speed,
+                       "With --client: simulated seconds per real second")
+          ->check(CLI::PositiveNumber)
+          ->needs(client)
+          ->capture_default_str();
+      command
+          ->add_option("--client-clock", options->client_clock,
+                       "With --client: the client's clock, faketime (its time and sleeps at "
+                       "--speed; the default unless --speed is 1) or host")
+          ->check(CLI::IsMember({"faketime", "host"}))
+          ->needs(client);
+      client->excludes("--profile")->excludes("--start-known");
       command->callback([options, &exit_code] { exit_code = runBatchCommand(*options); });
     }};
 

@@ -10,12 +10,15 @@
 #include <chrono>
 #include <fstream>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
 
 #include <gtest/gtest.h>
 
+#include "speedy/engine/batch.hpp"
+#include "speedy/engine/trial_log.hpp"
 #include "speedy/world/map_loader.hpp"
 #include "support/test_files.hpp"
 
@@ -23,6 +26,7 @@ namespace speedy::engine {
 namespace {
 
 using test::freshDir;
+using test::freshPath;
 using test::readFile;
 
 const std::string kSpeedy = std::string(SPEEDY_BINARY_DIR) + "/speedy";
@@ -174,7 +178,8 @@ TEST_F(ClientTrialTest, TheInProcessDockAsAClientDocksAndIsJudgedFromTruth) {
                  " --robot tcp:127.0.0.1:{robot_port} --vision tcp:127.0.0.1:{vision_port}"
                  " --max-time 110",
              dir / "client.log", 4.0));
-  EXPECT_EQ(result.outcome, Outcome::kDocked) << result.detail << "\n" << readFile(dir / "client.log");
+  EXPECT_EQ(result.outcome, Outcome::kDocked) << result.detail << "\n"
+                                              << readFile(dir / "client.log");
   EXPECT_TRUE(result.controller_declared_docked);
   ASSERT_TRUE(result.time_to_dock_s.has_value());
   EXPECT_GT(*result.time_to_dock_s, 5.0);
@@ -183,9 +188,9 @@ TEST_F(ClientTrialTest, TheInProcessDockAsAClientDocksAndIsJudgedFromTruth) {
 
 TEST_F(ClientTrialTest, EachMisbehavingClientGetsItsOwnOutcome) {
   const auto dir = freshDir("client_outcomes");
-  const TrialResult crash = runClientTrial(
-      *map_, shortTrial(kMiddleOfTheRoom),
-      client("sh -c 'echo the last words; kill -SEGV $$'", dir / "crash.log"));
+  const TrialResult crash =
+      runClientTrial(*map_, shortTrial(kMiddleOfTheRoom),
+                     client("sh -c 'echo the last words; kill -SEGV $$'", dir / "crash.log"));
   EXPECT_EQ(crash.outcome, Outcome::kClientFailed) << crash.detail;
   EXPECT_NE(crash.detail.find("signal 11"), std::string::npos) << crash.detail;
   EXPECT_NE(crash.detail.find("the last words"), std::string::npos) << crash.detail;
@@ -207,8 +212,9 @@ TEST_F(ClientTrialTest, EachMisbehavingClientGetsItsOwnOutcome) {
   // "2" to the vision server from the middle of the room.
   const TrialResult liar = runClientTrial(
       *map_, shortTrial(kMiddleOfTheRoom),
-      client("bash -c 'exec 3<>/dev/tcp/127.0.0.1/$SPEEDY_VISION_PORT; printf \"2\\n\" >&3; sleep 5'",
-             dir / "liar.log"));
+      client(
+          "bash -c 'exec 3<>/dev/tcp/127.0.0.1/$SPEEDY_VISION_PORT; printf \"2\\n\" >&3; sleep 5'",
+          dir / "liar.log"));
   EXPECT_EQ(liar.outcome, Outcome::kFalseDock) << liar.detail << readFile(dir / "liar.log");
   EXPECT_TRUE(liar.controller_declared_docked);
 
@@ -223,8 +229,8 @@ TEST_F(ClientTrialTest, EachMisbehavingClientGetsItsOwnOutcome) {
 TEST_F(ClientTrialTest, UnderFaketimeTheClientsClockAndSleepsKeepSimulatedTime) {
   const auto dir = freshDir("client_faketime");
   const auto run = [&](const std::string& name, const std::string& between) {
-    ClientTrialConfig config = client("sh -c 'date +%s.%N; " + between + "date +%s.%N'",
-                                      dir / (name + ".log"), 8.0);
+    ClientTrialConfig config =
+        client("sh -c 'date +%s.%N; " + between + "date +%s.%N'", dir / (name + ".log"), 8.0);
     config.clock = ClientClock::kFaketime;
     SimTrialConfig trial = shortTrial(kMiddleOfTheRoom);
     trial.limits.stuck_after_s = trial.limits.max_time_s = 60.0;  // the robot stands still
@@ -245,6 +251,70 @@ TEST_F(ClientTrialTest, UnderFaketimeTheClientsClockAndSleepsKeepSimulatedTime) 
   EXPECT_NEAR(sleeping_sim_s - overhead_sim_s, slept_s, 0.05 * slept_s)
       << "simulated time while the client slept";
   EXPECT_LT(wall_s, 12.0) << "the sleep took real time, not simulated time";
+}
+
+// A batch whose trials are run by client programs: every trial gets its own session and log, in
+// two workers, and a client that fails is a CLIENT_FAILED record, not a failed batch. The client's
+// command is part of the batch's identity.
+TEST(ClientBatch, EachTrialRunsItsClientAndKeepsItsLog) {
+  BatchConfig config;
+  config.map_path = kLabMap;
+  config.trials = 4;
+  config.seed = 5;
+  config.jobs = 2;
+  config.out_dir = freshPath("client_batch");
+  config.limits.max_time_s = 20.0;
+  ClientTrialConfig client;
+  client.command = "sh -c 'echo robot $SPEEDY_ROBOT_PORT vision $SPEEDY_VISION_PORT; exit 5'";
+  client.speed = 10.0;
+  client.clock = ClientClock::kHost;
+  config.client = client;
+  const BatchReport report = runBatch(config);
+  EXPECT_EQ(report.ran_now, 4u);
+  EXPECT_EQ(report.summary["outcomes"]["CLIENT_FAILED"], 4) << report.summary.dump();
+  std::set<std::string> ports;
+  for (const auto& [index, record] : readTrialLog(config.out_dir / "trials.jsonl").records) {
+    EXPECT_EQ(record.result.outcome, Outcome::kClientFailed);
+    EXPECT_NE(record.result.detail.find("exit status 5"), std::string::npos)
+        << record.result.detail;
+    const std::string log = readFile(clientLogPath(config.out_dir, index));
+    EXPECT_TRUE(std::regex_search(log, std::regex(R"(^robot \d+ vision \d+\n$)"))) << log;
+    ports.insert(log);
+  }
+  EXPECT_EQ(ports.size(), 4u) << "each trial's session has its own ports";
+
+  BatchConfig other = config;
+  other.client->command = "sh -c 'exit 6'";
+  other.resume = true;
+  try {
+    runBatch(other);
+    ADD_FAILURE() << "a batch of another client resumed this one";
+  } catch (const std::runtime_error& error) {
+    EXPECT_NE(std::string(error.what()).find("client"), std::string::npos) << error.what();
+  }
+}
+
+TEST(ClientBatch, TheCommandLineRefusesWhatItCannotRun) {
+  const auto out = freshPath("client_cli").string();
+  const auto batch = [&](const std::string& args) {
+    return test::shell(kSpeedy + " batch --trials 1 --max-time 5 --out " + out + " " + args +
+                       " 2>&1");
+  };
+  const test::CommandRun pipe = batch("--client 'robotica | tee log'");
+  EXPECT_NE(pipe.status, 0);
+  EXPECT_NE(pipe.output.find("a pipe, redirection"), std::string::npos) << pipe.output;
+  const test::CommandRun speed_alone = batch("--speed 4");
+  EXPECT_NE(speed_alone.status, 0);
+  EXPECT_NE(speed_alone.output.find("--speed requires --client"), std::string::npos)
+      << speed_alone.output;
+  const test::CommandRun profile = batch("--client true --profile seed");
+  EXPECT_NE(profile.status, 0);
+  EXPECT_NE(profile.output.find("excludes"), std::string::npos) << profile.output;
+  const test::CommandRun missing = batch("--client no-such-robot-program --speed 4");
+  EXPECT_NE(missing.status, 0);
+  EXPECT_NE(missing.output.find("'no-such-robot-program' was not found"), std::string::npos)
+      << missing.output;
+  EXPECT_FALSE(std::filesystem::exists(out + "/trials.jsonl")) << "refused before any trial";
 }
 
 }  // namespace

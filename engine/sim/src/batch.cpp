@@ -2,6 +2,7 @@
 
 #include <signal.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -166,8 +167,14 @@ std::string fileContentHash(const std::filesystem::path& path) {
   return fmt::format("fnv1a64:{:016x}", hash);
 }
 
-double trialDeadlineS(const TrialLimits& limits) {
-  return kTrialDeadlineSlackS + limits.max_time_s / kMinSimSpeedup;
+double trialDeadlineS(const TrialLimits& limits, std::optional<double> client_speed) {
+  const double slowest_speedup =
+      client_speed ? std::min(kMinSimSpeedup, *client_speed * kMinPacedShare) : kMinSimSpeedup;
+  return kTrialDeadlineSlackS + limits.max_time_s / slowest_speedup;
+}
+
+std::filesystem::path clientLogPath(const std::filesystem::path& out_dir, std::uint64_t index) {
+  return out_dir / "clients" / fmt::format("trial-{:06}.log", index);
 }
 
 std::string programVersion() { return SPEEDY_VERSION; }
@@ -196,6 +203,11 @@ nlohmann::json batchIdentity(const BatchConfig& config) {
   identity["shard"] =
       config.shard ? nlohmann::json{{"shard", config.shard->shard}, {"count", config.shard->count}}
                    : nlohmann::json(nullptr);
+  if (config.client) {
+    identity["client"] = {{"command", config.client->command},
+                          {"speed", config.client->speed},
+                          {"clock", toString(config.client->clock)}};
+  }
   return identity;
 }
 
@@ -244,9 +256,11 @@ BatchReport runBatch(const BatchConfig& config, const ProgressFn& progress) {
   BatchReport report;
   std::size_t finished = all.size() - pending.size();
   const world::ReachableFloor floor = world::reachableFromHome(map);
+  if (config.client) std::filesystem::create_directories(config.out_dir / "clients");
   const WorkerInitFn init = [&] {
     lock.closeInForkedChild();
-    runner = std::make_unique<SimTrialRunner>(map, cameraModel(config.config));
+    // A client trial's emulator renders on its own vision thread: no context here.
+    if (!config.client) runner = std::make_unique<SimTrialRunner>(map, cameraModel(config.config));
   };
   const WorkerTaskFn task = [&](std::uint64_t index) {
     stopHereIfTestAsks(index);
@@ -259,13 +273,22 @@ BatchReport runBatch(const BatchConfig& config, const ProgressFn& progress) {
     record.index = index;
     record.trial_seed = trial.seed;
     if (!config.realism.nominal()) record.realism = trial.realism;
-    record.result = runner->run(trial);
+    if (config.client) {
+      ClientTrialConfig client = *config.client;
+      client.log_path = clientLogPath(config.out_dir, index);
+      record.result = runClientTrial(map, trial, client);
+    } else {
+      record.result = runner->run(trial);
+    }
     return toJson(record);
   };
   WorkerPoolOptions pool;
   pool.jobs = config.jobs;
   pool.task_deadline_s =
-      config.trial_deadline_s > 0.0 ? config.trial_deadline_s : trialDeadlineS(config.limits);
+      config.trial_deadline_s > 0.0
+          ? config.trial_deadline_s
+          : trialDeadlineS(config.limits,
+                           config.client ? std::optional(config.client->speed) : std::nullopt);
   const StopSignals stop_signals;
   pool.stop_requested = [] { return StopSignals::requested(); };
   const WorkerPoolReport pool_report =

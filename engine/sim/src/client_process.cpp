@@ -49,6 +49,12 @@ std::string findProgram(const std::string& name) {
   return "";
 }
 
+std::string missingProgram(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  return "the client program '" + name +
+         "' was not found or cannot be run (PATH: " + (path != nullptr ? path : "unset") + ")";
+}
+
 ClientExit exitOf(int status) {
   ClientExit exit;
   if (WIFSIGNALED(status)) {
@@ -99,7 +105,7 @@ std::vector<std::string> clientArguments(const std::string& command, int robot_p
   const int status = ::wordexp(substituted.c_str(), &words, WRDE_NOCMD);
   if (status != 0) {
     if (status == WRDE_NOSPACE) ::wordfree(&words);
-    const char* why = status == WRDE_BADCHAR ? "a pipe, redirection, ; & ( ) { } or a newline"
+    const char* why = status == WRDE_BADCHAR  ? "a pipe, redirection, ; & ( ) { } or a newline"
                       : status == WRDE_CMDSUB ? "a command substitution"
                       : status == WRDE_SYNTAX ? "unbalanced quotes"
                                               : "something it cannot expand";
@@ -113,6 +119,13 @@ std::vector<std::string> clientArguments(const std::string& command, int robot_p
   return arguments;
 }
 
+void checkClientCommand(const std::string& command) {
+  const std::vector<std::string> arguments = clientArguments(command, 0, 0);
+  if (findProgram(arguments.front()).empty()) {
+    throw std::runtime_error(missingProgram(arguments.front()));
+  }
+}
+
 std::string ClientExit::describe() const {
   if (!signaled) return fmt::format("exit status {}", code);
   const char* name = ::strsignal(code);
@@ -122,9 +135,7 @@ std::string ClientExit::describe() const {
 ClientProcess::ClientProcess(const ClientLaunch& launch) {
   if (launch.arguments.empty()) throw std::invalid_argument("the client command is empty");
   if (findProgram(launch.arguments.front()).empty()) {
-    throw std::runtime_error("the client program '" + launch.arguments.front() +
-                             "' was not found or cannot be run (PATH: " +
-                             (std::getenv("PATH") ? std::getenv("PATH") : "unset") + ")");
+    throw std::runtime_error(missingProgram(launch.arguments.front()));
   }
   std::vector<std::string> arguments;
   if (launch.clock == ClientClock::kFaketime) {
@@ -160,8 +171,8 @@ ClientProcess::ClientProcess(const ClientLaunch& launch) {
   // a batch worker ignores SIGINT, its client must not inherit that.
   posix_spawnattr_t attributes;
   ::posix_spawnattr_init(&attributes);
-  ::posix_spawnattr_setflags(&attributes,
-                             POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
+  ::posix_spawnattr_setflags(
+      &attributes, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
   ::posix_spawnattr_setpgroup(&attributes, 0);
   sigset_t none;
   sigemptyset(&none);
@@ -204,7 +215,8 @@ ClientExit ClientProcess::stop(double grace_s) {
   if (!poll()) {
     ::kill(-pid_, SIGTERM);
     const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(grace_s);
-    while (!poll() && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(kReapPoll);
+    while (!poll() && std::chrono::steady_clock::now() < until)
+      std::this_thread::sleep_for(kReapPoll);
   }
   // What the client started goes with it, whether it ended on its own or not.
   ::kill(-pid_, SIGKILL);

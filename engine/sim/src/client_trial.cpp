@@ -61,8 +61,7 @@ TrialResult runClientTrial(const world::LabMap& map, const SimTrialConfig& trial
   EmulatorSession session(map, session_config);
 
   ClientLaunch launch;
-  launch.arguments =
-      clientArguments(client.command, session.robotPort(), session.visionPort());
+  launch.arguments = clientArguments(client.command, session.robotPort(), session.visionPort());
   launch.robot_port = session.robotPort();
   launch.vision_port = session.visionPort();
   launch.clock = client.clock;
@@ -119,8 +118,8 @@ TrialResult runClientTrial(const world::LabMap& map, const SimTrialConfig& trial
     }
     if (robot.timeS() - stuck_anchor_time_s >= trial.limits.stuck_after_s) {
       result.outcome = Outcome::kStuck;
-      result.detail = fmt::format("the robot stayed within {:.0f} mm for {:.0f} s{}", kStuckRadiusMm,
-                                  trial.limits.stuck_after_s, connection);
+      result.detail = fmt::format("the robot stayed within {:.0f} mm for {:.0f} s{}",
+                                  kStuckRadiusMm, trial.limits.stuck_after_s, connection);
       break;
     }
   }

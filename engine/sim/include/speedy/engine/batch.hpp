@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "speedy/controller/profiles.hpp"
+#include "speedy/engine/client_trial.hpp"
 #include "speedy/engine/config.hpp"
 #include "speedy/engine/sim_trial.hpp"
 #include "speedy/engine/trial_log.hpp"
@@ -43,13 +44,22 @@ struct BatchConfig {
   // The effective configuration every trial runs under; its configHash() is part of the batch
   // identity.
   Config config;
+  // An external program drives every trial instead of the in-process controller (the profile is
+  // then unused): its command line, speed and clock. Each trial's log_path is
+  // out_dir/clients/trial-INDEX.log.
+  std::optional<ClientTrialConfig> client;
 };
 
 // The deadline of a trial capped at limits.max_time_s of simulated time: the cap at the slowest
-// speed a healthy worker runs (kMinSimSpeedup x real time, on a loaded machine), plus start-up.
+// speed a healthy worker runs (kMinSimSpeedup x real time, on a loaded machine), plus start-up. A
+// client trial is paced at `client_speed` x real time: its cap at kMinPacedShare of that speed
+// (the emulator falling behind on a loaded machine), when that is slower.
 inline constexpr double kMinSimSpeedup = 4.0;
+inline constexpr double kMinPacedShare = 0.5;
 inline constexpr double kTrialDeadlineSlackS = 30.0;
-double trialDeadlineS(const TrialLimits& limits);
+double trialDeadlineS(const TrialLimits& limits, std::optional<double> client_speed = {});
+// Where a client trial's whole output goes.
+std::filesystem::path clientLogPath(const std::filesystem::path& out_dir, std::uint64_t index);
 
 // What identifies a batch: a resumed batch, a shard or a merge must agree on all of it. The map by
 // its content (not its path), the program's version, the configuration's hash, the trials' inputs.

@@ -30,12 +30,16 @@ ClientClock parseClientClock(const std::string& text);
 std::vector<std::string> clientArguments(const std::string& command, int robot_port,
                                          int vision_port);
 
+// Throws what clientArguments throws, or std::runtime_error when its program cannot be found or
+// run: for refusing a batch's client before its first trial.
+void checkClientCommand(const std::string& command);
+
 struct ClientLaunch {
   std::vector<std::string> arguments;  // the program and its arguments (clientArguments)
   int robot_port = 0;                  // SPEEDY_ROBOT_PORT in its environment
   int vision_port = 0;                 // SPEEDY_VISION_PORT (0: not set)
   ClientClock clock = ClientClock::kHost;
-  double speed = 1.0;  // simulated seconds per real second, for kFaketime
+  double speed = 1.0;              // simulated seconds per real second, for kFaketime
   std::filesystem::path log_path;  // its stdout and stderr; stdin is /dev/null
 };
 

@@ -34,7 +34,7 @@ struct EmulatorSessionConfig {
   controller::vision::DetectorKind detector = controller::vision::DetectorKind::kImproved;
   double speed = 1.0;  // simulated seconds per real second; 0: unpaced
   std::string bind_address = "127.0.0.1";
-  std::optional<int> robot_port;   // the Pioneer protocol's TCP port (0: any free one); none: no TCP
+  std::optional<int> robot_port;  // the Pioneer protocol's TCP port (0: any free one); none: no TCP
   std::optional<int> vision_port;  // the vision server's port (0: any free one); none: no camera
   int max_clients = hw::PioneerServerConfig{}.max_sessions;
   // One line per connection event of the robot server, of the vision server; may be empty.

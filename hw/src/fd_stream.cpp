@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <cstring>
 #include <ctime>
+#include <utility>
 
 namespace speedy::hw {
 
@@ -85,6 +86,8 @@ ssize_t FdStream::receive(std::span<std::uint8_t> buffer,
   message.msg_control = control;
   message.msg_controllen = sizeof control;
   const ssize_t got = ::recvmsg(fd_, &message, 0);
+  const auto now = Clock::now();
+  const std::optional<Clock::time_point> previous_receive = std::exchange(last_receive_, now);
   if (got <= 0) return got;
   for (cmsghdr* header = CMSG_FIRSTHDR(&message); header != nullptr;
        header = CMSG_NXTHDR(&message, header)) {
@@ -95,9 +98,12 @@ ssize_t FdStream::receive(std::span<std::uint8_t> buffer,
     const auto at_wall = std::chrono::system_clock::time_point(
         std::chrono::duration_cast<std::chrono::system_clock::duration>(
             std::chrono::seconds(at.tv_sec) + std::chrono::nanoseconds(at.tv_nsec)));
-    const auto age = std::max(std::chrono::system_clock::now() - at_wall,
-                              std::chrono::system_clock::duration::zero());
-    stamped = Clock::now() - std::chrono::duration_cast<Clock::duration>(age);
+    const auto age = std::chrono::duration_cast<Clock::duration>(std::max(
+        std::chrono::system_clock::now() - at_wall, std::chrono::system_clock::duration::zero()));
+    // Older than the previous receive, the stamp and this process's wall clock disagree (a clock
+    // step, or a clock this process is given, as under libfaketime): not believed.
+    if (previous_receive && age > now - *previous_receive) continue;
+    stamped = now - age;
   }
   return got;
 }

@@ -180,6 +180,24 @@ TEST_F(ClientTrialTest, TheInProcessDockAsAClientDocksAndIsJudgedFromTruth) {
              dir / "client.log", 4.0));
   EXPECT_EQ(result.outcome, Outcome::kDocked) << result.detail << "\n"
                                               << readFile(dir / "client.log");
+}
+
+// Under faketime at 8x the dock keeps its link (the kernel's receive stamps are on the real wall
+// clock, its own clock is faked: hw::FdStream does not believe a stamp older than its last read)
+// and its controller's timers run on simulated time.
+TEST_F(ClientTrialTest, TheInProcessDockAsAClientDocksUnderFaketime) {
+  const auto dir = freshDir("client_docks_faketime");
+  SimTrialConfig trial = shortTrial(kFacingGreenFromOneMetre);
+  trial.limits.max_time_s = 120.0;
+  ClientTrialConfig config =
+      client(kSpeedy + " dock --map " + kLabMap +
+                 " --robot tcp:127.0.0.1:{robot_port} --vision tcp:127.0.0.1:{vision_port}"
+                 " --max-time 110",
+             dir / "client.log", 8.0);
+  config.clock = ClientClock::kFaketime;
+  const TrialResult result = runClientTrial(*map_, trial, config);
+  EXPECT_EQ(result.outcome, Outcome::kDocked) << result.detail << "\n"
+                                              << readFile(dir / "client.log");
   EXPECT_TRUE(result.controller_declared_docked);
   ASSERT_TRUE(result.time_to_dock_s.has_value());
   EXPECT_GT(*result.time_to_dock_s, 5.0);

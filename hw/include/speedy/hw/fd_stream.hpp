@@ -31,12 +31,14 @@ class FdStream : public ByteStream {
 
  private:
   // One read(), or on a socket one recvmsg() that also takes the kernel's receive stamp when the
-  // socket gives one (SO_TIMESTAMPNS, see TcpStream).
+  // socket gives one (SO_TIMESTAMPNS, see TcpStream) and it is believable.
   ssize_t receive(std::span<std::uint8_t> buffer, std::optional<Clock::time_point>& stamped);
 
   int fd_;
   std::string description_;
   bool is_socket_;
+  // When the last recvmsg() returned: bytes stamped before it would have been read by it.
+  std::optional<Clock::time_point> last_receive_;
 };
 
 // "what: strerror(errno)" for error messages.

@@ -39,11 +39,13 @@ endif()
 
 include(cmake/SpeedyLibrary.cmake)
 
+find_package(PkgConfig REQUIRED)
 if(SPEEDY_WITH_SIM)
   find_package(box2d 2.4 REQUIRED)
-  find_package(PkgConfig REQUIRED)
   pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 endif()
+# The live viewer's HTTP server (engine/view): Debian's libcpp-httplib-dev, a compiled library.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)

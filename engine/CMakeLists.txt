@@ -13,9 +13,19 @@ speedy_add_library(NAME speedy_engine
   DEPS speedy_robot speedy_map speedy_sim_params speedy_render_params speedy_controller speedy_hw
        nlohmann_json::nlohmann_json fmt::fmt opencv_imgcodecs opencv_calib3d
   PRIVATE_DEPS Threads::Threads tomlplusplus::tomlplusplus)
+# - speedy_view (view/): the live viewer's HTTP server (cpp-httplib) and its page, compiled in from
+#   view/page/viewer.html; the scene and cycle events it serves, replays. Needs no simulator, so the
+#   robot-only build has it too; the simulated trial's controls are speedy_engine_sim's.
+configure_file(view/page/viewer.html ${CMAKE_CURRENT_BINARY_DIR}/view/viewer.html COPYONLY)
+file(READ ${CMAKE_CURRENT_BINARY_DIR}/view/viewer.html SPEEDY_VIEW_PAGE)
+configure_file(view/page/view_page.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/view/view_page.cpp @ONLY)
+speedy_add_library(NAME speedy_view FOLDER view
+  DEPS speedy_engine nlohmann_json::nlohmann_json opencv_core
+  PRIVATE_DEPS PkgConfig::HTTPLIB Threads::Threads opencv_imgcodecs opencv_videoio)
+target_sources(speedy_view PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/view/view_page.cpp)
 if(SPEEDY_WITH_SIM)
   speedy_add_library(NAME speedy_engine_sim FOLDER sim
-    DEPS speedy_engine speedy_sim speedy_render
+    DEPS speedy_engine speedy_view speedy_sim speedy_render
     PRIVATE_DEPS Threads::Threads)
   # The program's version, part of every batch's identity.
   target_compile_definitions(speedy_engine_sim PRIVATE SPEEDY_VERSION="${PROJECT_VERSION}")
@@ -27,9 +37,9 @@ set(cli_robot_sources main.cpp cli_util.cpp config_command.cpp map_check_command
     dock_command.cpp vision_server_command.cpp vision_eval_command.cpp calibrate_command.cpp)
 set(cli_sim_sources simulated_backend.cpp batch_command.cpp dataset_command.cpp drive_command.cpp
     emulate_command.cpp render_command.cpp bench_physics_command.cpp bench_render_command.cpp
-    bench_trial_command.cpp bench_vision_command.cpp report_command.cpp)
+    bench_trial_command.cpp bench_vision_command.cpp report_command.cpp view_command.cpp)
 set(cli_sources ${cli_robot_sources})
-set(cli_libraries speedy_engine)
+set(cli_libraries speedy_engine speedy_view)
 if(SPEEDY_WITH_SIM)
   list(APPEND cli_sources ${cli_sim_sources})
   set(cli_libraries speedy_engine_sim)

@@ -12,7 +12,8 @@ packages=(
   slurmctld slurmd slurm-client munge
   clang libclang-rt-14-dev  # fuzz/build.sh: libFuzzer with ASan/UBSan
   clang-format-14  # scripts/format.sh: the style check
-  chromium  # tests/browser: `speedy report` pages loaded in a headless browser
+  libcpp-httplib-dev  # engine/view: the live viewer's HTTP server
+  chromium  # tests/browser: `speedy report` and `speedy view` pages in a headless browser
 )
 
 missing=()

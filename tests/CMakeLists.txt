@@ -18,9 +18,10 @@ speedy_add_test_folder(hw DEPS speedy_hw
                        SERIAL "PtyLinkTest.*:PioneerTcpTest.*:PioneerConnectTest.*:PioneerServerTest.*")
 # The engine tests of its robot part; with the simulator, the folder's every file.
 set(engine_robot_tests backend_spec_test.cpp batch_stats_test.cpp camera_calibration_test.cpp
-    config_test.cpp lab_plot_test.cpp robot_cli_test.cpp trial_log_test.cpp trial_loop_test.cpp)
+    config_test.cpp lab_plot_test.cpp robot_cli_test.cpp trial_log_test.cpp trial_loop_test.cpp
+    view_server_test.cpp)
 if(NOT SPEEDY_WITH_SIM)
-  speedy_add_test_folder(engine FILES ${engine_robot_tests} DEPS speedy_engine)
+  speedy_add_test_folder(engine FILES ${engine_robot_tests} DEPS speedy_engine speedy_view)
   add_dependencies(speedy_engine_tests speedy)
   # The robot-only build links neither Box2D nor OSMesa and refuses the simulated backend.
   add_test(NAME engine.robot_only_build
@@ -64,3 +65,16 @@ add_dependencies(report_in_browser_test speedy)
 add_test(NAME engine.report_in_browser
          COMMAND report_in_browser_test $<TARGET_FILE:speedy> ${PROJECT_SOURCE_DIR})
 set_tests_properties(engine.report_in_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS cli)
+
+# `speedy view` in a real browser: chromium headless, driven over the DevTools protocol on a pipe,
+# against a live simulated trial: no console message, >= 5 state updates per second, changing camera
+# images, the robot drawn at its true pose (a pixel probe), pause holds the simulated clock and
+# step advances it one cycle. Skipped (77) only when chromium is not installed.
+add_executable(view_in_browser_test browser/view_in_browser_test.cpp)
+target_include_directories(view_in_browser_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(view_in_browser_test PRIVATE nlohmann_json::nlohmann_json fmt::fmt
+                      opencv_imgcodecs)
+add_dependencies(view_in_browser_test speedy)
+add_test(NAME engine.view_in_browser
+         COMMAND view_in_browser_test $<TARGET_FILE:speedy> ${PROJECT_SOURCE_DIR})
+set_tests_properties(engine.view_in_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS cli)

@@ -31,6 +31,7 @@ struct BatchOptions {
   double max_time_s = 600.0;
   double trial_deadline_s = 0.0;  // 0: derived from --max-time
   std::string config_path;
+  std::string keep_traces = "none";
 };
 
 void addCommonOptions(CLI::App* command, BatchOptions& options) {
@@ -85,6 +86,7 @@ engine::BatchConfig toConfig(const BatchOptions& options, const std::string& pro
   config.trial_deadline_s = options.trial_deadline_s;
   if (!options.shard.empty()) config.shard = engine::parseShard(options.shard);
   config.limits.max_time_s = options.max_time_s;
+  config.keep_failure_traces = options.keep_traces == "failures";
   return config;
 }
 
@@ -188,6 +190,12 @@ const CommandRegistration kBatch{
           ->needs(resume);
       command->add_option("--shard", options->shard,
                           "Run only shard K of N (K/N, trials with index % N == K)");
+      command
+          ->add_option("--keep-traces", options->keep_traces,
+                       "failures: each trial that did not dock leaves traces/trial_INDEX/ "
+                       "(result.json, trace.csv, trajectory.png) for `speedy view --replay`")
+          ->check(CLI::IsMember({"none", "failures"}))
+          ->capture_default_str();
       command->callback([options, &exit_code] { exit_code = runBatchCommand(*options); });
     }};
 

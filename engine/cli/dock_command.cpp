@@ -12,6 +12,7 @@
 #include "command_registry.hpp"
 #include "speedy/engine/config.hpp"
 #include "speedy/engine/report_plots.hpp"
+#include "speedy/engine/trace_csv.hpp"
 #include "speedy/engine/trial_backend.hpp"
 #include "speedy/world/map_loader.hpp"
 #include "speedy/world/reachable_floor.hpp"
@@ -37,28 +38,6 @@ struct DockOptions {
   std::string vision = "inproc";
   std::string config_path;
 };
-
-void writeTrace(const std::filesystem::path& path, const engine::TrialResult& result) {
-  std::ofstream out(path);
-  out << "time_s,state,true_x_mm,true_y_mm,true_heading_deg,odom_x_mm,odom_y_mm,odom_heading_deg,"
-         "landmark,obs_x,obs_y,cmd_vel_mm_s,cmd_heading_deg,left_stalled,right_stalled,"
-         "est_x_mm,est_y_mm,est_heading_deg,est_std_mm,est_converged,events\n";
-  for (const engine::TraceRow& row : result.trace) {
-    std::string events;
-    for (const controller::DockingEvent event : row.events) {
-      events += (events.empty() ? "" : ";") + controller::toString(event);
-    }
-    out << fmt::format(
-        "{:.2f},{},{:.1f},{:.1f},{:.2f},{:.1f},{:.1f},{:.2f},{},{},{},{:.1f},{:.2f},{},{},{:.1f},"
-        "{:.1f},{:.2f},{:.1f},{},{}\n",
-        row.time_s, controller::toString(row.state), row.true_pose.x_mm, row.true_pose.y_mm,
-        row.true_pose.heading_deg, row.odometry.x_mm, row.odometry.y_mm, row.odometry.heading_deg,
-        row.landmark, row.obs_x, row.obs_y, row.cmd_vel_mm_s, row.cmd_heading_deg,
-        int(row.left_stalled), int(row.right_stalled), row.estimate.x_mm, row.estimate.y_mm,
-        row.estimate.heading_deg, row.estimate_std_mm, int(row.estimate_converged), events);
-  }
-  if (!out) throw std::runtime_error("cannot write " + path.string());
-}
 
 std::string humanSummary(const DockOptions& options, const engine::TrialResult& result) {
   std::string text =
@@ -160,7 +139,7 @@ int report(const DockOptions& options, const engine::BackendSpec& backends,
 
   if (!options.out_dir.empty()) {
     std::ofstream(out_dir / "result.json") << json.dump(2) << "\n";
-    writeTrace(out_dir / "trace.csv", result);
+    engine::writeTraceCsv(out_dir / "trace.csv", result);
     engine::writeTrajectoryPicture(out_dir / "trajectory.png", map, result);
   }
   if (options.json) {

@@ -52,6 +52,7 @@ TrialResult runTrial(TrialBackend& backend, const TrialSettings& settings) {
   LoopOptions options;
   options.limits = settings.limits;
   options.keep_trace = settings.keep_trace;
+  options.on_cycle = settings.on_cycle;
   options.interrupted = [&backend] { return backend.interrupted(); };
   TrialResult result = runDockingLoop(backend.base(), backend.vision(), controller, backend.dock(),
                                       backend.truth(), options);

@@ -19,6 +19,7 @@
 #include "speedy/engine/batch_stats.hpp"
 #include "speedy/engine/output_folder.hpp"
 #include "speedy/engine/report_plots.hpp"
+#include "speedy/engine/trace_csv.hpp"
 #include "speedy/engine/worker_pool.hpp"
 #include "speedy/world/map_loader.hpp"
 
@@ -151,6 +152,25 @@ std::string listOf(const std::vector<std::uint64_t>& values, std::size_t at_most
   return text;
 }
 
+// The folder `speedy view --replay` plays, for trial `index` that did not dock.
+void writeFailureFolder(const BatchConfig& config, const world::LabMap& map, std::uint64_t index,
+                        const SimTrialConfig& trial, const TrialResult& result) {
+  const std::filesystem::path dir = config.out_dir / "traces" / fmt::format("trial_{:06d}", index);
+  std::filesystem::create_directories(dir);
+  nlohmann::json json = toJson(result);
+  json["map"] = config.map_path.string();
+  json["trial_index"] = index;
+  json["seed"] = trial.seed;
+  json["profile"] = controller::toString(config.profile);
+  json["detector"] = controller::vision::detectorKindName(config.detector);
+  json["lighting"] = toString(config.lighting);
+  json["realism"] = toJson(trial.realism);
+  json["config_hash"] = configHash(config.config);
+  writeJsonFile(dir / "result.json", json);
+  writeTraceCsv(dir / "trace.csv", result);
+  writeTrajectoryPicture(dir / "trajectory.png", map, result);
+}
+
 }  // namespace
 
 std::string fileContentHash(const std::filesystem::path& path) {
@@ -255,11 +275,16 @@ BatchReport runBatch(const BatchConfig& config, const ProgressFn& progress) {
                          config.limits, config.config, config.realism);
     trial.detector = config.detector;
     trial.start_known = config.start_known;
+    trial.keep_trace = config.keep_failure_traces;
     TrialRecord record;
     record.index = index;
     record.trial_seed = trial.seed;
     if (!config.realism.nominal()) record.realism = trial.realism;
     record.result = runner->run(trial);
+    if (config.keep_failure_traces && record.result.outcome != Outcome::kDocked) {
+      writeFailureFolder(config, map, index, trial, record.result);
+    }
+    record.result.trace.clear();
     return toJson(record);
   };
   WorkerPoolOptions pool;

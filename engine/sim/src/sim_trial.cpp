@@ -1,5 +1,6 @@
 #include "speedy/engine/sim_trial.hpp"
 
+#include <functional>
 #include <numbers>
 #include <random>
 #include <stdexcept>
@@ -19,13 +20,17 @@ namespace {
 // input error, not something to loop on.
 constexpr int kMaxStartPoseDraws = 100000;
 
-// Hands every frame it grabs to a video file too, so recording sees exactly what the vision saw.
+// Hands every frame it grabs to a video file and to the frame hook too (either may be absent), so
+// recording and the live viewer see exactly what the vision saw.
 class RecordingCamera : public robot::Camera {
  public:
-  RecordingCamera(robot::Camera& camera, cv::VideoWriter& video) : camera_(camera), video_(video) {}
+  RecordingCamera(robot::Camera& camera, cv::VideoWriter& video,
+                  std::function<void(const robot::CameraFrame&)> on_frame)
+      : camera_(camera), video_(video), on_frame_(std::move(on_frame)) {}
   robot::CameraFrame grab() override {
     robot::CameraFrame frame = camera_.grab();
-    if (frame.ok) video_.write(frame.image_bgr);
+    if (frame.ok && video_.isOpened()) video_.write(frame.image_bgr);
+    if (on_frame_) on_frame_(frame);
     return frame;
   }
   std::string name() const override { return camera_.name(); }
@@ -33,6 +38,7 @@ class RecordingCamera : public robot::Camera {
  private:
   robot::Camera& camera_;
   cv::VideoWriter& video_;
+  std::function<void(const robot::CameraFrame&)> on_frame_;
 };
 
 // The trial's webcam: the configured one, or with sensor effects when the realism draw has any.
@@ -77,7 +83,9 @@ class SimulatedBackend : public TrialBackend {
       if (!video_.isOpened()) {
         throw std::runtime_error("cannot write video " + setup.video_path->string());
       }
-      recording_camera_ = std::make_unique<RecordingCamera>(camera_, video_);
+    }
+    if (setup.video_path || setup.on_frame) {
+      recording_camera_ = std::make_unique<RecordingCamera>(camera_, video_, setup.on_frame);
     }
     robot::Camera& camera = recording_camera_ ? static_cast<robot::Camera&>(*recording_camera_)
                                               : static_cast<robot::Camera&>(camera_);
@@ -155,8 +163,8 @@ TrialResult SimTrialRunner::run(const SimTrialConfig& config) {
   controller::ControllerConfig controller_config = controllerConfig(config.config, config.profile);
   controller_config.map = &map_;
   if (config.start_known) controller_config.known_start = config.start ? config.start : map_.home;
-  return runTrial(*backend,
-                  {std::move(controller_config), config.seed, config.limits, config.keep_trace});
+  return runTrial(
+      *backend, {std::move(controller_config), config.seed, config.limits, config.keep_trace, {}});
 }
 
 SimTrialConfig batchTrialConfig(const world::LabMap& map, const world::ReachableFloor& floor,

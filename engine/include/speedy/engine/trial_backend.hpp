@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 
@@ -19,6 +20,7 @@
 #include "speedy/engine/config.hpp"
 #include "speedy/engine/realism.hpp"
 #include "speedy/engine/trial.hpp"
+#include "speedy/robot/camera.hpp"
 #include "speedy/world/lab_map.hpp"
 #include "speedy/world/reachable_floor.hpp"
 
@@ -67,6 +69,8 @@ struct TrialSetup {
   Config config;
   // When set, every camera frame is written to this video file (MJPG .avi).
   std::optional<std::filesystem::path> video_path;
+  // When set, sees every camera frame the vision grabs, before the detector does (the live viewer).
+  std::function<void(const robot::CameraFrame&)> on_frame;
   // The render context to draw the simulated camera with (a worker keeps one across trials: one
   // OSMesa context per process); null makes one for this trial.
   render::LabRenderer* renderer = nullptr;
@@ -101,6 +105,8 @@ struct TrialSettings {
   std::uint64_t seed = 1;
   TrialLimits limits;
   bool keep_trace = false;
+  // LoopOptions::on_cycle: called after every cycle (the live viewer); may be empty.
+  std::function<void(const controller::CycleRecord&, const TraceRow&)> on_cycle;
 };
 
 // The one trial loop: a docking controller on `backend` until it finishes, the link is lost, the

@@ -43,6 +43,10 @@ struct BatchConfig {
   // The effective configuration every trial runs under; its configHash() is part of the batch
   // identity.
   Config config;
+  // Each trial that does not dock leaves out_dir/traces/trial_INDEX/ as `speedy dock --out` does
+  // (result.json, trace.csv, trajectory.png) for `speedy view --replay`. Not part of the identity:
+  // the records are the same either way.
+  bool keep_failure_traces = false;
 };
 
 // The deadline of a trial capped at limits.max_time_s of simulated time: the cap at the slowest

@@ -1,0 +1,291 @@
+#include "speedy/engine/live_simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "speedy/engine/sim_trial.hpp"
+#include "speedy/engine/view_state.hpp"
+#include "speedy/robot/units.hpp"
+#include "speedy/world/robot_footprint.hpp"
+
+namespace speedy::engine {
+
+namespace {
+
+// How long a waiting trial loop sleeps before looking at `stop` again.
+constexpr auto kStopPoll = std::chrono::milliseconds(100);
+// The fastest pace the page may ask for, short of "max" (simulated seconds per wall second).
+constexpr double kMaxSpeed = 1000.0;
+
+const std::string& requiredParam(const std::map<std::string, std::string>& params,
+                                 const std::string& name) {
+  const auto found = params.find(name);
+  if (found == params.end()) throw std::invalid_argument("missing parameter '" + name + "'");
+  return found->second;
+}
+
+double numberParam(const std::map<std::string, std::string>& params, const std::string& name) {
+  const std::string& text = requiredParam(params, name);
+  std::size_t used = 0;
+  double value = 0.0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(value)) {
+    throw std::invalid_argument(name + " '" + text + "' is not a finite number");
+  }
+  return value;
+}
+
+void expectOnly(const std::map<std::string, std::string>& params,
+                const std::vector<std::string>& names, const std::string& command) {
+  for (const auto& [name, value] : params) {
+    if (std::find(names.begin(), names.end(), name) == names.end()) {
+      throw std::invalid_argument(command + " takes no parameter '" + name + "'");
+    }
+  }
+}
+
+nlohmann::json poseJson(const std::optional<robot::Pose2D>& pose) {
+  if (!pose) return nullptr;
+  return {{"x", pose->x_mm}, {"y", pose->y_mm}, {"h", pose->heading_deg}};
+}
+
+}  // namespace
+
+LiveSimulation::LiveSimulation(const world::LabMap& map, LiveSimulationSettings settings,
+                               const ListenAddress& address)
+    : map_(map), settings_(std::move(settings)) {
+  if (!map_.dock) throw std::invalid_argument(map_.source + ": the map has no docking station");
+  if (!settings_.start && !map_.home) {
+    throw std::invalid_argument(map_.source + ": no start pose given and the map has no RobotHome");
+  }
+  const nlohmann::json shown = {
+      {"map", settings_.map_path},
+      {"profile", controller::toString(settings_.profile)},
+      {"detector", controller::vision::detectorKindName(settings_.detector)},
+      {"max_time_s", settings_.max_time_s}};
+  server_ = std::make_unique<ViewServer>(
+      address,
+      viewScene(ViewMode::kSimulation, "speedy view: " + settings_.map_path, &map_,
+                settings_.config, shown),
+      [this](const std::string& command, const std::map<std::string, std::string>& params) {
+        return control(command, params);
+      });
+}
+
+LiveSimulation::~LiveSimulation() = default;
+
+std::string LiveSimulation::url() const { return server_->url(); }
+
+nlohmann::json LiveSimulation::controlJson() const {
+  return {{"trial", trial_},
+          {"running", running_},
+          {"paused", settings_.paused},
+          {"speed", settings_.speed},
+          {"seed", settings_.seed},
+          {"lighting", toString(settings_.lighting)},
+          {"realism", toString(settings_.realism)},
+          {"start", poseJson(settings_.start)},
+          {"t", sim_time_s_},
+          {"outcome", last_outcome_}};
+}
+
+void LiveSimulation::publishControl() {
+  nlohmann::json json;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    json = controlJson();
+  }
+  server_->publish("control", json);
+}
+
+ControlReply LiveSimulation::restartWith(std::unique_lock<std::mutex>& lock,
+                                         const std::string& why) {
+  restart_ = true;
+  steps_ = 0;
+  lock.unlock();
+  changed_.notify_all();
+  return {200, why};
+}
+
+ControlReply LiveSimulation::control(const std::string& command,
+                                     const std::map<std::string, std::string>& params) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  ControlReply reply;
+  if (command == "pause" || command == "resume") {
+    expectOnly(params, {}, command);
+    settings_.paused = command == "pause";
+    steps_ = 0;
+    repace_ = true;
+    reply = {200, settings_.paused ? "paused" : "running"};
+  } else if (command == "step") {
+    expectOnly(params, {}, command);
+    if (!settings_.paused) throw std::invalid_argument("step: pause first");
+    ++steps_;
+    reply = {200, "one cycle"};
+  } else if (command == "speed") {
+    expectOnly(params, {"x"}, command);
+    const std::string& text = requiredParam(params, "x");
+    const double speed = text == "max" ? 0.0 : numberParam(params, "x");
+    if (text != "max" && !(speed > 0.0 && speed <= kMaxSpeed)) {
+      throw std::invalid_argument(
+          fmt::format("speed x '{}': give a factor in (0, {:g}] or 'max'", text, kMaxSpeed));
+    }
+    settings_.speed = speed;
+    repace_ = true;
+    reply = {200, speed == 0.0 ? "as fast as possible" : fmt::format("{:g}x real time", speed)};
+  } else if (command == "restart") {
+    expectOnly(params, {"seed"}, command);
+    if (params.count("seed")) {
+      const double seed = numberParam(params, "seed");
+      if (seed < 0 || seed != std::floor(seed) || seed > 9.0e15) {
+        throw std::invalid_argument("seed '" + params.at("seed") + "' is not a whole number >= 0");
+      }
+      settings_.seed = static_cast<std::uint64_t>(seed);
+    } else {
+      ++settings_.seed;
+    }
+    reply = restartWith(lock, fmt::format("restarted with seed {}", settings_.seed));
+  } else if (command == "drop") {
+    expectOnly(params, {"x", "y", "heading"}, command);
+    const robot::Pose2D pose{numberParam(params, "x"), numberParam(params, "y"),
+                             robot::wrapDeg(numberParam(params, "heading"))};
+    if (!world::robotFitsAt(map_, pose, 0.0)) {
+      throw std::invalid_argument(fmt::format(
+          "drop: the robot does not fit at ({:.0f} mm, {:.0f} mm, {:.0f} deg) (a wall, an obstacle "
+          "or outside the map)",
+          pose.x_mm, pose.y_mm, pose.heading_deg));
+    }
+    settings_.start = pose;
+    reply = restartWith(lock, fmt::format("dropped at ({:.0f} mm, {:.0f} mm, {:.0f} deg)",
+                                          pose.x_mm, pose.y_mm, pose.heading_deg));
+  } else if (command == "lighting") {
+    expectOnly(params, {"mode"}, command);
+    settings_.lighting = parseLightingMode(requiredParam(params, "mode"));
+    reply = restartWith(lock, "lighting " + toString(settings_.lighting));
+  } else if (command == "realism") {
+    expectOnly(params, {"mode"}, command);
+    settings_.realism = parseRealismMode(requiredParam(params, "mode"));
+    reply = restartWith(lock, "realism " + toString(settings_.realism));
+  } else {
+    return {404, "unknown control '" + command +
+                     "' (pause, resume, step, speed, restart, drop, lighting, realism)"};
+  }
+  if (lock.owns_lock()) lock.unlock();
+  changed_.notify_all();
+  publishControl();
+  return reply;
+}
+
+void LiveSimulation::afterCycle(const controller::CycleRecord& record, const TraceRow& row,
+                                const robot::RobotStatus& status) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  sim_time_s_ = row.time_s;
+  const int trial = trial_;
+  lock.unlock();
+  server_->publish("cycle", cycleJson(trial, record, row, status));
+  lock.lock();
+  if (steps_ > 0) --steps_;
+  // Paused: wait for a step, a resume, a restart or the end of the run.
+  while (settings_.paused && steps_ == 0 && !restart_) {
+    changed_.wait_for(lock, kStopPoll);
+    repace_ = true;
+    if (stop_()) return;
+  }
+  if (restart_) return;
+  if (repace_ || settings_.speed == 0.0) {
+    repace_ = false;
+    pace_wall_ = std::chrono::steady_clock::now();
+    pace_sim_s_ = row.time_s;
+    return;
+  }
+  const auto due =
+      pace_wall_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                       std::chrono::duration<double>((row.time_s - pace_sim_s_) / settings_.speed));
+  changed_.wait_until(lock, due, [this] { return restart_ || repace_ || settings_.paused; });
+}
+
+void LiveSimulation::run(const std::function<bool()>& stop, int max_trials) {
+  stop_ = stop;
+  int ended = 0;
+  while (!stop()) {
+    LiveSimulationSettings settings;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      settings = settings_;
+      restart_ = false;
+      running_ = true;
+      repace_ = true;
+      sim_time_s_ = 0.0;
+      last_outcome_.clear();
+      ++trial_;
+    }
+    TrialSetup setup;
+    setup.map = &map_;
+    setup.start = settings.start;
+    setup.seed = settings.seed;
+    setup.lighting = settings.lighting;
+    RealismPlan plan;
+    plan.mode = settings.realism;
+    setup.realism = drawTrialRealism(plan, settings.config.realism, settings.seed);
+    setup.detector = settings.detector;
+    setup.config = settings.config;
+    setup.on_frame = [this](const robot::CameraFrame& frame) {
+      if (frame.ok) server_->publishFrame(frame.image_bgr);
+    };
+    const std::unique_ptr<TrialBackend> backend = openSimulatedBackend(setup);
+    ObservedBackend observed(*backend, [this, &stop] {
+      std::lock_guard<std::mutex> lock(mutex_);
+      return restart_ || stop();
+    });
+
+    TrialSettings trial;
+    trial.controller = controllerConfig(settings.config, settings.profile);
+    trial.controller.map = &map_;
+    if (settings.start_known) {
+      trial.controller.known_start = settings.start ? settings.start : map_.home;
+    }
+    trial.seed = settings.seed;
+    trial.limits.max_time_s = settings.max_time_s;
+    trial.on_cycle = [this, &observed](const controller::CycleRecord& record, const TraceRow& row) {
+      afterCycle(record, row, observed.lastStatus());
+    };
+    server_->clearHistory();
+    server_->publish("trial", {{"trial", trial_},
+                               {"seed", settings.seed},
+                               {"start", poseJson(settings.start ? settings.start : map_.home)},
+                               {"lighting", toString(settings.lighting)},
+                               {"realism", toString(settings.realism)},
+                               {"realism_draw", toJson(setup.realism)}});
+    publishControl();
+    const TrialResult result = runTrial(observed, trial);
+    ++ended;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      running_ = false;
+      last_outcome_ = toString(result.outcome);
+    }
+    server_->publish("outcome", {{"trial", trial_},
+                                 {"outcome", toString(result.outcome)},
+                                 {"detail", result.detail},
+                                 {"sim_time_s", result.sim_time_s}});
+    publishControl();
+    if (max_trials > 0 && ended >= max_trials) return;
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (!restart_) {
+      if (changed_.wait_for(lock, kStopPoll, [this] { return restart_; })) break;
+      lock.unlock();
+      const bool stopping = stop();
+      lock.lock();
+      if (stopping) return;
+    }
+  }
+}
+
+}  // namespace speedy::engine

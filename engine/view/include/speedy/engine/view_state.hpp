@@ -1,0 +1,77 @@
+#pragma once
+// What the live viewer's page draws: the scene (the map, the robot's body, sonar mounts and the
+// camera's floor footprint, the state names), once; and each controller cycle as one "cycle" event
+// (poses, the detection and reply, the state, actions and resolver's choice, stall bits, battery,
+// sonar ranges, speeds). A TrialBackend wrapper keeps the robot's last status for the latter.
+
+#include <functional>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "speedy/controller/docking_controller.hpp"
+#include "speedy/engine/config.hpp"
+#include "speedy/engine/trial.hpp"
+#include "speedy/engine/trial_backend.hpp"
+#include "speedy/robot/robot_status.hpp"
+#include "speedy/world/lab_map.hpp"
+
+namespace speedy::engine {
+
+// The page's mode: a simulated trial with its controls, or a replay with its scrubber.
+enum class ViewMode { kSimulation, kReplay };
+std::string toString(ViewMode mode);  // "simulation" | "replay"
+
+// The scene: {"mode", "title", "map": {walls, obstacles, distractors, green, yellow, dock, home,
+// bounds} (null without a map), "robot": {radius_mm, length_mm, width_mm, sonars}, "camera":
+// {footprint: robot-frame floor corners, width_px, height_px, bottom_band_rows}, "states",
+// "settings" (the run's options, shown as they are)}. Every length in mm, every angle in degrees.
+// The robot, sonar and camera are `config`'s (its [robot], [sim] and [camera] sections).
+nlohmann::json viewScene(ViewMode mode, const std::string& title, const world::LabMap* map,
+                         const Config& config, const nlohmann::json& settings);
+
+// One cycle as the "cycle" event: {"trial", "t", "state", "true" (null without truth), "odom",
+// "est" (null but in the navigate profile), "landmark", "obs", "strip_x", "cmd_vel", "cmd_heading",
+// "vel", "rot_vel", "heading_error", "stall", "battery_v", "sonar" (null: no echo), "actions",
+// "firings", "resolved", "events", "commands"}.
+nlohmann::json cycleJson(int trial, const controller::CycleRecord& record, const TraceRow& row,
+                         const robot::RobotStatus& status);
+
+// A trial backend that passes everything through to `inner`, keeping the last status its base
+// returned, and that counts as interrupted too when `stop_requested` says so (a restart from the
+// page).
+class ObservedBackend : public TrialBackend {
+ public:
+  ObservedBackend(TrialBackend& inner, std::function<bool()> stop_requested);
+  robot::RobotBase& base() override { return base_; }
+  controller::VisionSource& vision() override { return inner_.vision(); }
+  TruthFn truth() override { return inner_.truth(); }
+  const world::DockStation* dock() const override { return inner_.dock(); }
+  bool interrupted() const override;
+  void endSession() override { inner_.endSession(); }
+
+  // The last status the base returned (the default before the first).
+  robot::RobotStatus lastStatus() const;
+
+ private:
+  class ObservedBase : public robot::RobotBase {
+   public:
+    ObservedBase(ObservedBackend& owner) : owner_(owner) {}
+    robot::StatusUpdate nextStatus() override;
+    void send(const robot::MotionCommand& command) override;
+    std::string name() const override;
+
+   private:
+    ObservedBackend& owner_;
+  };
+
+  TrialBackend& inner_;
+  std::function<bool()> stop_requested_;
+  ObservedBase base_;
+  mutable std::mutex mutex_;
+  robot::RobotStatus last_status_;
+};
+
+}  // namespace speedy::engine

@@ -34,6 +34,7 @@ struct BatchOptions {
   std::string client_command;  // empty: the in-process controller
   double client_speed = 1.0;
   std::string client_clock;  // empty: faketime unless the speed is 1
+  std::string keep_traces = "none";
 };
 
 void addCommonOptions(CLI::App* command, BatchOptions& options) {
@@ -99,6 +100,7 @@ engine::BatchConfig toConfig(const BatchOptions& options, const std::string& pro
                                                  : engine::ClientClock::kFaketime;
     config.client = client;
   }
+  config.keep_failure_traces = options.keep_traces == "failures";
   return config;
 }
 
@@ -221,6 +223,14 @@ const CommandRegistration kBatch{
           ->check(CLI::IsMember({"faketime", "host"}))
           ->needs(client);
       client->excludes("--profile")->excludes("--start-known");
+      command
+          ->add_option("--keep-traces", options->keep_traces,
+                       "failures: each trial that did not dock leaves traces/trial_INDEX/ "
+                       "(result.json, trace.csv, trajectory.png) for `speedy view --replay`")
+          ->check(CLI::IsMember({"none", "failures"}))
+          ->capture_default_str()
+          // A client trial's trace is the client's own; its log is in clients/.
+          ->excludes(client);
       command->callback([options, &exit_code] { exit_code = runBatchCommand(*options); });
     }};
 

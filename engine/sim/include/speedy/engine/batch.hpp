@@ -48,6 +48,10 @@ struct BatchConfig {
   // then unused): its command line, speed and clock. Each trial's log_path is
   // out_dir/clients/trial-INDEX.log.
   std::optional<ClientTrialConfig> client;
+  // Each trial that does not dock leaves out_dir/traces/trial_INDEX/ as `speedy dock --out` does
+  // (result.json, trace.csv, trajectory.png) for `speedy view --replay`. Not part of the identity:
+  // the records are the same either way.
+  bool keep_failure_traces = false;
 };
 
 // The deadline of a trial capped at limits.max_time_s of simulated time: the cap at the slowest

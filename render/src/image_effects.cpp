@@ -98,11 +98,17 @@ void SensorNoise::apply(cv::Mat& image, double sigma, std::uint64_t seed,
 }
 
 void applyChannelGains(cv::Mat& image_bgr, const std::array<double, 3>& gains_bgr) {
-  cv::multiply(image_bgr, cv::Scalar(gains_bgr[0], gains_bgr[1], gains_bgr[2]), image_bgr);
+  cv::Mat levels(1, 256, CV_8UC3);
+  for (int level = 0; level < 256; ++level) {
+    const auto value = static_cast<std::uint8_t>(level);
+    levels.at<cv::Vec3b>(0, level) = cv::Vec3b(value, value, value);
+  }
+  cv::Mat table;
+  cv::multiply(levels, cv::Scalar(gains_bgr[0], gains_bgr[1], gains_bgr[2]), table);
+  cv::LUT(image_bgr, table, image_bgr);
 }
 
-void applyYuyvChroma(cv::Mat& image_bgr) {
-  cv::Mat ycrcb;
+void applyYuyvChroma(cv::Mat& image_bgr, cv::Mat& ycrcb) {
   cv::cvtColor(image_bgr, ycrcb, cv::COLOR_BGR2YCrCb);
   for (int row = 0; row < ycrcb.rows; ++row) {
     auto* pixel = ycrcb.ptr<cv::Vec3b>(row);
@@ -117,19 +123,47 @@ void applyYuyvChroma(cv::Mat& image_bgr) {
   cv::cvtColor(ycrcb, image_bgr, cv::COLOR_YCrCb2BGR);
 }
 
-void applyJpeg(cv::Mat& image_bgr, int quality) {
+void applyJpeg(cv::Mat& image_bgr, int quality, std::vector<std::uint8_t>& encoded) {
   if (quality < 1 || quality > 100) {
     throw std::invalid_argument("applyJpeg: quality must be in 1..100");
   }
-  std::vector<std::uint8_t> encoded;
   if (!cv::imencode(".jpg", image_bgr, encoded, {cv::IMWRITE_JPEG_QUALITY, quality})) {
     throw std::runtime_error("applyJpeg: JPEG encoding failed");
   }
-  cv::Mat decoded = cv::imdecode(encoded, cv::IMREAD_COLOR);
-  if (decoded.size() != image_bgr.size() || decoded.type() != image_bgr.type()) {
+  const cv::Size size = image_bgr.size();
+  const int type = image_bgr.type();
+  // A buffer another cv::Mat shares is not written over: the image gets one of its own.
+  if (image_bgr.u != nullptr && image_bgr.u->refcount > 1) image_bgr.release();
+  cv::imdecode(encoded, cv::IMREAD_COLOR, &image_bgr);
+  if (image_bgr.size() != size || image_bgr.type() != type) {
     throw std::runtime_error("applyJpeg: JPEG decoding failed");
   }
-  image_bgr = decoded;
+}
+
+namespace {
+// cv::remap's INTER_BITS: positions in 1/32 pixel.
+constexpr int kRemapBits = 5;
+constexpr int kRemapSteps = 1 << kRemapBits;
+}  // namespace
+
+void FixedPointMaps::create(int rows, int cols) {
+  xy.create(rows, cols, CV_16SC2);
+  fraction.create(rows, cols, CV_16UC1);
+}
+
+void FixedPointMaps::set(int row, int col, float x, float y) {
+  // As cv::remap and cv::convertMaps: the float product, rounded by the current (nearest, ties to
+  // even) mode, then the integer part by an arithmetic shift (floor) and the low bits.
+  const auto fixed_x = static_cast<int>(std::lrint(x * static_cast<float>(kRemapSteps)));
+  const auto fixed_y = static_cast<int>(std::lrint(y * static_cast<float>(kRemapSteps)));
+  const auto clamp_short = [](int value) {
+    return static_cast<std::int16_t>(std::clamp(value, -32768, 32767));
+  };
+  auto* const integer = xy.ptr<std::int16_t>(row) + 2 * col;
+  integer[0] = clamp_short(fixed_x >> kRemapBits);
+  integer[1] = clamp_short(fixed_y >> kRemapBits);
+  fraction.ptr<std::uint16_t>(row)[col] = static_cast<std::uint16_t>(
+      (fixed_y & (kRemapSteps - 1)) * kRemapSteps + (fixed_x & (kRemapSteps - 1)));
 }
 
 TurnWarp::TurnWarp(const robot::CameraModel& camera)
@@ -173,9 +207,11 @@ void TurnWarp::apply(cv::Mat& image_bgr, const std::vector<double>& turn_rad, in
   if (samples < 1 || turn_rad.size() != static_cast<std::size_t>(samples * height_px_)) {
     throw std::invalid_argument("TurnWarp: need samples >= 1 turns for each row");
   }
-  map_x_.create(height_px_, width_px_, CV_32F);
-  map_y_.create(height_px_, width_px_, CV_32F);
-  if (samples > 1) sum_ = cv::Mat::zeros(height_px_, width_px_, CV_32FC3);
+  maps_.create(height_px_, width_px_);
+  if (samples > 1) {
+    sum_.create(height_px_, width_px_, CV_32FC3);
+    sum_.setTo(cv::Scalar::all(0.0));
+  }
   for (int sample = 0; sample < samples; ++sample) {
     for (int row = 0; row < height_px_; ++row) {
       const auto turn =
@@ -185,15 +221,14 @@ void TurnWarp::apply(cv::Mat& image_bgr, const std::vector<double>& turn_rad, in
       const float* first_y = first_y_.ptr<float>(row);
       const float* second_x = second_x_.ptr<float>(row);
       const float* second_y = second_y_.ptr<float>(row);
-      float* map_x = map_x_.ptr<float>(row);
-      float* map_y = map_y_.ptr<float>(row);
       const auto row_f = static_cast<float>(row);
       for (int col = 0; col < width_px_; ++col) {
-        map_x[col] = static_cast<float>(col) + turn * first_x[col] + half_square * second_x[col];
-        map_y[col] = row_f + turn * first_y[col] + half_square * second_y[col];
+        maps_.set(row, col,
+                  static_cast<float>(col) + turn * first_x[col] + half_square * second_x[col],
+                  row_f + turn * first_y[col] + half_square * second_y[col]);
       }
     }
-    cv::remap(image_bgr, warped_, map_x_, map_y_, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    cv::remap(image_bgr, warped_, maps_.xy, maps_.fraction, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
     if (samples == 1) {
       warped_.copyTo(image_bgr);
       return;

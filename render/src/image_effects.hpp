@@ -39,16 +39,32 @@ class SensorNoise {
   std::uint64_t pool_seed_ = 0;
 };
 
-// Multiplies the blue, green and red channels of an 8-bit BGR image by `gains`, saturating.
+// Multiplies the blue, green and red channels of an 8-bit BGR image by `gains`, saturating: what
+// cv::multiply(image, cv::Scalar(gains)) gives, bit for bit, through a lookup table per channel
+// (the table is cv::multiply's own result on the 256 levels; a fifth of its cost per frame).
 void applyChannelGains(cv::Mat& image_bgr, const std::array<double, 3>& gains_bgr);
 
 // YUYV 4:2:2: converts to YCrCb, gives each pair of columns (0-1, 2-3, ...) the mean of their two
-// chroma samples and converts back. An odd last column keeps its own chroma.
-void applyYuyvChroma(cv::Mat& image_bgr);
+// chroma samples and converts back. An odd last column keeps its own chroma. `ycrcb` is scratch
+// space, reused from frame to frame.
+void applyYuyvChroma(cv::Mat& image_bgr, cv::Mat& ycrcb);
 
 // Encodes the image as JPEG at `quality` (1..100) and decodes it again (OpenCV's libjpeg, 4:2:0
-// chroma, as an MJPEG webcam's frames).
-void applyJpeg(cv::Mat& image_bgr, int quality);
+// chroma, as an MJPEG webcam's frames), into the image's own buffer when no other cv::Mat shares
+// it. `encoded` is scratch space, reused from frame to frame.
+void applyJpeg(cv::Mat& image_bgr, int quality, std::vector<std::uint8_t>& encoded);
+
+// cv::remap's own fixed-point form of a source position (x, y): with INTER_LINEAR it rounds
+// x and y times 32 to integers (to nearest, ties to even) and interpolates between the four pixels
+// around the integer part with weights of the 1/32 fractions. Filling maps of this form (CV_16SC2
+// integer parts, CV_16UC1 fractions) gives cv::remap's result for float maps bit for bit, without
+// its converting them again for every frame.
+struct FixedPointMaps {
+  cv::Mat xy;        // CV_16SC2
+  cv::Mat fraction;  // CV_16UC1: 32 * (y fraction) + (x fraction), in 1/32
+  void create(int rows, int cols);
+  void set(int row, int col, float x, float y);
+};
 
 // The image of a camera whose robot turns about its vertical axis (through the robot's centre)
 // while the image is exposed. The turn is modelled as a pure rotation of the camera: its
@@ -80,7 +96,8 @@ class TurnWarp {
   double pixels_per_rad_;
   // Per pixel: d(source)/d(turn) and d2(source)/d(turn)^2, x and y.
   cv::Mat first_x_, first_y_, second_x_, second_y_;
-  cv::Mat map_x_, map_y_, warped_, sum_;
+  FixedPointMaps maps_;
+  cv::Mat warped_, sum_;
 };
 
 }  // namespace speedy::render

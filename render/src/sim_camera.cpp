@@ -106,7 +106,7 @@ robot::CameraFrame SimCamera::grab() {
     // holds (clipped light makes a frame meter darker than it is, so once is not enough).
     for (int metering = 0;
          effects_.auto_exposure && !gains_settled_ && metering < kFirstFrameMeterings; ++metering) {
-      const double wanted = wantedExposureGain(frame.image_bgr);
+      const double wanted = wantedExposureGain(cv::mean(frame.image_bgr));
       if (std::abs(wanted - exposure_gain_) <= kSettledExposureChange * exposure_gain_) break;
       exposure_gain_ = wanted;
       frame.image_bgr = renderer_.render(pose, exposedLighting(), frame_index, false).image_bgr;
@@ -128,8 +128,8 @@ robot::CameraFrame SimCamera::grab() {
 void SimCamera::applyEffects(cv::Mat& image, double capture_s) {
   if (turn_warp_) applyTurn(image, capture_s);
   if (effects_.auto_exposure || effects_.auto_white_balance) applyGains(image);
-  if (effects_.yuyv) applyYuyvChroma(image);
-  if (effects_.mjpeg_quality > 0) applyJpeg(image, effects_.mjpeg_quality);
+  if (effects_.yuyv) applyYuyvChroma(image, ycrcb_);
+  if (effects_.mjpeg_quality > 0) applyJpeg(image, effects_.mjpeg_quality, jpeg_buffer_);
 }
 
 void SimCamera::applyTurn(cv::Mat& image, double capture_s) {
@@ -189,8 +189,7 @@ Lighting SimCamera::exposedLighting() const {
   return exposed;
 }
 
-double SimCamera::wantedExposureGain(const cv::Mat& image) const {
-  const cv::Scalar means = cv::mean(image);
+double SimCamera::wantedExposureGain(const cv::Scalar& means) const {
   const double level = std::max(1.0, (means[0] + means[1] + means[2]) / 3.0);
   // The gain that brings this frame, exposed at exposure_gain_, to the target level, within what
   // the sensor can do and what the renderer can show.
@@ -203,7 +202,7 @@ double SimCamera::wantedExposureGain(const cv::Mat& image) const {
 
 void SimCamera::applyGains(cv::Mat& image) {
   const cv::Scalar means = cv::mean(image);
-  const double wanted_gain = wantedExposureGain(image);
+  const double wanted_gain = wantedExposureGain(means);
   const double green = std::max(1.0, means[1]);
   const auto wantedBalance = [green](double channel_mean) {
     return std::clamp(green / std::max(1.0, channel_mean), kMinWhiteBalanceGain,

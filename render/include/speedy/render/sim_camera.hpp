@@ -35,6 +35,9 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
 
 #include "speedy/render/camera_realism.hpp"
 #include "speedy/render/lab_renderer.hpp"
@@ -90,9 +93,10 @@ class SimCamera : public robot::Camera {
   void applyEffects(cv::Mat& image, double capture_s);
   void applyTurn(cv::Mat& image, double capture_s);
   void applyGains(cv::Mat& image);
-  // The lighting rendered under the current exposure gain, and the gain a frame calls for.
+  // The lighting rendered under the current exposure gain, and the gain a frame of these channel
+  // means (cv::mean) calls for.
   Lighting exposedLighting() const;
-  double wantedExposureGain(const cv::Mat& image) const;
+  double wantedExposureGain(const cv::Scalar& means) const;
 
   LabRenderer& renderer_;
   std::function<robot::Pose2D(double)> true_pose_at_s_;
@@ -109,6 +113,9 @@ class SimCamera : public robot::Camera {
   bool gains_settled_ = false;
   double exposure_gain_ = 1.0;
   std::array<double, 3> white_balance_bgr_ = {1.0, 1.0, 1.0};
+  // Scratch space of the YUYV and MJPEG effects, kept from frame to frame.
+  cv::Mat ycrcb_;
+  std::vector<std::uint8_t> jpeg_buffer_;
 };
 
 }  // namespace speedy::render

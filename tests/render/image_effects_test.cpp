@@ -1,0 +1,120 @@
+// The webcam's CPU effects in their faster formulations give, bit for bit, what the plain OpenCV
+// calls they replace give (the records of randomized trials depend on it), on rendered frames.
+
+#include "../../render/src/image_effects.hpp"
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "render_test_support.hpp"
+#include "speedy/render/lighting.hpp"
+
+namespace speedy::render {
+namespace {
+
+using testlab::differ;
+using testlab::testLabRenderer;
+
+// Rendered frames under a few lightings (lamp, shadows, noise, dark and bright), and one of every
+// level on every channel.
+std::vector<cv::Mat> frames() {
+  std::vector<cv::Mat> images;
+  const std::array<robot::Pose2D, 2> poses = {
+      robot::Pose2D{testlab::kGreenCenterX, testlab::kGreenCenterY - 1000.0, 90.0},
+      robot::Pose2D{testlab::kGreenCenterX - 600.0, 1400.0, 60.0}};
+  for (int index = 0; index < 4; ++index) {
+    const Lighting lighting = randomLighting(7, static_cast<std::uint64_t>(index));
+    images.push_back(testLabRenderer().render(poses[index % 2], lighting, 3, false).image_bgr);
+  }
+  cv::Mat ramp(16, 48, CV_8UC3);
+  for (int i = 0; i < 16 * 48 * 3; ++i) ramp.data[i] = static_cast<std::uint8_t>((i * 7) % 256);
+  images.push_back(ramp);
+  return images;
+}
+
+TEST(ImageEffects, ChannelGainsAreOpenCvsMultiplyBitForBit) {
+  // Gains that round to ties (1.5 of an odd level), clip (2.0), darken and barely change.
+  const std::vector<std::array<double, 3>> gains = {{1.5, 1.0, 0.5},
+                                                    {2.0, 1.0, 1.7321},
+                                                    {0.61803, 1.0, 1.004},
+                                                    {1.25, 0.75, 1.0 / 3.0}};
+  for (const cv::Mat& frame : frames()) {
+    for (const std::array<double, 3>& gain : gains) {
+      cv::Mat expected;
+      cv::multiply(frame, cv::Scalar(gain[0], gain[1], gain[2]), expected);
+      cv::Mat image = frame.clone();
+      applyChannelGains(image, gain);
+      EXPECT_FALSE(differ(image, expected)) << gain[0] << " " << gain[1] << " " << gain[2];
+    }
+  }
+}
+
+TEST(ImageEffects, JpegRoundTripIsADecodeOfTheEncodingAndLeavesSharedImagesAlone) {
+  std::vector<std::uint8_t> scratch;
+  for (const cv::Mat& frame : frames()) {
+    for (const int quality : {50, 90}) {
+      std::vector<std::uint8_t> encoded;
+      ASSERT_TRUE(cv::imencode(".jpg", frame, encoded, {cv::IMWRITE_JPEG_QUALITY, quality}));
+      const cv::Mat expected = cv::imdecode(encoded, cv::IMREAD_COLOR);
+      cv::Mat image = frame.clone();
+      const cv::Mat shared = image;  // another holder of the same pixels
+      const cv::Mat before = image.clone();
+      applyJpeg(image, quality, scratch);
+      EXPECT_FALSE(differ(image, expected));
+      EXPECT_FALSE(differ(shared, before));
+    }
+  }
+  // An unshared image is decoded into its own buffer.
+  cv::Mat image = frames().front();
+  const std::uint8_t* const pixels = image.data;
+  applyJpeg(image, 70, scratch);
+  EXPECT_EQ(image.data, pixels);
+}
+
+TEST(ImageEffects, FixedPointMapsResampleAsCvRemapsFloatMapsBitForBit) {
+  // Positions over and beyond the frame (the border is replicated), on the 1/64 grid where
+  // rounding to 1/32 ties, and in between.
+  for (const cv::Mat& frame : frames()) {
+    cv::Mat map_x(frame.rows, frame.cols, CV_32FC1);
+    cv::Mat map_y(frame.rows, frame.cols, CV_32FC1);
+    FixedPointMaps fixed;
+    fixed.create(frame.rows, frame.cols);
+    cv::RNG random(static_cast<std::uint64_t>(frame.cols) * 31 + frame.rows);
+    for (int row = 0; row < frame.rows; ++row) {
+      for (int col = 0; col < frame.cols; ++col) {
+        const bool tie = (row + col) % 3 == 0;
+        const float x = tie ? static_cast<float>(random.uniform(-256, 64 * (frame.cols + 4))) / 64.0f
+                            : random.uniform(-3.0f, frame.cols + 3.0f);
+        const float y = tie ? static_cast<float>(random.uniform(-256, 64 * (frame.rows + 4))) / 64.0f
+                            : random.uniform(-3.0f, frame.rows + 3.0f);
+        map_x.at<float>(row, col) = x;
+        map_y.at<float>(row, col) = y;
+        fixed.set(row, col, x, y);
+      }
+    }
+    cv::Mat expected;
+    cv::remap(frame, expected, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    cv::Mat image;
+    cv::remap(frame, image, fixed.xy, fixed.fraction, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    EXPECT_FALSE(differ(image, expected));
+  }
+}
+
+TEST(ImageEffects, YuyvChromaWithReusedScratchEqualsAFreshOne) {
+  cv::Mat scratch;
+  for (const cv::Mat& frame : frames()) {
+    cv::Mat fresh_scratch;
+    cv::Mat expected = frame.clone();
+    applyYuyvChroma(expected, fresh_scratch);
+    cv::Mat image = frame.clone();
+    applyYuyvChroma(image, scratch);
+    EXPECT_FALSE(differ(image, expected));
+  }
+}
+
+}  // namespace
+}  // namespace speedy::render

@@ -6,6 +6,11 @@
 // one renderer per sampled scene, as a trial would have, each held for a run of frames under the
 // random lightings; the scene is built before the clock starts (a trial builds it once).
 //
+// With randomized realism as a trial of `--realism randomized` sees it (camera_realism_fps): each
+// sampled scene also with a sampled webcam (render::sampleCameraRealism, every factor: its mount
+// and lens through render::trueCamera, its sensor effects through a render::SimCamera) while the
+// robot turns at kTurnDegPerS, so that motion blur and the rolling shutter act.
+//
 // Rates are per second of the rendering thread's CPU time (llvmpipe renders on the calling thread,
 // LP_NUM_THREADS=0), so they mean "on one core" even on a loaded machine; the wall-clock rate of
 // the main measurement is printed beside it.
@@ -26,9 +31,11 @@
 #include "cli_util.hpp"
 #include "command_registry.hpp"
 #include "speedy/engine/config.hpp"
+#include "speedy/render/camera_realism.hpp"
 #include "speedy/render/dataset_poses.hpp"
 #include "speedy/render/lab_renderer.hpp"
 #include "speedy/render/scene_realism.hpp"
+#include "speedy/render/sim_camera.hpp"
 #include "speedy/world/map_loader.hpp"
 
 namespace speedy::cli {
@@ -80,6 +87,9 @@ constexpr int kWarmUpFrames = 50;
 // Sampled scenes for the realism measurement, each held for this many frames in turn.
 constexpr int kRealismScenes = 4;
 constexpr int kFramesPerScene = 250;
+// The webcam's frame rate in a trial, and the robot's turn while the sampled webcams grab.
+constexpr double kFramesPerSecond = 10.0;
+constexpr double kTurnDegPerS = 40.0;
 
 double threadCpuSeconds() {
   timespec now{};
@@ -167,9 +177,39 @@ int runBenchRender(const BenchRenderOptions& options) {
             random_lightings[(frame / 200) % random_lightings.size()];
         realistic_of(frame).renderInto(pose_of(frame), lighting, frame, false, output);
       }).cpu_fps;
+  // The sampled webcams, each on a renderer of its true camera and its scene, under the random
+  // lightings; the robot stands at each view and turns.
+  std::vector<render::LabRenderer> camera_renderers;
+  std::vector<render::SimCamera> cameras;
+  int camera_frame = 0;
+  const auto turning_pose_at = [&](double time_s) {
+    robot::Pose2D pose = pose_of(camera_frame);
+    pose.heading_deg += kTurnDegPerS * (time_s - camera_frame / kFramesPerSecond);
+    return pose;
+  };
+  const auto clock_s = [&camera_frame] { return camera_frame / kFramesPerSecond; };
+  camera_renderers.reserve(kRealismScenes);
+  for (int i = 0; i < kRealismScenes; ++i) {
+    const render::CameraRealism drawn = render::sampleCameraRealism(
+        config.realism.camera, kPoseSeed + i, render::kAllCameraRealismFactors);
+    camera_renderers.emplace_back(
+        map, robot::CameraModel(render::trueCamera(config.camera, drawn)),
+        render::sampleSceneRealism(config.realism.scene, kPoseSeed + i, scene_factors));
+    cameras.emplace_back(camera_renderers.back(), turning_pose_at, clock_s,
+                         random_lightings[static_cast<std::size_t>(i)], drawn.sensor,
+                         render::sensorEffectsSeed(kPoseSeed + i));
+  }
+  const double camera_realism_fps =
+      framesPerSecond(options.frames, [&](int frame) {
+        camera_frame = frame;
+        render::SimCamera& camera = cameras[(frame / kFramesPerScene) % cameras.size()];
+        camera.setLighting(random_lightings[(frame / 200) % random_lightings.size()]);
+        camera.grab();
+      }).cpu_fps;
   const double fps = scene.cpu_fps;
   const double bare_fps = bare.cpu_fps;
-  const double ratio = bare_fps > 0.0 ? fps / bare_fps : 0.0;
+  const auto of_bare = [bare_fps](double rate) { return bare_fps > 0.0 ? rate / bare_fps : 0.0; };
+  const double ratio = of_bare(fps);
 
   if (options.json) {
     std::cout << nlohmann::json{{"fps", fps},
@@ -178,9 +218,12 @@ int runBenchRender(const BenchRenderOptions& options) {
                                 {"wall_fps", scene.wall_fps},
                                 {"truth_fps", truth_fps},
                                 {"effects_fps", effects_fps},
+                                {"effects_ratio", of_bare(effects_fps)},
                                 {"realism_plain_fps", realism_plain_fps},
                                 {"realism_fps", realism_fps},
-                                {"realism_ratio", bare_fps > 0.0 ? realism_fps / bare_fps : 0.0},
+                                {"realism_ratio", of_bare(realism_fps)},
+                                {"camera_realism_fps", camera_realism_fps},
+                                {"camera_realism_ratio", of_bare(camera_realism_fps)},
                                 {"scene_factors", options.scene_factors},
                                 {"frames", options.frames},
                                 {"poses", poses.size()},
@@ -205,13 +248,16 @@ int runBenchRender(const BenchRenderOptions& options) {
         scene.wall_fps);
     std::cout << fmt::format(
         "  with ground truth {:.0f} frames/s; random lighting and effects "
-        "{:.0f} frames/s\n",
-        truth_fps, effects_fps);
+        "{:.0f} frames/s ({:.2f} of bare)\n",
+        truth_fps, effects_fps, of_bare(effects_fps));
     std::cout << fmt::format(
         "  randomized scene realism ({}): {:.0f} frames/s under nominal light, {:.0f} with random "
         "lighting and effects ({:.2f} of bare)\n",
-        options.scene_factors, realism_plain_fps, realism_fps,
-        bare_fps > 0.0 ? realism_fps / bare_fps : 0.0);
+        options.scene_factors, realism_plain_fps, realism_fps, of_bare(realism_fps));
+    std::cout << fmt::format(
+        "  and a randomized webcam (mount, lens, sensor effects; turning at {:.0f} deg/s): {:.0f} "
+        "frames/s ({:.2f} of bare)\n",
+        kTurnDegPerS, camera_realism_fps, of_bare(camera_realism_fps));
   }
   return 0;
 }

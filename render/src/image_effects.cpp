@@ -98,14 +98,30 @@ void SensorNoise::apply(cv::Mat& image, double sigma, std::uint64_t seed,
 }
 
 void applyChannelGains(cv::Mat& image_bgr, const std::array<double, 3>& gains_bgr) {
+  if (image_bgr.type() != CV_8UC3 || !image_bgr.isContinuous()) {
+    throw std::invalid_argument("applyChannelGains needs a continuous 8-bit BGR image");
+  }
   cv::Mat levels(1, 256, CV_8UC3);
   for (int level = 0; level < 256; ++level) {
     const auto value = static_cast<std::uint8_t>(level);
     levels.at<cv::Vec3b>(0, level) = cv::Vec3b(value, value, value);
   }
-  cv::Mat table;
-  cv::multiply(levels, cv::Scalar(gains_bgr[0], gains_bgr[1], gains_bgr[2]), table);
-  cv::LUT(image_bgr, table, image_bgr);
+  cv::Mat gained;
+  cv::multiply(levels, cv::Scalar(gains_bgr[0], gains_bgr[1], gains_bgr[2]), gained);
+  // One table per channel (cv::LUT with a three-channel table is slower than cv::multiply).
+  std::array<std::array<std::uint8_t, 256>, 3> table{};
+  for (int level = 0; level < 256; ++level) {
+    for (int channel = 0; channel < 3; ++channel) {
+      table[channel][level] = gained.at<cv::Vec3b>(0, level)[channel];
+    }
+  }
+  std::uint8_t* const data = image_bgr.data;
+  const std::size_t count = image_bgr.total() * 3;
+  for (std::size_t i = 0; i < count; i += 3) {
+    data[i] = table[0][data[i]];
+    data[i + 1] = table[1][data[i + 1]];
+    data[i + 2] = table[2][data[i + 2]];
+  }
 }
 
 void applyYuyvChroma(cv::Mat& image_bgr, cv::Mat& ycrcb) {

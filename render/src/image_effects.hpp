@@ -41,7 +41,8 @@ class SensorNoise {
 
 // Multiplies the blue, green and red channels of an 8-bit BGR image by `gains`, saturating: what
 // cv::multiply(image, cv::Scalar(gains)) gives, bit for bit, through a lookup table per channel
-// (the table is cv::multiply's own result on the 256 levels; a fifth of its cost per frame).
+// (the table is cv::multiply's own result on the 256 levels; 60 % of its cost per frame). Throws
+// std::invalid_argument unless the image is continuous CV_8UC3.
 void applyChannelGains(cv::Mat& image_bgr, const std::array<double, 3>& gains_bgr);
 
 // YUYV 4:2:2: converts to YCrCb, gives each pair of columns (0-1, 2-3, ...) the mean of their two

@@ -38,10 +38,8 @@ std::vector<cv::Mat> frames() {
 
 TEST(ImageEffects, ChannelGainsAreOpenCvsMultiplyBitForBit) {
   // Gains that round to ties (1.5 of an odd level), clip (2.0), darken and barely change.
-  const std::vector<std::array<double, 3>> gains = {{1.5, 1.0, 0.5},
-                                                    {2.0, 1.0, 1.7321},
-                                                    {0.61803, 1.0, 1.004},
-                                                    {1.25, 0.75, 1.0 / 3.0}};
+  const std::vector<std::array<double, 3>> gains = {
+      {1.5, 1.0, 0.5}, {2.0, 1.0, 1.7321}, {0.61803, 1.0, 1.004}, {1.25, 0.75, 1.0 / 3.0}};
   for (const cv::Mat& frame : frames()) {
     for (const std::array<double, 3>& gain : gains) {
       cv::Mat expected;
@@ -87,10 +85,12 @@ TEST(ImageEffects, FixedPointMapsResampleAsCvRemapsFloatMapsBitForBit) {
     for (int row = 0; row < frame.rows; ++row) {
       for (int col = 0; col < frame.cols; ++col) {
         const bool tie = (row + col) % 3 == 0;
-        const float x = tie ? static_cast<float>(random.uniform(-256, 64 * (frame.cols + 4))) / 64.0f
-                            : random.uniform(-3.0f, frame.cols + 3.0f);
-        const float y = tie ? static_cast<float>(random.uniform(-256, 64 * (frame.rows + 4))) / 64.0f
-                            : random.uniform(-3.0f, frame.rows + 3.0f);
+        const float x =
+            tie ? static_cast<float>(random.uniform(-256, 64 * (frame.cols + 4))) / 64.0f
+                : random.uniform(-3.0f, frame.cols + 3.0f);
+        const float y =
+            tie ? static_cast<float>(random.uniform(-256, 64 * (frame.rows + 4))) / 64.0f
+                : random.uniform(-3.0f, frame.rows + 3.0f);
         map_x.at<float>(row, col) = x;
         map_y.at<float>(row, col) = y;
         fixed.set(row, col, x, y);

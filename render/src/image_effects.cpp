@@ -223,11 +223,9 @@ void TurnWarp::apply(cv::Mat& image_bgr, const std::vector<double>& turn_rad, in
   if (samples < 1 || turn_rad.size() != static_cast<std::size_t>(samples * height_px_)) {
     throw std::invalid_argument("TurnWarp: need samples >= 1 turns for each row");
   }
-  maps_.create(height_px_, width_px_);
-  if (samples > 1) {
-    sum_.create(height_px_, width_px_, CV_32FC3);
-    sum_.setTo(cv::Scalar::all(0.0));
-  }
+  map_x_.create(height_px_, width_px_, CV_32F);
+  map_y_.create(height_px_, width_px_, CV_32F);
+  if (samples > 1) sum_ = cv::Mat::zeros(height_px_, width_px_, CV_32FC3);
   for (int sample = 0; sample < samples; ++sample) {
     for (int row = 0; row < height_px_; ++row) {
       const auto turn =
@@ -237,14 +235,15 @@ void TurnWarp::apply(cv::Mat& image_bgr, const std::vector<double>& turn_rad, in
       const float* first_y = first_y_.ptr<float>(row);
       const float* second_x = second_x_.ptr<float>(row);
       const float* second_y = second_y_.ptr<float>(row);
+      float* map_x = map_x_.ptr<float>(row);
+      float* map_y = map_y_.ptr<float>(row);
       const auto row_f = static_cast<float>(row);
       for (int col = 0; col < width_px_; ++col) {
-        maps_.set(row, col,
-                  static_cast<float>(col) + turn * first_x[col] + half_square * second_x[col],
-                  row_f + turn * first_y[col] + half_square * second_y[col]);
+        map_x[col] = static_cast<float>(col) + turn * first_x[col] + half_square * second_x[col];
+        map_y[col] = row_f + turn * first_y[col] + half_square * second_y[col];
       }
     }
-    cv::remap(image_bgr, warped_, maps_.xy, maps_.fraction, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    cv::remap(image_bgr, warped_, map_x_, map_y_, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
     if (samples == 1) {
       warped_.copyTo(image_bgr);
       return;

@@ -97,8 +97,7 @@ class TurnWarp {
   double pixels_per_rad_;
   // Per pixel: d(source)/d(turn) and d2(source)/d(turn)^2, x and y.
   cv::Mat first_x_, first_y_, second_x_, second_y_;
-  FixedPointMaps maps_;
-  cv::Mat warped_, sum_;
+  cv::Mat map_x_, map_y_, warped_, sum_;
 };
 
 }  // namespace speedy::render

@@ -98,11 +98,33 @@ void SensorNoise::apply(cv::Mat& image, double sigma, std::uint64_t seed,
 }
 
 void applyChannelGains(cv::Mat& image_bgr, const std::array<double, 3>& gains_bgr) {
-  cv::multiply(image_bgr, cv::Scalar(gains_bgr[0], gains_bgr[1], gains_bgr[2]), image_bgr);
+  if (image_bgr.type() != CV_8UC3 || !image_bgr.isContinuous()) {
+    throw std::invalid_argument("applyChannelGains needs a continuous 8-bit BGR image");
+  }
+  cv::Mat levels(1, 256, CV_8UC3);
+  for (int level = 0; level < 256; ++level) {
+    const auto value = static_cast<std::uint8_t>(level);
+    levels.at<cv::Vec3b>(0, level) = cv::Vec3b(value, value, value);
+  }
+  cv::Mat gained;
+  cv::multiply(levels, cv::Scalar(gains_bgr[0], gains_bgr[1], gains_bgr[2]), gained);
+  // One table per channel (cv::LUT with a three-channel table is slower than cv::multiply).
+  std::array<std::array<std::uint8_t, 256>, 3> table{};
+  for (int level = 0; level < 256; ++level) {
+    for (int channel = 0; channel < 3; ++channel) {
+      table[channel][level] = gained.at<cv::Vec3b>(0, level)[channel];
+    }
+  }
+  std::uint8_t* const data = image_bgr.data;
+  const std::size_t count = image_bgr.total() * 3;
+  for (std::size_t i = 0; i < count; i += 3) {
+    data[i] = table[0][data[i]];
+    data[i + 1] = table[1][data[i + 1]];
+    data[i + 2] = table[2][data[i + 2]];
+  }
 }
 
-void applyYuyvChroma(cv::Mat& image_bgr) {
-  cv::Mat ycrcb;
+void applyYuyvChroma(cv::Mat& image_bgr, cv::Mat& ycrcb) {
   cv::cvtColor(image_bgr, ycrcb, cv::COLOR_BGR2YCrCb);
   for (int row = 0; row < ycrcb.rows; ++row) {
     auto* pixel = ycrcb.ptr<cv::Vec3b>(row);
@@ -117,19 +139,47 @@ void applyYuyvChroma(cv::Mat& image_bgr) {
   cv::cvtColor(ycrcb, image_bgr, cv::COLOR_YCrCb2BGR);
 }
 
-void applyJpeg(cv::Mat& image_bgr, int quality) {
+void applyJpeg(cv::Mat& image_bgr, int quality, std::vector<std::uint8_t>& encoded) {
   if (quality < 1 || quality > 100) {
     throw std::invalid_argument("applyJpeg: quality must be in 1..100");
   }
-  std::vector<std::uint8_t> encoded;
   if (!cv::imencode(".jpg", image_bgr, encoded, {cv::IMWRITE_JPEG_QUALITY, quality})) {
     throw std::runtime_error("applyJpeg: JPEG encoding failed");
   }
-  cv::Mat decoded = cv::imdecode(encoded, cv::IMREAD_COLOR);
-  if (decoded.size() != image_bgr.size() || decoded.type() != image_bgr.type()) {
+  const cv::Size size = image_bgr.size();
+  const int type = image_bgr.type();
+  // A buffer another cv::Mat shares is not written over: the image gets one of its own.
+  if (image_bgr.u != nullptr && image_bgr.u->refcount > 1) image_bgr.release();
+  cv::imdecode(encoded, cv::IMREAD_COLOR, &image_bgr);
+  if (image_bgr.size() != size || image_bgr.type() != type) {
     throw std::runtime_error("applyJpeg: JPEG decoding failed");
   }
-  image_bgr = decoded;
+}
+
+namespace {
+// cv::remap's INTER_BITS: positions in 1/32 pixel.
+constexpr int kRemapBits = 5;
+constexpr int kRemapSteps = 1 << kRemapBits;
+}  // namespace
+
+void FixedPointMaps::create(int rows, int cols) {
+  xy.create(rows, cols, CV_16SC2);
+  fraction.create(rows, cols, CV_16UC1);
+}
+
+void FixedPointMaps::set(int row, int col, float x, float y) {
+  // As cv::remap and cv::convertMaps: the float product, rounded by the current (nearest, ties to
+  // even) mode, then the integer part by an arithmetic shift (floor) and the low bits.
+  const auto fixed_x = static_cast<int>(std::lrint(x * static_cast<float>(kRemapSteps)));
+  const auto fixed_y = static_cast<int>(std::lrint(y * static_cast<float>(kRemapSteps)));
+  const auto clamp_short = [](int value) {
+    return static_cast<std::int16_t>(std::clamp(value, -32768, 32767));
+  };
+  auto* const integer = xy.ptr<std::int16_t>(row) + 2 * col;
+  integer[0] = clamp_short(fixed_x >> kRemapBits);
+  integer[1] = clamp_short(fixed_y >> kRemapBits);
+  fraction.ptr<std::uint16_t>(row)[col] = static_cast<std::uint16_t>(
+      (fixed_y & (kRemapSteps - 1)) * kRemapSteps + (fixed_x & (kRemapSteps - 1)));
 }
 
 TurnWarp::TurnWarp(const robot::CameraModel& camera)

@@ -1,6 +1,6 @@
 // The navigate profile's phase logic (nav/map_navigator.hpp) on the whole controller, in a furnished
 // room with the green rectangle and the strip, on a scripted robot (ideal odometry) whose sonar is
-// cast against the room: it drives the planned path from a known start, ignores green the map says
+// cast against the room (the nearest surface in each cone): it drives the planned path from a known start, ignores green the map says
 // cannot be the rectangle and hands over to the approach for green where it is, replans around an
 // obstacle the map does not hold, drops an estimate the sonar contradicts, and localizes globally
 // (exploring) from an unknown start.
@@ -114,8 +114,13 @@ struct NavHarness {
       const robot::SonarMount& mount = robot::pioneer1().sonars[i];
       const Point2 from{pose.x_mm + c * mount.x_mm - s * mount.y_mm,
                         pose.y_mm + s * mount.x_mm + c * mount.y_mm};
-      const double range =
-          castRay(surfaces, from, (pose.heading_deg + mount.heading_deg) * robot::kDegToRad);
+      // The nearest surface in the transducer's 30 deg cone, five rays as in the simulator.
+      double range = std::numeric_limits<double>::infinity();
+      for (const double offset_deg : {-15.0, -7.5, 0.0, 7.5, 15.0}) {
+        range = std::min(
+            range, castRay(surfaces, from,
+                           (pose.heading_deg + mount.heading_deg + offset_deg) * robot::kDegToRad));
+      }
       robot.sonar_range_mm[i] = range < 5000.0 ? range : robot::kNoEcho;
     }
     const robot::StatusUpdate update = robot.nextStatus();

@@ -1,6 +1,7 @@
 // Monte Carlo localization in a walled room with furniture: tracking from a known start while the
 // odometry drifts, global localization from nowhere, and the filter's bookkeeping. The sonar is
-// simulated here by casting each transducer's axis against the room's surfaces, with noise.
+// simulated here by casting rays over each transducer's cone against the room's surfaces (the
+// nearest wins), with noise.
 
 #include "speedy/controller/nav/monte_carlo_localizer.hpp"
 
@@ -118,8 +119,13 @@ class Drive {
       const robot::SonarMount& mount = robot::pioneer1().sonars[i];
       const Point2 at{truth_.x_mm + c * mount.x_mm - s * mount.y_mm,
                       truth_.y_mm + s * mount.x_mm + c * mount.y_mm};
-      const double range =
-          castRay(surfaces_, at, (truth_.heading_deg + mount.heading_deg) * robot::kDegToRad);
+      // The nearest surface in the transducer's 30 deg cone, five rays as in the simulator.
+      double range = std::numeric_limits<double>::infinity();
+      for (const double offset_deg : {-15.0, -7.5, 0.0, 7.5, 15.0}) {
+        range = std::min(range, castRay(surfaces_, at,
+                                        (truth_.heading_deg + mount.heading_deg + offset_deg) *
+                                            robot::kDegToRad));
+      }
       status_.sonar_range_mm[i] = range < 5000.0 ? range + noise(random_) : robot::kNoEcho;
     }
     status_.odometry = odometry_;
@@ -145,6 +151,61 @@ TEST(LikelihoodField, IsTheDistanceToTheNearestSurface) {
   EXPECT_NEAR(field.distanceMm({3400, 0}), 100.0, 50.0);
   EXPECT_NEAR(field.distanceMm({2300, 1600 - 400 - 200}), 200.0, 50.0);  // below the long desk
   EXPECT_NEAR(field.distanceMm({3600, 0}), 100.0, 50.0);  // outside the bounds, beyond the wall
+}
+
+TEST(LikelihoodField, ARayRunsToTheFirstSurface) {
+  const LikelihoodField field(furnishedRoom());
+  // East from the middle: the wall at x 3500 (the tilted box is south of the way).
+  EXPECT_NEAR(field.rayMm({0, 0}, 1.0, 0.0, 5000.0), 3500.0, 50.0);
+  // North from below the long desk: its south face at y 1200, not the wall behind it.
+  EXPECT_NEAR(field.rayMm({2300, 0}, 0.0, 1.0, 5000.0), 1200.0, 50.0);
+  // North-west at 45 deg, past the small box, to the north wall.
+  const double diagonal = std::sqrt(0.5);
+  EXPECT_NEAR(field.rayMm({0, 0}, -diagonal, diagonal, 9000.0), 2500.0 * std::sqrt(2.0), 60.0);
+  // East into the box tilted by 30 deg, whose faces are drawn as diagonal runs of cells: its
+  // west face, 250 / cos 30 deg = 289 mm before its centre (no slipping between the cells).
+  EXPECT_NEAR(field.rayMm({0, -1500}, 1.0, 0.0, 5000.0), 1200.0 - 289.0, 60.0);
+  // Nothing within reach: the reach.
+  EXPECT_EQ(field.rayMm({0, 0}, 1.0, 0.0, 1000.0), 1000.0);
+}
+
+TEST(MonteCarloLocalizer, ATightBeliefInTheWrongPlaceIsNotConverged) {
+  const world::LabMap map = furnishedRoom();
+  Drive drive(map, {0, 0, 0}, 3);
+  // Told, tightly, that it stands 1.5 m away facing north.
+  MonteCarloLocalizer wrong(map, {}, 11);
+  wrong.startAt({-1500, -1000, 90}, drive.status().odometry, 20.0, 1.0);
+  MonteCarloLocalizer right(map, {}, 11);
+  right.startAt(drive.truth(), drive.status().odometry, 20.0, 1.0);
+  for (int cycle = 0; cycle < 60; ++cycle) {
+    drive.step();
+    wrong.update(drive.status());
+    right.update(drive.status());
+  }
+  EXPECT_TRUE(right.estimate().converged);
+  EXPECT_GT(right.estimate().fit, 0.85);
+  EXPECT_LT(positionErrorMm(right.estimate().pose, drive.truth()), 150.0);
+  // Wherever the wrong belief went, it does not explain the readings and says so.
+  if (positionErrorMm(wrong.estimate().pose, drive.truth()) > 500.0) {
+    EXPECT_LT(wrong.estimate().fit, 0.6);
+    EXPECT_FALSE(wrong.estimate().converged);
+  }
+  EXPECT_GT(right.agreement(drive.status(), drive.truth()), 0.8);
+  EXPECT_LT(right.agreement(drive.status(), {-1500, -1000, 90}), 0.5);
+}
+
+TEST(MonteCarloLocalizer, AGlobalStartConvergesOnlyAfterEnoughUpdates) {
+  const world::LabMap map = furnishedRoom();
+  Drive drive(map, {-1200, 600, 130}, 5);
+  MonteCarloLocalizer localizer(map, {}, 13);
+  localizer.startGlobal(drive.status().odometry);
+  for (int cycle = 0; cycle < 900 && localizer.updates() < LocalizerParams{}.min_updates; ++cycle) {
+    drive.step();
+    localizer.update(drive.status());
+    if (localizer.updates() < LocalizerParams{}.min_updates) {
+      EXPECT_FALSE(localizer.estimate().converged) << "after " << localizer.updates();
+    }
+  }
 }
 
 TEST(MonteCarloLocalizer, TracksAKnownStartWhileTheOdometryDrifts) {

@@ -63,7 +63,7 @@ LikelihoodField::LikelihoodField(const world::LabMap& map, double cell_mm, std::
                      static_cast<int>(std::floor((point.y_mm - origin_.y_mm) / cell_mm_)));
   };
   for (const world::Segment& surface : echoingSurfaces(map)) {
-    cv::line(free_cells, cell_of(surface.a), cell_of(surface.b), cv::Scalar(0), 1, cv::LINE_8);
+    cv::line(free_cells, cell_of(surface.a), cell_of(surface.b), cv::Scalar(0), 1, cv::LINE_4);
   }
   cv::Mat distance_cells;
   cv::distanceTransform(free_cells, distance_cells, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
@@ -86,6 +86,22 @@ double LikelihoodField::distanceMm(world::Point2 point) const {
   const double outside_y_mm = std::max({0.0, origin_.y_mm - point.y_mm, point.y_mm - end_.y_mm});
   return distance_mm_[static_cast<std::size_t>(row) * columns_ + column] +
          std::hypot(outside_x_mm, outside_y_mm);
+}
+
+double LikelihoodField::rayMm(world::Point2 origin, double dx, double dy, double reach_mm) const {
+  const double min_step_mm = 0.4 * cell_mm_;
+  double along_mm = 0.0;
+  while (along_mm < reach_mm) {
+    const double distance_mm =
+        distanceMm({origin.x_mm + dx * along_mm, origin.y_mm + dy * along_mm});
+    // Only a surface cell itself is nearer than half a cell.
+    if (distance_mm < 0.5 * cell_mm_) return along_mm;
+    // The grid's distance is a cell centre's, to a surface cell's centre: less the point's and the
+    // surface's offsets from their centres (under 0.71 cells each) the way is clear; a step of
+    // 1.2 cells less ends at most 0.22 cells inside a surface cell.
+    along_mm += std::max(distance_mm - 1.2 * cell_mm_, min_step_mm);
+  }
+  return reach_mm;
 }
 
 }  // namespace speedy::controller::nav

@@ -139,25 +139,6 @@ bool MapNavigator::greenImplausible(const Observation& green) const {
          params_.green_plausible_mm + params_.green_plausible_per_range * range_mm;
 }
 
-std::optional<double> MapNavigator::unexplainedShare(const robot::RobotStatus& status) const {
-  const double c = std::cos(map_pose_.heading_deg * robot::kDegToRad);
-  const double s = std::sin(map_pose_.heading_deg * robot::kDegToRad);
-  int usable = 0, unexplained = 0;
-  for (std::size_t i = 0; i < robot::kSonarCount; ++i) {
-    const double range_mm = status.sonar_range_mm[i];
-    if (!std::isfinite(range_mm) || range_mm > params_.localizer.max_usable_range_mm) continue;
-    const robot::SonarMount& mount = robot_.sonars[i];
-    const double beam_rad = (map_pose_.heading_deg + mount.heading_deg) * robot::kDegToRad;
-    const world::Point2 echo{
-        map_pose_.x_mm + c * mount.x_mm - s * mount.y_mm + range_mm * std::cos(beam_rad),
-        map_pose_.y_mm + s * mount.x_mm + c * mount.y_mm + range_mm * std::sin(beam_rad)};
-    ++usable;
-    if (field_.distanceMm(echo) > params_.unexplained_echo_mm) ++unexplained;
-  }
-  if (usable == 0) return std::nullopt;
-  return static_cast<double>(unexplained) / usable;
-}
-
 void MapNavigator::beforeResolve(const CycleContext& context) {
   const robot::RobotStatus& status = context.status;
   const double now_s = context.nowS();
@@ -203,9 +184,9 @@ void MapNavigator::beforeResolve(const CycleContext& context) {
     settled_since_s_.reset();
     if (!unconverged_since_s_) unconverged_since_s_ = now_s;
   }
-  if (updated && estimate_.converged) {
-    const std::optional<double> share = unexplainedShare(status);
-    if (share) contradicted_run_ = *share > params_.contradicted_share ? contradicted_run_ + 1 : 0;
+  if (updated) {
+    contradicted_run_ =
+        estimate_.tight && estimate_.fit < params_.contradicted_fit ? contradicted_run_ + 1 : 0;
     if (contradicted_run_ >= params_.contradicted_updates) dropLocalization(status);
   }
   follow_.setPose(map_pose_);

@@ -33,6 +33,23 @@ MonteCarloLocalizer::MonteCarloLocalizer(const world::LabMap& map, LocalizerPara
   if (params_.min_particles == 0 || params_.max_particles < params_.min_particles) {
     throw std::invalid_argument("localizer: need 0 < min_particles <= max_particles");
   }
+  if (params_.cone_rays < 1 || !(params_.cone_deg >= 0.0) || !(params_.hit_sigma_mm > 0.0) ||
+      !(params_.max_usable_range_mm > 0.0) || !(params_.likelihood_exponent > 0.0)) {
+    throw std::invalid_argument(
+        "localizer: need cone_rays >= 1, cone_deg >= 0 and positive hit_sigma_mm, "
+        "max_usable_range_mm and likelihood_exponent");
+  }
+  // Each transducer's rays, evenly from one edge of its cone to the other (robot frame).
+  for (std::size_t i = 0; i < robot::kSonarCount; ++i) {
+    for (int ray = 0; ray < params_.cone_rays; ++ray) {
+      const double offset_deg =
+          params_.cone_rays == 1
+              ? 0.0
+              : params_.cone_deg * (static_cast<double>(ray) / (params_.cone_rays - 1) - 0.5);
+      const double angle_rad = (robot_.sonars[i].heading_deg + offset_deg) * robot::kDegToRad;
+      cone_rays_[i].emplace_back(std::cos(angle_rad), std::sin(angle_rad));
+    }
+  }
 }
 
 bool MonteCarloLocalizer::onFloor(const Eigen::Vector3d& pose) const {
@@ -55,6 +72,9 @@ void MonteCarloLocalizer::startGlobal(const robot::Pose2D& odometry) {
   particles_.clear();
   while (particles_.size() < params_.max_particles) particles_.push_back({randomFloorPose(), 1.0});
   likelihood_slow_ = likelihood_fast_ = 0.0;
+  updates_since_start_ = 0;
+  required_updates_ = params_.min_updates;
+  fit_ = 0.0;
   last_odometry_ = odometry;
   started_ = true;
 }
@@ -71,6 +91,9 @@ void MonteCarloLocalizer::startAt(const robot::Pose2D& pose, const robot::Pose2D
          1.0});
   }
   likelihood_slow_ = likelihood_fast_ = 0.0;
+  updates_since_start_ = 0;
+  required_updates_ = 0;
+  fit_ = 1.0;
   last_odometry_ = odometry;
   started_ = true;
 }
@@ -98,6 +121,11 @@ bool MonteCarloLocalizer::update(const robot::RobotStatus& status) {
       likelihood_slow_ > 0.0 ? std::max(0.0, 1.0 - likelihood_fast_ / likelihood_slow_) : 0.0;
   resample(injected_share_);
   ++updates_;
+  // From a global start the first update's agreement sets the fit: there is nothing before it.
+  const double agreeing = agreement(status, spread().pose);
+  const bool first_global = updates_since_start_ == 0 && required_updates_ > 0;
+  fit_ = first_global ? agreeing : fit_ + params_.fit_rate * (agreeing - fit_);
+  ++updates_since_start_;
   return true;
 }
 
@@ -134,40 +162,79 @@ void MonteCarloLocalizer::predict(const robot::Pose2D& from, const robot::Pose2D
   }
 }
 
+double MonteCarloLocalizer::expectedRangeMm(std::size_t i, const Eigen::Vector3d& pose,
+                                            double reach_mm, bool any) const {
+  const double c = std::cos(pose.z()), s = std::sin(pose.z());
+  const robot::SonarMount& mount = robot_.sonars[i];
+  const world::Point2 origin{pose.x() + c * mount.x_mm - s * mount.y_mm,
+                             pose.y() + s * mount.x_mm + c * mount.y_mm};
+  double nearest_mm = reach_mm;
+  for (const Eigen::Vector2d& ray : cone_rays_[i]) {
+    const double dx = c * ray.x() - s * ray.y(), dy = s * ray.x() + c * ray.y();
+    nearest_mm = std::min(nearest_mm, field_.rayMm(origin, dx, dy, nearest_mm));
+    if (any && nearest_mm < reach_mm) break;
+  }
+  return nearest_mm;
+}
+
+double MonteCarloLocalizer::agreement(const robot::RobotStatus& status,
+                                      const robot::Pose2D& pose) const {
+  const Eigen::Vector3d at(pose.x_mm, pose.y_mm, pose.heading_deg * robot::kDegToRad);
+  const double range_mm_max = params_.max_usable_range_mm;
+  int agreeing = 0;
+  for (std::size_t i = 0; i < robot::kSonarCount; ++i) {
+    const double range_mm = status.sonar_range_mm[i];
+    const bool echo = std::isfinite(range_mm) && range_mm < range_mm_max;
+    const double expected_mm = expectedRangeMm(
+        i, at, echo ? std::min(range_mm_max, range_mm + params_.agree_mm + 1.0) : range_mm_max,
+        !echo);
+    const bool agrees =
+        echo ? std::abs(range_mm - expected_mm) <= params_.agree_mm : expected_mm >= range_mm_max;
+    if (agrees) ++agreeing;
+  }
+  return static_cast<double>(agreeing) / static_cast<double>(robot::kSonarCount);
+}
+
 double MonteCarloLocalizer::weigh(const robot::RobotStatus& status) {
-  // Both parts as densities per mm of range, so that their weights mean what they say.
-  const double uniform = params_.random_weight / params_.max_usable_range_mm;
+  // Every outcome as a probability: a finite reading's density over a bin of hit_sigma_mm.
+  const double range_mm_max = params_.max_usable_range_mm;
+  const double bin_mm = params_.hit_sigma_mm;
+  const double unexplained = params_.random_weight * bin_mm / range_mm_max;
   const double hit_peak =
-      params_.hit_weight / (std::sqrt(2.0 * std::numbers::pi) * params_.hit_sigma_mm);
+      params_.hit_weight * bin_mm / (std::sqrt(2.0 * std::numbers::pi) * params_.hit_sigma_mm);
   const double two_sigma2 = 2.0 * params_.hit_sigma_mm * params_.hit_sigma_mm;
+  const double clear = 1.0 - params_.random_weight;
+  // A reading this much beyond every ray's surface scores as unexplained whatever the rest.
+  const double beyond_mm = 4.0 * params_.hit_sigma_mm;
   std::vector<double> log_weights(particles_.size());
   double best = -std::numeric_limits<double>::infinity();
-  int heard = 0;
-  for (const double range_mm : status.sonar_range_mm) {
-    if (std::isfinite(range_mm) && range_mm <= params_.max_usable_range_mm) ++heard;
-  }
   for (std::size_t k = 0; k < particles_.size(); ++k) {
     const Eigen::Vector3d& pose = particles_[k].pose;
     if (!onFloor(pose)) {
       log_weights[k] = -std::numeric_limits<double>::infinity();
       continue;
     }
-    const double c = std::cos(pose.z()), s = std::sin(pose.z());
-    double log_weight = std::log(particles_[k].weight);
+    double log_likelihood = 0.0;
     for (std::size_t i = 0; i < robot::kSonarCount; ++i) {
       const double range_mm = status.sonar_range_mm[i];
-      if (!std::isfinite(range_mm) || range_mm > params_.max_usable_range_mm) continue;
-      const robot::SonarMount& mount = robot_.sonars[i];
-      const double beam = pose.z() + mount.heading_deg * robot::kDegToRad;
-      const world::Point2 echo{
-          pose.x() + c * mount.x_mm - s * mount.y_mm + range_mm * std::cos(beam),
-          pose.y() + s * mount.x_mm + c * mount.y_mm + range_mm * std::sin(beam)};
-      const double distance_mm = field_.distanceMm(echo);
-      log_weight +=
-          std::log(hit_peak * std::exp(-distance_mm * distance_mm / two_sigma2) + uniform);
+      const bool echo = std::isfinite(range_mm) && range_mm < range_mm_max;
+      // The nearest surface in the cone, looked for only as far as it matters; with no echo, any
+      // surface in range makes it a miss.
+      const double reach_mm = echo ? std::min(range_mm_max, range_mm + beyond_mm) : range_mm_max;
+      const double expected_mm = expectedRangeMm(i, pose, reach_mm, !echo);
+      double probability = 0.0;
+      if (!echo) {
+        probability = expected_mm < reach_mm ? params_.miss_probability : clear;
+      } else if (expected_mm < reach_mm) {
+        const double error_mm = range_mm - expected_mm;
+        probability = hit_peak * std::exp(-error_mm * error_mm / two_sigma2) + unexplained;
+      } else {
+        probability = unexplained;
+      }
+      log_likelihood += std::log(probability);
     }
-    log_weights[k] = log_weight;
-    best = std::max(best, log_weight);
+    log_weights[k] = std::log(particles_[k].weight) + params_.likelihood_exponent * log_likelihood;
+    best = std::max(best, log_weights[k]);
   }
   if (!std::isfinite(best)) {
     // Every particle left the floor: keep them, equally weighted, and let resampling go on.
@@ -179,10 +246,10 @@ double MonteCarloLocalizer::weigh(const robot::RobotStatus& status) {
     particles_[k].weight = std::exp(log_weights[k] - best);
     sum += particles_[k].weight;
   }
-  if (heard == 0) return 0.0;
-  // The mean likelihood, as the geometric mean per transducer heard (so that updates hearing
-  // different numbers of echoes compare): log(mean) = best + log(sum / n), per echo.
-  return std::exp((best + std::log(sum / static_cast<double>(particles_.size()))) / heard);
+  // The mean likelihood, as the geometric mean per transducer (so that it compares across
+  // updates): log(mean) = best + log(sum / n), per reading, undoing the tempering.
+  return std::exp((best + std::log(sum / static_cast<double>(particles_.size()))) /
+                  (params_.likelihood_exponent * static_cast<double>(robot::kSonarCount)));
 }
 
 std::size_t MonteCarloLocalizer::kldParticleCount(std::size_t occupied_bins) const {
@@ -226,6 +293,14 @@ void MonteCarloLocalizer::resample(double injected_share) {
 }
 
 PoseEstimate MonteCarloLocalizer::estimate() const {
+  PoseEstimate estimate = spread();
+  estimate.fit = fit_;
+  estimate.converged = estimate.tight && fit_ >= params_.converged_min_fit &&
+                       updates_since_start_ >= required_updates_;
+  return estimate;
+}
+
+PoseEstimate MonteCarloLocalizer::spread() const {
   PoseEstimate estimate;
   if (particles_.empty()) return estimate;
   double total = 0.0, sum_c = 0.0, sum_s = 0.0;
@@ -249,8 +324,8 @@ PoseEstimate MonteCarloLocalizer::estimate() const {
       0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(covariance).eigenvalues().maxCoeff()));
   estimate.heading_std_deg =
       std::sqrt(-2.0 * std::log(std::clamp(resultant, 1e-12, 1.0))) * robot::kRadToDeg;
-  estimate.converged = estimate.position_std_mm < params_.converged_position_std_mm &&
-                       estimate.heading_std_deg < params_.converged_heading_std_deg;
+  estimate.tight = estimate.position_std_mm < params_.converged_position_std_mm &&
+                   estimate.heading_std_deg < params_.converged_heading_std_deg;
   return estimate;
 }
 

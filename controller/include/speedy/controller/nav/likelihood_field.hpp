@@ -2,7 +2,8 @@
 // The lab as the sonar hears it, for localization: the distance from any floor point to the nearest
 // surface that returns an echo (walls, the solid obstacles, the charging station's rails, end stops
 // and body), on a grid over the map's bounds, computed once from the map (OpenCV's exact Euclidean
-// distance transform). Floor tape and distractors lying flat on the floor return no echo and are not
+// distance transform; surfaces drawn 4-connected, so that no ray slips between the cells of a
+// diagonal one). Floor tape and distractors lying flat on the floor return no echo and are not
 // in it.
 
 #include <vector>
@@ -21,6 +22,11 @@ class LikelihoodField {
   // The distance (mm) from `point` to the nearest echoing surface, to within half a cell; outside
   // the map's bounds, the distance back to the bounds plus the distance there.
   double distanceMm(world::Point2 point) const;
+  // How far a ray from `origin` along the unit direction (dx, dy) runs before it meets an echoing
+  // surface, to within about half a cell; `reach_mm` when it meets none that near. Sphere tracing
+  // on the distance grid (each step as long as the way is known to be clear, at least 0.4 cells,
+  // thinner than any drawn surface).
+  double rayMm(world::Point2 origin, double dx, double dy, double reach_mm) const;
 
   double cellMm() const { return cell_mm_; }
   // The map's bounds.

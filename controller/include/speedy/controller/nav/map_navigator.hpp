@@ -17,9 +17,10 @@
 //             estimate is not trusted: localization starts afresh.
 //   handed over  The approach, alignment and strip following of the improved profile run; when
 //             they fail back into the search, navigation resumes from the current estimate.
-// A converged estimate that the sonar keeps contradicting (most usable echoes far from any mapped
-// surface for contradicted_updates updates running) is dropped: the localizer starts a global
-// localization and the search explores again. An estimate whose spread grows again for
+// A tight estimate that the sonar keeps contradicting (its fit, the share of readings the map
+// explains from it, below contradicted_fit for contradicted_updates updates running; see
+// LocalizerParams) is dropped: the localizer starts a global localization and the search explores
+// again. An estimate whose spread grows again for
 // lost_convergence_s while following is given up the same way, without the restart.
 // Nothing here depends on a particular room: the staging pose is derived from the map's green
 // rectangle, yellow strip and station, the free floor from its walls and obstacles; paths keep the
@@ -59,11 +60,9 @@ struct NavigatorParams {
   int max_replans = 8;
   double blocking_obstacle_radius_mm = 150.0;
   double explore_after_failure_s = 20.0;
-  // Contradiction: an echo is unexplained when its end point lies farther than this from every
-  // mapped surface.
-  double unexplained_echo_mm = 400.0;
-  double contradicted_share = 0.5;
-  int contradicted_updates = 20;
+  // Contradiction: a tight estimate whose fit (PoseEstimate::fit) stays below this.
+  double contradicted_fit = 0.6;
+  int contradicted_updates = 10;
   double lost_convergence_s = 5.0;
   // No progress: following (not yet turning at the goal), the odometry has stayed within
   // no_progress_mm for no_progress_s, whatever the stall flags say (a body wedged where the
@@ -136,9 +135,6 @@ class MapNavigator {
   void noProgress(const robot::RobotStatus& status);
   void dropLocalization(const robot::RobotStatus& status);
   void handOverToApproach();
-  // Share of this status's usable echoes that no mapped surface explains, from map_pose_; empty
-  // when none is usable.
-  std::optional<double> unexplainedShare(const robot::RobotStatus& status) const;
 
   const world::LabMap& map_;
   DockingBoard& board_;

@@ -3,18 +3,20 @@
 // Pioneer lab would have run ARIA's sonar localization: a particle filter whose
 //   - motion model samples the odometry's increment as a rotation, a translation and a rotation,
 //     each with noise growing with the motion (Thrun, Burgard, Fox, Probabilistic Robotics, 5.4);
-//   - sensor model is the likelihood field (6.4): each echo's end point, pushed through the
-//     particle's pose and the transducer's mount, scores by its distance to the nearest surface,
-//     a Gaussian hit plus a uniform share for echoes the map cannot explain (people, crosstalk);
+//   - sensor model is the beam model (6.3) over each transducer's cone, cast on the map's distance
+//     grid (LikelihoodField::rayMm), tempered (LocalizerParams::likelihood_exponent);
 //   - update runs only once the odometry has moved (a robot standing still hears the same echoes
 //     again: counting them twice would make the filter sure of anything);
 //   - resampling is low-variance, and the particle count adapts (KLD sampling, 8.3.7): as many
 //     particles as the spread of the belief needs, few once it has converged.
 // When the particles stop explaining the echoes, some are drawn afresh (augmented MCL): the filter
-// recovers from a wrong convergence and from being carried off.
+// recovers from being carried off. The estimate says it has converged only when it is tight and
+// the readings agree with the map seen from it (PoseEstimate::fit), so a belief collapsed on the
+// wrong place is not passed off as known; MapNavigator drops one the sonar keeps contradicting.
 // Particles live only on the floor the robot can reach (world::ReachableFloor): a pose inside a
 // desk or outside the room's walls gets no weight.
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <random>
@@ -38,14 +40,28 @@ struct LocalizerParams {
   double rotation_per_metre_rad = 0.05;     // rad per m
   double translation_per_metre = 0.05;      // m per m
   double translation_per_rotation_mm = 20;  // mm per rad
-  // Sensor model. The sonar's beam is about 30 deg wide, so an echo's range belongs to the nearest
-  // surface anywhere in the cone, not at the axis's end point: a wide hit spread covers that.
-  double hit_sigma_mm = 150.0;
-  double hit_weight = 0.8;     // share of echoes the map explains
-  double random_weight = 0.2;  // share from unmapped things, uniform over the usable range
-  // Echoes farther than this are left out: at long range a smooth wall returns only near normal
-  // incidence and ghosts of multipath are common.
-  double max_usable_range_mm = 3000.0;
+  // Sensor model (the beam model, 6.3): each transducer's range is the nearest surface anywhere in
+  // its cone, as the sonar hears it, so the reading a particle expects is the shortest of
+  // `cone_rays` rays spread over `cone_deg`, cast on the map from the transducer. A reading near
+  // it scores by a Gaussian hit, plus a uniform share for echoes the map cannot explain (people,
+  // crosstalk, unmapped boxes); no echo where the map has a surface within range is a miss, of
+  // probability `miss_probability` (drop-outs, mirror-like incidence); no echo where the map has
+  // none is what the map says. Echoes are thus evidence where they end and where they do not: a
+  // reading that passes through a mapped wall, or silence facing a near one, counts against the
+  // pose (the likelihood field heard only where echoes ended, and let wrong poses pass).
+  double cone_deg = 30.0;
+  int cone_rays = 5;
+  double hit_sigma_mm = 100.0;
+  double hit_weight = 0.75;     // share of echoes the map explains
+  double random_weight = 0.25;  // share from unmapped things, uniform over the usable range
+  double miss_probability = 0.1;
+  // Readings at or beyond this range count as no echo within it: at long range a smooth wall
+  // returns only near normal incidence and ghosts of multipath are common.
+  double max_usable_range_mm = 5000.0;
+  // The seven echoes of one update, and those of the next 50 mm on, are far from independent
+  // (the same walls, a shared pose error): each update's log-likelihood is scaled by this, so
+  // that the belief does not collapse on the first place that fits (tempered likelihood).
+  double likelihood_exponent = 0.3;
   // The filter updates once the odometry has moved this far or turned this much.
   double update_after_mm = 50.0;
   double update_after_deg = 5.0;
@@ -63,9 +79,20 @@ struct LocalizerParams {
   // afresh over the reachable floor. The rates are per update.
   double recovery_slow_rate = 0.001;
   double recovery_fast_rate = 0.1;
-  // The estimate counts as converged when its position and heading spreads are below these.
+  // The estimate is tight when its position and heading spreads are below these.
   double converged_position_std_mm = 150.0;
   double converged_heading_std_deg = 8.0;
+  // Honesty: a tight belief is only as good as the place it sits on. At each update the readings
+  // are compared with what the map has from the estimate (the beam model's expected range, the
+  // nearest surface in the cone): a reading agrees when it is within agree_mm of it, or when
+  // there is no echo and the map has no surface in range. The fit is that share, averaged over
+  // updates at fit_rate. The estimate counts as converged only when tight, with a fit of at least
+  // converged_min_fit, and after min_updates updates since the start (a few readings fit many
+  // places).
+  double agree_mm = 250.0;
+  double fit_rate = 0.2;
+  double converged_min_fit = 0.75;
+  std::size_t min_updates = 10;
 };
 
 struct Particle {
@@ -77,7 +104,11 @@ struct PoseEstimate {
   robot::Pose2D pose;            // the particles' weighted mean (heading: circular mean)
   double position_std_mm = 0.0;  // sqrt of the position covariance's larger eigenvalue
   double heading_std_deg = 0.0;  // circular standard deviation
-  bool converged = false;
+  bool tight = false;            // both spreads below the thresholds
+  // Share of the readings the map explains from the estimate, averaged over the last updates
+  // (LocalizerParams::fit_rate); 0 before the first update.
+  double fit = 0.0;
+  bool converged = false;  // tight, fitting, and after enough updates
 };
 
 class MonteCarloLocalizer {
@@ -88,7 +119,8 @@ class MonteCarloLocalizer {
 
   // Global localization: max_particles poses drawn uniformly over the reachable floor, any heading.
   void startGlobal(const robot::Pose2D& odometry);
-  // Tracking from a known start: particles around `pose` with the given spreads.
+  // Tracking from a known start: particles around `pose` with the given spreads. The pose is
+  // trusted from the start (a fit of 1, no updates needed) until the readings say otherwise.
   void startAt(const robot::Pose2D& pose, const robot::Pose2D& odometry, double spread_mm,
                double spread_deg);
 
@@ -99,12 +131,21 @@ class MonteCarloLocalizer {
   PoseEstimate estimate() const;
   const std::vector<Particle>& particles() const { return particles_; }
   std::size_t updates() const { return updates_; }
+  // The share of `status`'s readings that agree with the map seen from `pose` (the fit's term).
+  double agreement(const robot::RobotStatus& status, const robot::Pose2D& pose) const;
   // Particles drawn afresh at the last update, a share of all (recovery).
   double lastInjectedShare() const { return injected_share_; }
 
  private:
   void predict(const robot::Pose2D& from, const robot::Pose2D& to);
-  // Returns the particles' mean likelihood of the echoes (per transducer heard, geometric mean).
+  // The nearest surface in transducer i's cone from a robot at (x, y, heading), searched only
+  // up to `reach_mm` (returned when there is none nearer); with `any`, the first ray to meet a
+  // surface within reach ends the search.
+  double expectedRangeMm(std::size_t i, const Eigen::Vector3d& pose, double reach_mm,
+                         bool any) const;
+  // The mean's pose, spreads and tightness of the particles (the fit left out).
+  PoseEstimate spread() const;
+  // Returns the particles' mean likelihood of the readings (per transducer, geometric mean).
   double weigh(const robot::RobotStatus& status);
   void resample(double injected_share);
   Eigen::Vector3d randomFloorPose();
@@ -115,12 +156,16 @@ class MonteCarloLocalizer {
   robot::Pioneer1Params robot_;
   world::Point2 min_pos_, max_pos_;
   LikelihoodField field_;
+  std::array<std::vector<Eigen::Vector2d>, robot::kSonarCount> cone_rays_;  // unit, robot frame
   world::ReachableFloor floor_;
   std::mt19937_64 random_;
   std::vector<Particle> particles_;
   robot::Pose2D last_odometry_;
   bool started_ = false;
   std::size_t updates_ = 0;
+  std::size_t updates_since_start_ = 0;
+  std::size_t required_updates_ = 0;  // before converging: min_updates from a global start
+  double fit_ = 0.0;
   double likelihood_slow_ = 0.0, likelihood_fast_ = 0.0;
   double injected_share_ = 0.0;
 };

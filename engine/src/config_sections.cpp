@@ -98,6 +98,10 @@ const ConfigKey<Detector> kDetectorKeys[] = {
     {"green_edge_uncertainty_px", &Detector::green_edge_uncertainty_px, {0, 20}, "px",
      "How far the green mask's outline may lie from the object's true edge (blur, the "
      "half-resolution mask): a blob's edge directions are judged within it."},
+    {"green_min_judged_side_px", &Detector::green_min_judged_side_px, {0, 240}, "px",
+     "A blob side shorter than this in the image is not judged for direction (the standing-face "
+     "test): corner rounding, a torn tape corner and lens distortion bend it more than a face's "
+     "spread."},
     {"green_hue_saturation_level", &Detector::green_hue_saturation_level, {0, 256}, "8-bit level",
      "The hue test is skipped when the blob's green reaches this level (256: never)."},
     {"yellow_min_width_px", &Detector::yellow_min_width_px, {1, 320}, "px",

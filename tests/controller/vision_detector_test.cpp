@@ -226,6 +226,59 @@ TEST(LandmarkDetector, TheFootOfABoxOfTheTapesColourAtTheTopBorderIsNotTheTape) 
   }
 }
 
+TEST(LandmarkDetector, TheStripIsNotPartOfABlueGreenRectangle) {
+  // A teal rectangle (0x00a651, the detector told so) with the yellow strip leaving its centre
+  // sideways, the strip's colour turned towards green as a magenta floor balanced to grey turns it
+  // (rendered teal_tape.map frames on pink tiles): a yellow that passes the yellow strip's tests
+  // and also the teal tape's green tests. The strip is strip: the rectangle is found where it
+  // is, not a 42 x 18 cm rectangle with a 40 cm tail, larger on the floor than the tape.
+  SyntheticScene scene;
+  scene.green = FloorRect{};
+  scene.green_bgr = cv::Scalar(0x51, 0xa6, 0x00);
+  scene.yellow = FloorRect{scene.green->centre_forward_cm, scene.green->centre_left_cm + 30.0, 90.0,
+                           60.0, 5.0};
+  scene.yellow_bgr = cv::Scalar(40, 200, 150);
+  scene.lighting.noise_sigma = 2.0;
+  const SyntheticFrame frame = renderSyntheticScene(scene);
+  DetectorParams params;
+  params.green_tape_color = {0x00, 0xa6, 0x51};
+  LandmarkDetector detector(params);
+  // The premise: the strip's colour passes both tapes' tests.
+  const cv::Vec3d strip(40, 200, 150);
+  ASSERT_LE(std::max(strip[0], strip[2]), detector.gates().green_max_other_to_green * strip[1]);
+  ASSERT_GE(strip[2], detector.gates().yellow_min_red_to_green * strip[1]);
+  const LandmarkDetection found = detector.detect(frame.image_bgr, 0.0);
+  ASSERT_TRUE(found.green.seen());
+  EXPECT_LE(greenError(found.green, frame.green_truth), 3.0)
+      << found.green.x << "," << found.green.y << " truth " << frame.green_truth.x << ","
+      << frame.green_truth.y;
+}
+
+TEST(LandmarkDetector, SidesShorterThanTheJudgedLengthAreNotJudged) {
+  // The face-on box of TheFootOfABoxOfTheTapesColourAtTheTopBorderIsNotTheTape, its foot 13 to 17
+  // rows below the top border: told that sides shorter than the whole image are not to be
+  // judged, the detector no longer calls it a standing face (and takes it for the tape's far
+  // part); with the default length it does.
+  SyntheticScene scene;
+  scene.lighting.noise_sigma = 3.0;
+  SyntheticFrame frame = renderSyntheticScene(scene);
+  paintStandingBox(frame.image_bgr,
+                   {{1150.0, -200.0}, {1150.0, 200.0}, {1450.0, 200.0}, {1450.0, -200.0}}, 300.0,
+                   kSyntheticGreenBgr);
+  const auto judgedStanding = [&](double min_side_px) {
+    DetectorParams params;
+    params.green_min_judged_side_px = min_side_px;
+    LandmarkDetector detector(params);
+    detector.detect(frame.image_bgr, 0.0);
+    for (const BlobReport& blob : detector.lastBlobs()) {
+      if (std::string(blob.verdict) == "sides spread away like a standing face's") return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(judgedStanding(DetectorParams{}.green_min_judged_side_px));
+  EXPECT_FALSE(judgedStanding(240.0));
+}
+
 TEST(LandmarkDetector, AWholeFloorPatchOfTheMapIsNotTheTape) {
   // A 200 x 200 mm sticker of the tape's own colour lying alone in view (maps/cluttered.map's
   // "Green sticker"): big enough for a partly hidden rectangle, but the map says a sticker of just

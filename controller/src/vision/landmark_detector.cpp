@@ -403,6 +403,11 @@ Observation LandmarkDetector::findGreen(double taken_at_s) {
   // fragments small enough to pass for a partial landmark.
   cv::GaussianBlur(half_bgr_, half_smooth_, cv::Size(3, 3), 0);
   colourMask(half_smooth_, tests, margin, green_forms_, green_average_, green_raw_mask_);
+  // The strip joins the rectangle: a pixel that also passes the yellow tests is strip. (Under a
+  // white balance that lifts green -- a magenta floor balanced to grey -- the yellow strip can pass
+  // the tests of a blue-green tape and would widen the rectangle's footprint.)
+  colourMask(half_smooth_, yellowTests(), margin, green_forms_, green_average_, strip_mask_);
+  green_raw_mask_.setTo(0, strip_mask_);
   cv::morphologyEx(green_raw_mask_, green_mask_, cv::MORPH_OPEN, open_kernel_);
 
   std::vector<std::vector<cv::Point>> contours;
@@ -688,13 +693,10 @@ bool LandmarkDetector::standsUp(const std::vector<cv::Point>& contour) {
     return s;
   };
   const Side left_side = side(left, left_below), right_side = side(right, right_below);
-  // A side shorter in the image than six edge uncertainties has no direction worth judging:
-  // blur rounds a corner over about one, and a bump of the outline there makes a corner of its
-  // own. (At four, rendered tape cut by the border was taken for standing faces.)
-  const double shortest_px = 6.0 * params_.green_edge_uncertainty_px;
+  // A side too short to judge (DetectorParams::green_min_judged_side_px) says nothing.
   for (const Side* s : {&left_side, &right_side}) {
     const cv::Point2d run_px = s->bottom_px - s->top_px;
-    if (std::hypot(run_px.x, run_px.y) < shortest_px) return false;
+    if (std::hypot(run_px.x, run_px.y) < params_.green_min_judged_side_px) return false;
   }
   // Along the top edge (left to right) and across it towards the camera.
   cv::Point2d along = right_side.top_mm - left_side.top_mm;
@@ -742,16 +744,19 @@ bool LandmarkDetector::touchesGreenAbove(const cv::Rect& full_box) const {
   return !inside.empty() && cv::countNonZero(green_mask_(inside)) > 0;
 }
 
-Observation LandmarkDetector::findYellow(const cv::Mat& image_bgr, double taken_at_s) {
+cv::Matx34d LandmarkDetector::yellowTests() const {
   // Three tests on (b, g, r, 1) with the gains folded in, each to be passed by the margin:
   //   p (r' + g') / 2 - b' , g' - a r' , r' - c g'.
   const double p = gates_.yellow_max_blue_to_red_green;
   const double a = gates_.yellow_min_green_to_red;
   const double c = gates_.yellow_min_red_to_green;
   const double gb = gains_bgr_[0], gg = gains_bgr_[1], gr = gains_bgr_[2];
+  return {-gb, p * gg / 2.0, p * gr / 2.0, 0.0, 0.0, gg, -a * gr, 0.0, 0.0, -c * gg, gr, 0.0};
+}
+
+Observation LandmarkDetector::findYellow(const cv::Mat& image_bgr, double taken_at_s) {
+  const cv::Matx34d tests = yellowTests();
   const double margin = params_.colour_margin_levels;
-  const cv::Matx34d tests(-gb, p * gg / 2.0, p * gr / 2.0, 0.0, 0.0, gg, -a * gr, 0.0, 0.0, -c * gg,
-                          gr, 0.0);
 
   // The band at full resolution, for the midpoint.
   const int band_top = kFullHeightPx - kBottomBandRows;

@@ -13,8 +13,9 @@
 //      (the floor, not the tape), so a colour-temperature shift or a tinted lamp is undone before
 //      any colour test.
 //   3. Each pixel is classified by homogeneous linear tests on the white-balanced channels (for
-//      green: red and blue both below a fraction of green), derived from the tape colours the map
-//      gives and tolerances the configuration sets (colourGates). A test of that form does not change when
+//      green: red and blue both below a fraction of green; a pixel that also passes the yellow
+//      tests is strip, not green), derived from the tape colours the map gives and tolerances the
+//      configuration sets (colourGates). A test of that form does not change when
 //      the whole pixel is scaled, so the classification survives brightness changes; a margin in
 //      8-bit levels keeps sensor noise on the grey floor out. The white balance is folded into the
 //      coefficients of one cv::transform, whose saturating output a second transform and a
@@ -160,10 +161,19 @@ struct DetectorParams {
   // How far (full-resolution pixels) the green mask's outline may lie from the object's true edge:
   // a pixel of blur and the half-resolution mask's own pixel (two full-resolution ones). Used where
   // a blob's edge directions are judged (the standing-face test, LandmarkDetector::standsUp): an
-  // edge's direction on the floor is known only to within this at each of its ends, and an edge
-  // shorter than six times this in the image is not judged at all (blur rounds a corner over
-  // about this much, and a bump of the outline there makes a corner of its own).
+  // edge's direction on the floor is known only to within this at each of its ends.
   double green_edge_uncertainty_px = 2.0;
+  // The shortest side (full-resolution pixels in the image) whose direction the standing-face test
+  // judges at all. Over a shorter side what bends the outline besides the edge uncertainty above
+  // outweighs a standing face's spread: blur rounds the corner below over about one edge
+  // uncertainty, a bump of the outline there makes a corner of its own, a torn tape corner cuts
+  // the side off at a slant, and the lens's barrel distortion, which the camera model may not
+  // know, bends straight edges near the image's top corners. Not derived from those: at 8 px, tape
+  // cut by the top border in randomized frames (lens k1 down to -0.3, torn corners up to 70 mm)
+  // was taken for standing faces, and 12 px keeps a margin over that; a lab with a calibrated
+  // lens and unworn tape may lower it. Shorter sides leave the blob to the other tests: a box's
+  // foot that close to the border still passes for the tape.
+  double green_min_judged_side_px = 12.0;
 
   // --- Yellow in the bottom band (full-resolution pixels) ---
   int yellow_min_width_px = 4;
@@ -247,6 +257,8 @@ class LandmarkDetector : public Detector {
   void estimateWhiteBalance();
   Observation findGreen(double taken_at_s);
   Observation findYellow(const cv::Mat& image_bgr, double taken_at_s);
+  // The yellow pixel tests (ColourGates) on (b, g, r, 1) with the white balance folded in.
+  cv::Matx34d yellowTests() const;
   // The floor footprint of a contour given in pixels of an image scaled by 1/`scale` from full
   // resolution, its top-left at full-resolution row `row_offset`.
   // Seen through `camera`: one of params_.camera, smallest_camera_, largest_camera_.
@@ -282,7 +294,7 @@ class LandmarkDetector : public Detector {
   double mean_level_ = 0.0;
   // Buffers reused across frames.
   cv::Mat half_bgr_, half_smooth_, thumb_bgr_, thumb_balanced_, thumb_hsv_, thumb_neutral_;
-  cv::Mat green_forms_, green_average_, green_raw_mask_, green_mask_, blob_scratch_;
+  cv::Mat green_forms_, green_average_, green_raw_mask_, strip_mask_, green_mask_, blob_scratch_;
   cv::Mat yellow_forms_, yellow_average_, yellow_raw_mask_, yellow_mask_;
   cv::Mat context_forms_, context_average_, context_raw_mask_, context_mask_;
   cv::Mat open_kernel_;

@@ -50,7 +50,9 @@ class ObservedBackend : public TrialBackend {
   TruthFn truth() override { return inner_.truth(); }
   const world::DockStation* dock() const override { return inner_.dock(); }
   bool interrupted() const override;
-  void endSession() override { inner_.endSession(); }
+  void endSession(bool controller_declared_docked) override {
+    inner_.endSession(controller_declared_docked);
+  }
 
   // The last status the base returned (the default before the first).
   robot::RobotStatus lastStatus() const;

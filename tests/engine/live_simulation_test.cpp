@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <sstream>
@@ -16,6 +17,7 @@
 #include <gtest/gtest.h>
 
 #include "speedy/engine/replay.hpp"
+#include "speedy/robot/pioneer1.hpp"
 #include "speedy/world/map_loader.hpp"
 #include "support/http_client.hpp"
 #include "support/test_files.hpp"
@@ -119,9 +121,14 @@ TEST_F(LiveSimulationTest, RestartAndDropStartTheNextTrialWhereTheySay) {
   EXPECT_EQ(start_pose["y"], 1500.0);
   EXPECT_EQ(start_pose["h"], 45.0);
   ASSERT_TRUE(waitFor([&] { return latest("cycle").value("trial", 0) == 3; }));
-  const nlohmann::json truth = latest("cycle")["true"];
-  EXPECT_NEAR(truth["x"].get<double>(), 6300.0, 300.0);
-  EXPECT_NEAR(truth["y"].get<double>(), 1500.0, 300.0);
+  // Unpaced, the trial may have run a while before this look: the robot is no farther from the
+  // drop than its top speed takes it in the cycle's time.
+  const nlohmann::json cycle = latest("cycle");
+  const double reach_mm = 50.0 + robot::pioneer1().max_vel_mm_s * cycle.value("t", 0.0);
+  EXPECT_LE(std::hypot(cycle["true"]["x"].get<double>() - 6300.0,
+                       cycle["true"]["y"].get<double>() - 1500.0),
+            reach_mm)
+      << cycle.dump();
 
   EXPECT_EQ(control("lighting", {{"mode", "random"}}).status, 200);
   ASSERT_TRUE(waitFor([&] { return latest("trial").value("trial", 0) == 4; }));

@@ -13,18 +13,12 @@
 
 #include "cli_util.hpp"
 #include "command_registry.hpp"
-#include "speedy/controller/vision/camera_vision.hpp"
 #include "speedy/engine/config.hpp"
-#include "speedy/engine/emulated_camera.hpp"
-#include "speedy/engine/emulated_pioneer.hpp"
+#include "speedy/engine/emulator_session.hpp"
 #include "speedy/hw/pioneer_server.hpp"
 #include "speedy/hw/pseudo_terminal.hpp"
 #include "speedy/hw/shutdown_signal.hpp"
-#include "speedy/hw/tcp_stream.hpp"
-#include "speedy/hw/vision_server.hpp"
-#include "speedy/render/camera_realism.hpp"
 #include "speedy/render/lighting.hpp"
-#include "speedy/render/sim_camera.hpp"
 #include "speedy/world/map_loader.hpp"
 
 namespace speedy::cli {
@@ -64,57 +58,33 @@ int runEmulate(const EmulateOptions& options) {
 
   const engine::TrialRealism realism =
       engine::drawTrialRealism(realismPlan(options.realism), effective.realism, options.seed);
-  engine::EmulatedPioneer robot(map, start, options.seed,
-                                engine::simConfig(effective, map, realism));
-  hw::PioneerServerConfig config;
-  config.params = effective.robot;
-  config.speed_factor = options.speed;
-  config.max_sessions = options.max_clients;
+  engine::EmulatorSessionConfig config;
+  config.start = start;
+  config.seed = options.seed;
+  config.lighting = lighting;
+  config.realism = realism;
+  config.config = effective;
+  config.detector = controller::vision::parseDetectorKind(options.detector);
+  config.speed = options.speed;
+  config.bind_address = options.bind_address;
+  if (!options.no_tcp) config.robot_port = options.port;
+  if (options.vision_port > 0) config.vision_port = options.vision_port;
+  config.max_clients = options.max_clients;
   if (!options.quiet) {
-    config.log = [](const std::string& line) { spdlog::info("emulate: {}", line); };
+    config.robot_log = [](const std::string& line) { spdlog::info("emulate: {}", line); };
+    config.vision_log = [](const std::string& line) { spdlog::info("emulate: vision: {}", line); };
   }
-  hw::PioneerServer server(robot, config);
-
-  std::vector<std::string> serving;
-  if (!options.no_tcp) {
-    auto listener = std::make_unique<hw::TcpListener>(options.bind_address, options.port);
-    serving.push_back(listener->describe());
-    server.addListener(std::move(listener));
-  }
+  engine::EmulatorSession session(map, config);
   if (!options.pty_link.empty()) {
     auto pty = hw::PseudoTerminal::open(options.pty_link);
-    serving.push_back("pty " + pty->slavePath() + " (link " + pty->linkPath() + ")");
-    server.addLine(std::move(pty));
+    const std::string description = "pty " + pty->slavePath() + " (link " + pty->linkPath() + ")";
+    session.addLine(std::move(pty), description);
   }
-
-  std::unique_ptr<engine::EmulatedCamera> camera;
-  std::unique_ptr<controller::vision::CameraVision> camera_vision;
-  std::unique_ptr<hw::VisionServer> vision;
-  if (options.vision_port > 0) {
-    // The webcam as it really is: the detector keeps believing the configured one.
-    camera = std::make_unique<engine::EmulatedCamera>(
-        map, robot, lighting,
-        robot::CameraModel(render::trueCamera(effective.camera, realism.camera)), realism.scene,
-        realism.camera.sensor, render::sensorEffectsSeed(options.seed));
-    camera_vision = std::make_unique<controller::vision::CameraVision>(
-        *camera, engine::makeDetector(
-                     effective, controller::vision::parseDetectorKind(options.detector), map));
-    hw::VisionServerConfig vision_config;
-    vision_config.bind_address = options.bind_address;
-    vision_config.port = options.vision_port;
-    // Fresh enough for a client polling every 100 ms of simulated time.
-    vision_config.sample_interval_s = options.speed > 0.0 ? 0.05 / options.speed : 0.0;
-    if (!options.quiet) {
-      vision_config.log = [](const std::string& line) {
-        spdlog::info("emulate: vision: {}", line);
-      };
-    }
-    vision = std::make_unique<hw::VisionServer>(*camera_vision, vision_config);
-    serving.push_back(fmt::format("vision tcp:{}:{}", options.bind_address, vision->start()));
-  }
+  hw::PioneerServer& server = session.server();
+  const engine::EmulatedPioneer& robot = session.robot();
 
   std::string where;
-  for (const std::string& item : serving) where += (where.empty() ? "" : ", ") + item;
+  for (const std::string& item : session.serving()) where += (where.empty() ? "" : ", ") + item;
   std::printf(
       "speedy emulate: robot Speedy at (%.0f mm, %.0f mm, %.0f deg) in %s; serving %s; "
       "speed %gx; configuration %s; realism %s; Ctrl-C to stop\n",
@@ -131,7 +101,7 @@ int runEmulate(const EmulateOptions& options) {
       break;
     }
   }
-  if (vision) vision->stop();
+  session.stop();
 
   const hw::ServerStats stats = server.stats();
   const robot::Pose2D final_pose = robot.truePose();

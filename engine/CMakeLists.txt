@@ -11,7 +11,7 @@
 #   (cli/simulated_backend.cpp), so speedy_engine never links it.
 speedy_add_library(NAME speedy_engine
   DEPS speedy_robot speedy_map speedy_sim_params speedy_render_params speedy_controller speedy_hw
-       nlohmann_json::nlohmann_json fmt::fmt opencv_imgcodecs opencv_calib3d
+       nlohmann_json::nlohmann_json fmt::fmt opencv_imgcodecs opencv_calib3d opencv_videoio
   PRIVATE_DEPS Threads::Threads tomlplusplus::tomlplusplus)
 # - speedy_view (view/): the live viewer's HTTP server (cpp-httplib) and its page, compiled in from
 #   view/page/viewer.html; the scene and cycle events it serves, replays. Needs no simulator, so the

@@ -1,5 +1,7 @@
 // `speedy dock`: one headless docking trial, the main job.
 
+#include <signal.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -14,6 +16,7 @@
 #include "speedy/engine/report_plots.hpp"
 #include "speedy/engine/trace_csv.hpp"
 #include "speedy/engine/trial_backend.hpp"
+#include "speedy/engine/trial_view.hpp"
 #include "speedy/world/map_loader.hpp"
 #include "speedy/world/reachable_floor.hpp"
 
@@ -36,6 +39,7 @@ struct DockOptions {
   std::string robot = "sim";
   std::string camera = "sim";
   std::string vision = "inproc";
+  std::string view;  // [ADDR:]PORT of the live viewer; empty: none
   std::string config_path;
 };
 
@@ -101,7 +105,6 @@ int runDock(const DockOptions& options) {
   }
   const std::filesystem::path out_dir = options.out_dir;
   if (options.video) {
-    if (!simulated) throw std::invalid_argument("--video only applies to --robot sim");
     if (options.out_dir.empty()) {
       throw std::invalid_argument("--video needs --out DIR to write the video into");
     }
@@ -116,9 +119,34 @@ int runDock(const DockOptions& options) {
   settings.seed = options.seed;
   settings.limits.max_time_s = options.max_time_s;
   settings.keep_trace = !options.out_dir.empty();
+
+  std::unique_ptr<engine::TrialView> view;
+  if (!options.view.empty()) {
+    // Bound before the robot is reached, so a port in use is refused before anything moves.
+    view = std::make_unique<engine::TrialView>(
+        simulated ? engine::TrialView::Kind::kSimulated : engine::TrialView::Kind::kRobot,
+        engine::parseListenAddress(options.view, "--view"), &map, config,
+        "speedy dock: " + options.map_path,
+        nlohmann::json{{"map", options.map_path},
+                       {"robot", backends.robot.text},
+                       {"profile", options.profile},
+                       {"detector", options.detector},
+                       {"seed", options.seed}});
+    setup.on_frame = [&view](const robot::CameraFrame& frame) { view->showFrame(frame); };
+    settings.on_cycle = [&view](const controller::CycleRecord& record,
+                                const engine::TraceRow& row) { view->afterCycle(record, row); };
+    // A browser that goes away mid-write must not end the run.
+    ::signal(SIGPIPE, SIG_IGN);
+    std::cout << "speedy dock: viewer on " << view->url()
+              << (simulated ? " (the trial runs at 1x real time; the page sets the pace)"
+                            : " (its one control is STOP)")
+              << std::endl;
+  }
   const std::unique_ptr<engine::TrialBackend> backend = engine::openTrialBackend(backends, setup);
-  return report(options, backends, map, config, setup.realism,
-                engine::runTrial(*backend, settings));
+  engine::TrialBackend& run_on = view ? view->observe(*backend) : *backend;
+  const engine::TrialResult result = engine::runTrial(run_on, settings);
+  if (view) view->finish(result);
+  return report(options, backends, map, config, setup.realism, result);
 }
 
 int report(const DockOptions& options, const engine::BackendSpec& backends,
@@ -183,7 +211,8 @@ const CommandRegistration kRegistration{
                           "Write result.json, trace.csv and trajectory.png here");
       command->add_flag("--json", options->json, "Print one JSON object instead of the summary");
       command->add_flag("--video", options->video,
-                        "With --out: also write the camera view as camera.avi");
+                        "With --out: also write the camera view as camera.avi (the simulated "
+                        "webcam, or a real one with --vision inproc)");
       command
           ->add_option("--robot", options->robot,
                        "Robot base: sim | serial:/dev/ttyUSB0[@BAUD] | tcp:HOST:PORT")
@@ -192,6 +221,10 @@ const CommandRegistration kRegistration{
           ->capture_default_str();
       command->add_option("--vision", options->vision, "Vision: inproc | tcp:HOST:PORT")
           ->capture_default_str();
+      command->add_option("--view", options->view,
+                          "Watch the trial in the browser on [ADDR:]PORT (ADDR 127.0.0.1 unless "
+                          "given): simulated, with pause, step and speed; on a robot, with STOP "
+                          "as its only control");
       addConfigOption(command, options->config_path);
       command->callback([options, &exit_code] { exit_code = runDock(*options); });
     }};

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "speedy/controller/vision/camera_vision.hpp"
+#include "speedy/engine/recording_camera.hpp"
 #include "speedy/hw/capture_camera.hpp"
 #include "speedy/hw/host_clock.hpp"
 #include "speedy/hw/robot_link.hpp"
@@ -27,11 +28,20 @@ class RobotBackend : public TrialBackend {
     robot_ = hw::connectPioneer(spec.robot.text, pioneerClientConfig(setup.config));
     if (spec.vision.kind == VisionSpec::Kind::kInProcess) {
       camera_ = hw::openCamera(spec.camera.text);
+      if (setup.video_path || setup.on_frame) {
+        recording_camera_ =
+            std::make_unique<RecordingCamera>(*camera_, setup.video_path, setup.on_frame);
+      }
       vision_ = std::make_unique<controller::vision::CameraVision>(
-          *camera_,
+          recording_camera_ ? *recording_camera_ : *camera_,
           makeDetector(setup.config, setup.detector, setup.map ? *setup.map : world::LabMap{}),
           &hw::hostClockS);
     } else {
+      if (setup.video_path) {
+        throw std::invalid_argument(
+            "--video needs the camera in this process (--vision inproc): a vision server keeps its "
+            "frames");
+      }
       hw::VisionClientConfig client = setup.config.link.vision;
       client.host = spec.vision.host;
       client.port = spec.vision.port;
@@ -64,6 +74,7 @@ class RobotBackend : public TrialBackend {
  private:
   std::unique_ptr<hw::PioneerClient> robot_;
   std::unique_ptr<robot::Camera> camera_;
+  std::unique_ptr<RecordingCamera> recording_camera_;
   std::unique_ptr<controller::VisionSource> vision_;
   bool emulated_ = false;
   const world::DockStation* dock_ = nullptr;

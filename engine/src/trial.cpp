@@ -211,7 +211,9 @@ TrialResult runDockingLoop(robot::RobotBase& base, controller::VisionSource& vis
     const robot::StatusUpdate update = base.nextStatus();
     if (interrupted()) {
       result.outcome = Outcome::kInterrupted;
-      result.detail = "interrupted (SIGINT/SIGTERM): the robot was stopped";
+      result.detail = options.interruption_detail
+                          ? options.interruption_detail()
+                          : "interrupted (SIGINT/SIGTERM): the robot was stopped";
       finished_by_limit = true;
       break;
     }

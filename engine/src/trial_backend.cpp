@@ -54,6 +54,7 @@ TrialResult runTrial(TrialBackend& backend, const TrialSettings& settings) {
   options.keep_trace = settings.keep_trace;
   options.on_cycle = settings.on_cycle;
   options.interrupted = [&backend] { return backend.interrupted(); };
+  options.interruption_detail = [&backend] { return backend.interruptionDetail(); };
   TrialResult result = runDockingLoop(backend.base(), backend.vision(), controller, backend.dock(),
                                       backend.truth(), options);
   backend.endSession(result.controller_declared_docked);

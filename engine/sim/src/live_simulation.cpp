@@ -17,39 +17,6 @@ namespace {
 
 // How long a waiting trial loop sleeps before looking at `stop` again.
 constexpr auto kStopPoll = std::chrono::milliseconds(100);
-// The fastest pace the page may ask for, short of "max" (simulated seconds per wall second).
-constexpr double kMaxSpeed = 1000.0;
-
-const std::string& requiredParam(const std::map<std::string, std::string>& params,
-                                 const std::string& name) {
-  const auto found = params.find(name);
-  if (found == params.end()) throw std::invalid_argument("missing parameter '" + name + "'");
-  return found->second;
-}
-
-double numberParam(const std::map<std::string, std::string>& params, const std::string& name) {
-  const std::string& text = requiredParam(params, name);
-  std::size_t used = 0;
-  double value = 0.0;
-  try {
-    value = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(value)) {
-    throw std::invalid_argument(name + " '" + text + "' is not a finite number");
-  }
-  return value;
-}
-
-void expectOnly(const std::map<std::string, std::string>& params,
-                const std::vector<std::string>& names, const std::string& command) {
-  for (const auto& [name, value] : params) {
-    if (std::find(names.begin(), names.end(), name) == names.end()) {
-      throw std::invalid_argument(command + " takes no parameter '" + name + "'");
-    }
-  }
-}
 
 nlohmann::json poseJson(const std::optional<robot::Pose2D>& pose) {
   if (!pose) return nullptr;
@@ -60,7 +27,7 @@ nlohmann::json poseJson(const std::optional<robot::Pose2D>& pose) {
 
 LiveSimulation::LiveSimulation(const world::LabMap& map, LiveSimulationSettings settings,
                                const ListenAddress& address)
-    : map_(map), settings_(std::move(settings)) {
+    : map_(map), settings_(std::move(settings)), pace_(settings_.speed, settings_.paused) {
   if (!map_.dock) throw std::invalid_argument(map_.source + ": the map has no docking station");
   if (!settings_.start && !map_.home) {
     throw std::invalid_argument(map_.source + ": no start pose given and the map has no RobotHome");
@@ -86,8 +53,8 @@ std::string LiveSimulation::url() const { return server_->url(); }
 nlohmann::json LiveSimulation::controlJson() const {
   return {{"trial", trial_},
           {"running", running_},
-          {"paused", settings_.paused},
-          {"speed", settings_.speed},
+          {"paused", pace_.paused()},
+          {"speed", pace_.speed()},
           {"seed", settings_.seed},
           {"lighting", toString(settings_.lighting)},
           {"realism", toString(settings_.realism)},
@@ -108,40 +75,22 @@ void LiveSimulation::publishControl() {
 ControlReply LiveSimulation::restartWith(std::unique_lock<std::mutex>& lock,
                                          const std::string& why) {
   restart_ = true;
-  steps_ = 0;
   lock.unlock();
   changed_.notify_all();
+  pace_.wake();
   return {200, why};
 }
 
 ControlReply LiveSimulation::control(const std::string& command,
                                      const std::map<std::string, std::string>& params) {
+  if (std::optional<ControlReply> paced = pace_.control(command, params)) {
+    publishControl();
+    return *paced;
+  }
   std::unique_lock<std::mutex> lock(mutex_);
   ControlReply reply;
-  if (command == "pause" || command == "resume") {
-    expectOnly(params, {}, command);
-    settings_.paused = command == "pause";
-    steps_ = 0;
-    repace_ = true;
-    reply = {200, settings_.paused ? "paused" : "running"};
-  } else if (command == "step") {
-    expectOnly(params, {}, command);
-    if (!settings_.paused) throw std::invalid_argument("step: pause first");
-    ++steps_;
-    reply = {200, "one cycle"};
-  } else if (command == "speed") {
-    expectOnly(params, {"x"}, command);
-    const std::string& text = requiredParam(params, "x");
-    const double speed = text == "max" ? 0.0 : numberParam(params, "x");
-    if (text != "max" && !(speed > 0.0 && speed <= kMaxSpeed)) {
-      throw std::invalid_argument(
-          fmt::format("speed x '{}': give a factor in (0, {:g}] or 'max'", text, kMaxSpeed));
-    }
-    settings_.speed = speed;
-    repace_ = true;
-    reply = {200, speed == 0.0 ? "as fast as possible" : fmt::format("{:g}x real time", speed)};
-  } else if (command == "restart") {
-    expectOnly(params, {"seed"}, command);
+  if (command == "restart") {
+    expectOnlyParams(params, {"seed"}, command);
     if (params.count("seed")) {
       const double seed = numberParam(params, "seed");
       if (seed < 0 || seed != std::floor(seed) || seed > 9.0e15) {
@@ -153,7 +102,7 @@ ControlReply LiveSimulation::control(const std::string& command,
     }
     reply = restartWith(lock, fmt::format("restarted with seed {}", settings_.seed));
   } else if (command == "drop") {
-    expectOnly(params, {"x", "y", "heading"}, command);
+    expectOnlyParams(params, {"x", "y", "heading"}, command);
     const robot::Pose2D pose{numberParam(params, "x"), numberParam(params, "y"),
                              robot::wrapDeg(numberParam(params, "heading"))};
     if (!world::robotFitsAt(map_, pose, 0.0)) {
@@ -166,11 +115,11 @@ ControlReply LiveSimulation::control(const std::string& command,
     reply = restartWith(lock, fmt::format("dropped at ({:.0f} mm, {:.0f} mm, {:.0f} deg)",
                                           pose.x_mm, pose.y_mm, pose.heading_deg));
   } else if (command == "lighting") {
-    expectOnly(params, {"mode"}, command);
+    expectOnlyParams(params, {"mode"}, command);
     settings_.lighting = parseLightingMode(requiredParam(params, "mode"));
     reply = restartWith(lock, "lighting " + toString(settings_.lighting));
   } else if (command == "realism") {
-    expectOnly(params, {"mode"}, command);
+    expectOnlyParams(params, {"mode"}, command);
     settings_.realism = parseRealismMode(requiredParam(params, "mode"));
     reply = restartWith(lock, "realism " + toString(settings_.realism));
   } else {
@@ -190,25 +139,10 @@ void LiveSimulation::afterCycle(const controller::CycleRecord& record, const Tra
   const int trial = trial_;
   lock.unlock();
   server_->publish("cycle", cycleJson(trial, record, row, status));
-  lock.lock();
-  if (steps_ > 0) --steps_;
-  // Paused: wait for a step, a resume, a restart or the end of the run.
-  while (settings_.paused && steps_ == 0 && !restart_) {
-    changed_.wait_for(lock, kStopPoll);
-    repace_ = true;
-    if (stop_()) return;
-  }
-  if (restart_) return;
-  if (repace_ || settings_.speed == 0.0) {
-    repace_ = false;
-    pace_wall_ = std::chrono::steady_clock::now();
-    pace_sim_s_ = row.time_s;
-    return;
-  }
-  const auto due =
-      pace_wall_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                       std::chrono::duration<double>((row.time_s - pace_sim_s_) / settings_.speed));
-  changed_.wait_until(lock, due, [this] { return restart_ || repace_ || settings_.paused; });
+  pace_.afterCycle(row.time_s, [this] {
+    std::lock_guard<std::mutex> guard(mutex_);
+    return restart_ || stop_();
+  });
 }
 
 void LiveSimulation::run(const std::function<bool()>& stop, int max_trials) {
@@ -221,11 +155,11 @@ void LiveSimulation::run(const std::function<bool()>& stop, int max_trials) {
       settings = settings_;
       restart_ = false;
       running_ = true;
-      repace_ = true;
       sim_time_s_ = 0.0;
       last_outcome_.clear();
       ++trial_;
     }
+    pace_.restartPace();
     TrialSetup setup;
     setup.map = &map_;
     setup.start = settings.start;

@@ -93,6 +93,7 @@ std::string toString(ViewMode mode) {
   switch (mode) {
     case ViewMode::kSimulation: return "simulation";
     case ViewMode::kReplay: return "replay";
+    case ViewMode::kRobot: return "robot";
   }
   return "simulation";
 }

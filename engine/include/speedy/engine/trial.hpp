@@ -20,7 +20,8 @@
 
 namespace speedy::engine {
 
-// kInterrupted: a hardware run stopped by SIGINT/SIGTERM (Ctrl-C), not by the robot or its link.
+// kInterrupted: a run stopped from outside (Ctrl-C, SIGTERM, the viewer's STOP), not by the robot or
+// its link.
 // kClientFailed: an external client program (batch --client) ended with a failure status or a
 // signal before declaring docked.
 enum class Outcome {
@@ -135,8 +136,10 @@ struct LoopOptions {
   // Called after every cycle (for video frames, progress); may be empty.
   std::function<void(const controller::CycleRecord&, const TraceRow&)> on_cycle;
   // True once the run was asked to stop (Ctrl-C on hardware); may be empty. The loop then ends as
-  // INTERRUPTED, whatever the robot base answered.
+  // INTERRUPTED, whatever the robot base answered, with `interruption_detail()` as its detail when
+  // given.
   std::function<bool()> interrupted;
+  std::function<std::string()> interruption_detail;
 };
 
 // Runs the controller against any backend until it finishes, the link is lost, the robot is stuck

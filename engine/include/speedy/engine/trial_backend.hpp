@@ -45,8 +45,11 @@ class TrialBackend {
   virtual TruthFn truth() = 0;
   // The dock the truth is judged against; null without truth.
   virtual const world::DockStation* dock() const = 0;
-  // True once the run was asked to stop (Ctrl-C on hardware).
+  // True once the run was asked to stop (Ctrl-C on hardware), and what stopped it.
   virtual bool interrupted() const { return false; }
+  virtual std::string interruptionDetail() const {
+    return "interrupted (SIGINT/SIGTERM): the robot was stopped";
+  }
   // After the loop: closes the link, and, when the controller declared docked, first tells the
   // vision program so ("2", as the original program did then and only then).
   virtual void endSession(bool /*controller_declared_docked*/) {}

@@ -5,7 +5,6 @@
 // and realism. A restart or a change ends the running trial (its outcome INTERRUPTED) and starts
 // the next one; a trial that ends by itself waits for the next restart.
 
-#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <functional>
@@ -18,6 +17,7 @@
 #include "speedy/controller/profiles.hpp"
 #include "speedy/engine/config.hpp"
 #include "speedy/engine/realism.hpp"
+#include "speedy/engine/run_pace.hpp"
 #include "speedy/engine/trial_backend.hpp"
 #include "speedy/engine/view_server.hpp"
 #include "speedy/world/lab_map.hpp"
@@ -74,15 +74,11 @@ class LiveSimulation {
   std::condition_variable changed_;
   LiveSimulationSettings settings_;  // what the next trial runs with
   bool restart_ = false;             // end the running trial, start the next
-  int steps_ = 0;                    // cycles to run while paused
   int trial_ = 0;                    // trials started
   double sim_time_s_ = 0.0;
   bool running_ = false;  // a trial is running (not waiting for a restart)
   std::string last_outcome_;
-  // The pace: the wall time at which sim time pace_sim_s_ was reached.
-  std::chrono::steady_clock::time_point pace_wall_;
-  double pace_sim_s_ = 0.0;
-  bool repace_ = true;
+  RunPace pace_;                // pause, step and speed; the settings' are only where it starts
   std::function<bool()> stop_;  // run()'s, for the waits
   std::unique_ptr<ViewServer> server_;
 };

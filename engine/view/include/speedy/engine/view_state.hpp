@@ -20,9 +20,10 @@
 
 namespace speedy::engine {
 
-// The page's mode: a simulated trial with its controls, or a replay with its scrubber.
-enum class ViewMode { kSimulation, kReplay };
-std::string toString(ViewMode mode);  // "simulation" | "replay"
+// The page's mode: a simulated trial with its controls, a replay with its scrubber, or a run on a
+// robot link with only its STOP button.
+enum class ViewMode { kSimulation, kReplay, kRobot };
+std::string toString(ViewMode mode);  // "simulation" | "replay" | "robot"
 
 // The scene: {"mode", "title", "map": {walls, obstacles, distractors, green, yellow, dock, home,
 // bounds} (null without a map), "robot": {radius_mm, length_mm, width_mm, sonars}, "camera":
@@ -50,6 +51,7 @@ class ObservedBackend : public TrialBackend {
   TruthFn truth() override { return inner_.truth(); }
   const world::DockStation* dock() const override { return inner_.dock(); }
   bool interrupted() const override;
+  std::string interruptionDetail() const override { return inner_.interruptionDetail(); }
   void endSession(bool controller_declared_docked) override {
     inner_.endSession(controller_declared_docked);
   }

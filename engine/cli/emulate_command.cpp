@@ -3,6 +3,8 @@
 // serial port, and optionally the rendered camera through the vision server, so the original
 // two-program architecture (or `speedy dock --robot tcp:... --vision tcp:...`) runs against it.
 
+#include <signal.h>
+
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -15,6 +17,9 @@
 #include "command_registry.hpp"
 #include "speedy/engine/config.hpp"
 #include "speedy/engine/emulator_session.hpp"
+#include "speedy/engine/view_controls.hpp"
+#include "speedy/engine/view_server.hpp"
+#include "speedy/engine/view_state.hpp"
 #include "speedy/hw/pioneer_server.hpp"
 #include "speedy/hw/pseudo_terminal.hpp"
 #include "speedy/hw/shutdown_signal.hpp"
@@ -23,6 +28,10 @@
 
 namespace speedy::cli {
 namespace {
+
+// The viewer is sent at most one status cycle per this much wall time: all of them at 1x (one per
+// 100 ms), a sample when the emulator runs faster than a page can draw.
+constexpr auto kViewEventPeriod = std::chrono::milliseconds(50);
 
 struct EmulateOptions {
   std::string map_path;
@@ -41,7 +50,33 @@ struct EmulateOptions {
   bool quiet = false;
   std::string config_path;
   std::string detector = "improved";
+  std::string view;  // [ADDR:]PORT of the live viewer; empty: none
 };
+
+// `--view`: the emulated robot in the browser, whatever client drives it: the page's one control
+// drops the robot at a pose (as SIM_SET_POSE does).
+std::unique_ptr<engine::ViewServer> openEmulatorView(const EmulateOptions& options,
+                                                     const world::LabMap& map,
+                                                     const std::string& map_path,
+                                                     const engine::Config& config,
+                                                     engine::EmulatedPioneer& robot) {
+  nlohmann::json scene =
+      engine::viewScene(engine::ViewMode::kEmulator, "speedy emulate: " + map_path, &map, config,
+                        {{"map", map_path}, {"speed", options.speed}, {"seed", options.seed}});
+  scene["controls"] = nlohmann::json::array({"drop"});
+  return std::make_unique<engine::ViewServer>(
+      engine::parseListenAddress(options.view, "--view"), scene,
+      [&map, &robot](const std::string& command,
+                     const std::map<std::string, std::string>& params) -> engine::ControlReply {
+        if (command != "drop") {
+          return {404, "unknown control '" + command + "': `speedy emulate --view` has drop"};
+        }
+        const robot::Pose2D pose = engine::dropPoseParam(map, params);
+        robot.setPose(pose);
+        return {200, fmt::format("dropped at ({:.0f} mm, {:.0f} mm, {:.0f} deg)", pose.x_mm,
+                                 pose.y_mm, pose.heading_deg)};
+      });
+}
 
 int runEmulate(const EmulateOptions& options) {
   if (!(options.speed >= 0.0)) throw std::invalid_argument("--speed must be >= 0 (0: unpaced)");
@@ -74,7 +109,21 @@ int runEmulate(const EmulateOptions& options) {
     config.robot_log = [](const std::string& line) { spdlog::info("emulate: {}", line); };
     config.vision_log = [](const std::string& line) { spdlog::info("emulate: vision: {}", line); };
   }
+  // The viewer's server, when asked for, before the session, so that the camera's frames reach it.
+  std::unique_ptr<engine::ViewServer> view;
+  engine::ViewServer* frames_to = nullptr;
+  if (!options.view.empty()) {
+    config.on_frame = [&frames_to](const robot::CameraFrame& frame) {
+      if (frames_to && frame.ok) frames_to->publishFrame(frame.image_bgr);
+    };
+  }
   engine::EmulatorSession session(map, config);
+  if (!options.view.empty()) {
+    // A browser that goes away mid-write must not end the emulator.
+    ::signal(SIGPIPE, SIG_IGN);
+    view = openEmulatorView(options, map, map_path, effective, session.robot());
+    frames_to = view.get();
+  }
   if (!options.pty_link.empty()) {
     auto pty = hw::PseudoTerminal::open(options.pty_link);
     const std::string description = "pty " + pty->slavePath() + " (link " + pty->linkPath() + ")";
@@ -82,6 +131,7 @@ int runEmulate(const EmulateOptions& options) {
   }
   hw::PioneerServer& server = session.server();
   const engine::EmulatedPioneer& robot = session.robot();
+  if (view) session.addServing("viewer " + view->url());
 
   std::string where;
   for (const std::string& item : session.serving()) where += (where.empty() ? "" : ", ") + item;
@@ -94,8 +144,15 @@ int runEmulate(const EmulateOptions& options) {
 
   hw::installShutdownHandlers();
   const auto began = hw::Clock::now();
+  auto last_shown = began - kViewEventPeriod;
   while (!hw::shutdownRequested() && !server.exitRequested()) {
     server.runCycle();
+    if (view && hw::Clock::now() - last_shown >= kViewEventPeriod) {
+      last_shown = hw::Clock::now();
+      const engine::EmulatedPioneer::Cycle cycle = robot.lastCycle();
+      view->publish("cycle", engine::emulatorCycleJson(robot.truePose(), cycle.status,
+                                                       cycle.commands, server.openSessions()));
+    }
     if (options.duration_s > 0.0 &&
         std::chrono::duration<double>(hw::Clock::now() - began).count() >= options.duration_s) {
       break;
@@ -167,6 +224,10 @@ const CommandRegistration kRegistration{
       command->add_flag("--quiet", options->quiet, "No connection log on stderr");
       addConfigOption(command, options->config_path);
       addDetectorOption(command, options->detector);
+      command->add_option("--view", options->view,
+                          "Watch the emulated robot in the browser on [ADDR:]PORT (ADDR 127.0.0.1 "
+                          "unless given): its true pose, sonar, the commands it gets, the camera "
+                          "as the vision server renders it; the page can drop it at a pose");
       command->callback([options, &exit_code] { exit_code = runEmulate(*options); });
     }};
 

@@ -19,7 +19,8 @@ namespace {
 
 // The simulated time of the newest cycle the page was sent; -1 before the first.
 double newestCycleTimeS(int port) {
-  const nlohmann::json state = nlohmann::json::parse(httpGet(port, "/state.json").body, nullptr, false);
+  const nlohmann::json state =
+      nlohmann::json::parse(httpGet(port, "/state.json").body, nullptr, false);
   if (state.is_discarded() || !state.contains("cycle")) return -1.0;
   return state["cycle"]["t"].get<double>();
 }

@@ -9,11 +9,20 @@ EmulatedPioneer::EmulatedPioneer(const world::LabMap& map, robot::Pose2D start_p
 void EmulatedPioneer::apply(const robot::MotionCommand& command) {
   std::lock_guard lock(mutex_);
   world_.apply(command);
+  commands_this_cycle_.push_back(command);
 }
 
 robot::RobotStatus EmulatedPioneer::advanceToNextStatus() {
   std::lock_guard lock(mutex_);
-  return world_.advanceToNextStatus();
+  last_cycle_.status = world_.advanceToNextStatus();
+  last_cycle_.commands = std::move(commands_this_cycle_);
+  commands_this_cycle_.clear();
+  return last_cycle_.status;
+}
+
+EmulatedPioneer::Cycle EmulatedPioneer::lastCycle() const {
+  std::lock_guard lock(mutex_);
+  return last_cycle_;
 }
 
 robot::Pose2D EmulatedPioneer::truePose() const {

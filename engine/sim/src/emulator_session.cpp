@@ -27,8 +27,14 @@ EmulatorSession::EmulatorSession(const world::LabMap& map, const EmulatorSession
         map, robot_, config.lighting,
         robot::CameraModel(render::trueCamera(config.config.camera, config.realism.camera)),
         config.realism.scene, config.realism.camera.sensor, render::sensorEffectsSeed(config.seed));
+    if (config.on_frame) {
+      recording_camera_ =
+          std::make_unique<RecordingCamera>(*camera_, std::nullopt, config.on_frame);
+    }
     camera_vision_ = std::make_unique<controller::vision::CameraVision>(
-        *camera_, makeDetector(config.config, config.detector, map));
+        recording_camera_ ? static_cast<robot::Camera&>(*recording_camera_)
+                          : static_cast<robot::Camera&>(*camera_),
+        makeDetector(config.config, config.detector, map));
     hw::VisionServerConfig vision_config;
     vision_config.bind_address = config.bind_address;
     vision_config.port = *config.vision_port;

@@ -8,8 +8,6 @@
 
 #include "speedy/engine/sim_trial.hpp"
 #include "speedy/engine/view_state.hpp"
-#include "speedy/robot/units.hpp"
-#include "speedy/world/robot_footprint.hpp"
 
 namespace speedy::engine {
 
@@ -102,15 +100,7 @@ ControlReply LiveSimulation::control(const std::string& command,
     }
     reply = restartWith(lock, fmt::format("restarted with seed {}", settings_.seed));
   } else if (command == "drop") {
-    expectOnlyParams(params, {"x", "y", "heading"}, command);
-    const robot::Pose2D pose{numberParam(params, "x"), numberParam(params, "y"),
-                             robot::wrapDeg(numberParam(params, "heading"))};
-    if (!world::robotFitsAt(map_, pose, 0.0)) {
-      throw std::invalid_argument(fmt::format(
-          "drop: the robot does not fit at ({:.0f} mm, {:.0f} mm, {:.0f} deg) (a wall, an obstacle "
-          "or outside the map)",
-          pose.x_mm, pose.y_mm, pose.heading_deg));
-    }
+    const robot::Pose2D pose = dropPoseParam(map_, params);
     settings_.start = pose;
     reply = restartWith(lock, fmt::format("dropped at ({:.0f} mm, {:.0f} mm, {:.0f} deg)",
                                           pose.x_mm, pose.y_mm, pose.heading_deg));

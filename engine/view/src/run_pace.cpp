@@ -1,6 +1,5 @@
 #include "speedy/engine/run_pace.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -14,37 +13,6 @@ namespace {
 constexpr auto kLeavePoll = std::chrono::milliseconds(100);
 
 }  // namespace
-
-const std::string& requiredParam(const std::map<std::string, std::string>& params,
-                                 const std::string& name) {
-  const auto found = params.find(name);
-  if (found == params.end()) throw std::invalid_argument("missing parameter '" + name + "'");
-  return found->second;
-}
-
-double numberParam(const std::map<std::string, std::string>& params, const std::string& name) {
-  const std::string& text = requiredParam(params, name);
-  std::size_t used = 0;
-  double value = 0.0;
-  try {
-    value = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(value)) {
-    throw std::invalid_argument(name + " '" + text + "' is not a finite number");
-  }
-  return value;
-}
-
-void expectOnlyParams(const std::map<std::string, std::string>& params,
-                      const std::vector<std::string>& names, const std::string& command) {
-  for (const auto& [name, value] : params) {
-    if (std::find(names.begin(), names.end(), name) == names.end()) {
-      throw std::invalid_argument(command + " takes no parameter '" + name + "'");
-    }
-  }
-}
 
 RunPace::RunPace(double speed, bool paused) : speed_(speed), paused_(paused) {}
 
@@ -89,9 +57,8 @@ void RunPace::afterCycle(double time_s, const std::function<bool()>& leave) {
     pace_sim_s_ = time_s;
     return;
   }
-  const auto due =
-      pace_wall_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                       std::chrono::duration<double>((time_s - pace_sim_s_) / speed_));
+  const auto due = pace_wall_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                    std::chrono::duration<double>((time_s - pace_sim_s_) / speed_));
   while (std::chrono::steady_clock::now() < due) {
     const std::uint64_t wakes = wakes_;
     const auto until = std::min(due, std::chrono::steady_clock::now() + kLeavePoll);

@@ -65,13 +65,15 @@ class TrialView::StoppableBackend : public TrialBackend {
     if (!at_rest && after_s < kStopAckTimeoutS) return;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      stop_detail_ =
-          at_rest ? fmt::format("stopped from the viewer: the robot reported both wheels at rest "
-                                "{:.2f} s after STOP",
-                                after_s)
-                  : fmt::format("stopped from the viewer: STOP sent, but the robot still reported "
-                                "its wheels moving {:.1f} s later",
-                                after_s);
+      stop_detail_ = at_rest
+                         ? fmt::format(
+                               "stopped from the viewer: the robot reported both wheels at rest "
+                               "{:.2f} s after STOP",
+                               after_s)
+                         : fmt::format(
+                               "stopped from the viewer: STOP sent, but the robot still reported "
+                               "its wheels moving {:.1f} s later",
+                               after_s);
     }
     server_.publish("stop", {{"state", at_rest ? "acknowledged" : "unacknowledged"},
                              {"t_robot_s", status.time_s},
@@ -89,8 +91,7 @@ class TrialView::StoppableBackend : public TrialBackend {
 };
 
 TrialView::TrialView(Kind kind, const ListenAddress& address, const world::LabMap* map,
-                     const Config& config, const std::string& title,
-                     const nlohmann::json& settings)
+                     const Config& config, const std::string& title, const nlohmann::json& settings)
     : kind_(kind), pace_(1.0, false) {
   nlohmann::json scene = viewScene(kind == Kind::kRobot ? ViewMode::kRobot : ViewMode::kSimulation,
                                    title, map, config, settings);

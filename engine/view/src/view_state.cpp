@@ -87,6 +87,19 @@ nlohmann::json motionJson(const controller::DesiredMotion& motion) {
           {"max_rot_vel", channelJson(motion.maxRotVel())}};
 }
 
+// What the robot's own status says: speeds, stall bits, battery, sonar (null: no echo).
+void addRobotJson(nlohmann::json& json, const robot::RobotStatus& status) {
+  json["vel"] = status.vel_mm_s;
+  json["rot_vel"] = status.rot_vel_deg_s;
+  json["stall"] = {status.left_stalled, status.right_stalled};
+  json["battery_v"] = status.battery_v;
+  nlohmann::json sonar = nlohmann::json::array();
+  for (const double range_mm : status.sonar_range_mm) {
+    sonar.push_back(std::isfinite(range_mm) ? nlohmann::json(range_mm) : nlohmann::json());
+  }
+  json["sonar"] = sonar;
+}
+
 }  // namespace
 
 std::string toString(ViewMode mode) {
@@ -94,6 +107,7 @@ std::string toString(ViewMode mode) {
     case ViewMode::kSimulation: return "simulation";
     case ViewMode::kReplay: return "replay";
     case ViewMode::kRobot: return "robot";
+    case ViewMode::kEmulator: return "emulator";
   }
   return "simulation";
 }
@@ -164,17 +178,9 @@ nlohmann::json cycleJson(int trial, const controller::CycleRecord& record, const
                         : nlohmann::json();
   json["cmd_vel"] = record.commanded_vel_mm_s;
   json["cmd_heading"] = record.commanded_heading_deg;
-  json["vel"] = status.vel_mm_s;
-  json["rot_vel"] = status.rot_vel_deg_s;
   json["heading_error"] =
       robot::wrapDeg(record.commanded_heading_deg - status.odometry.heading_deg);
-  json["stall"] = {status.left_stalled, status.right_stalled};
-  json["battery_v"] = status.battery_v;
-  nlohmann::json sonar = nlohmann::json::array();
-  for (const double range_mm : status.sonar_range_mm) {
-    sonar.push_back(std::isfinite(range_mm) ? nlohmann::json(range_mm) : nlohmann::json());
-  }
-  json["sonar"] = sonar;
+  addRobotJson(json, status);
   json["actions"] = record.active_actions;
   nlohmann::json firings = nlohmann::json::array();
   for (const controller::ActionFiring& firing : record.firings) {
@@ -194,6 +200,29 @@ nlohmann::json cycleJson(int trial, const controller::CycleRecord& record, const
     commands.push_back(robot::describe(command));
   }
   json["commands"] = commands;
+  return json;
+}
+
+nlohmann::json emulatorCycleJson(const robot::Pose2D& true_pose, const robot::RobotStatus& status,
+                                 const std::vector<robot::MotionCommand>& commands, int clients) {
+  nlohmann::json json;
+  json["trial"] = 1;
+  json["t"] = status.time_s;
+  json["state"] = nullptr;
+  json["true"] = poseJson(true_pose);
+  json["odom"] = poseJson(status.odometry);
+  for (const char* known_to_a_controller : {"est", "landmark", "obs", "strip_x", "cmd_vel",
+                                            "cmd_heading", "heading_error", "resolved"}) {
+    json[known_to_a_controller] = nullptr;
+  }
+  addRobotJson(json, status);
+  json["actions"] = nlohmann::json::array();
+  json["firings"] = nlohmann::json::array();
+  json["events"] = nlohmann::json::array();
+  nlohmann::json sent = nlohmann::json::array();
+  for (const robot::MotionCommand& command : commands) sent.push_back(robot::describe(command));
+  json["commands"] = sent;
+  json["clients"] = clients;
   return json;
 }
 

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <vector>
 
 #include "speedy/hw/simulated_pioneer.hpp"
 #include "speedy/world/lab_map.hpp"
@@ -43,10 +44,20 @@ class EmulatedPioneer : public hw::SimulatedPioneer {
 
   const robot::Pose2D& startPose() const { return start_pose_; }
 
+  // The last status cycle: the status it ended with and the commands applied during it, in order
+  // (what the viewer of `speedy emulate --view` shows).
+  struct Cycle {
+    robot::RobotStatus status;
+    std::vector<robot::MotionCommand> commands;
+  };
+  Cycle lastCycle() const;
+
  private:
   mutable std::mutex mutex_;
   world::SimWorld world_;
   robot::Pose2D start_pose_;
+  std::vector<robot::MotionCommand> commands_this_cycle_;
+  Cycle last_cycle_;
 };
 
 }  // namespace speedy::engine

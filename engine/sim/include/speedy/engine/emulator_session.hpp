@@ -16,6 +16,7 @@
 #include "speedy/engine/emulated_camera.hpp"
 #include "speedy/engine/emulated_pioneer.hpp"
 #include "speedy/engine/realism.hpp"
+#include "speedy/engine/recording_camera.hpp"
 #include "speedy/hw/pioneer_server.hpp"
 #include "speedy/hw/vision_server.hpp"
 #include "speedy/render/lighting.hpp"
@@ -42,6 +43,8 @@ struct EmulatorSessionConfig {
   std::function<void(const std::string&)> vision_log;
   // Runs on the vision server's network thread when a client sends "2" (it believes it docked).
   std::function<void()> on_finish;
+  // Sees every camera frame the vision server grabs, on its thread (the live viewer); may be empty.
+  std::function<void(const robot::CameraFrame&)> on_frame;
 };
 
 class EmulatorSession {
@@ -55,6 +58,8 @@ class EmulatorSession {
 
   // One more line served for the session's life (the pseudo-terminal master).
   void addLine(std::unique_ptr<hw::ByteStream> line, const std::string& description);
+  // One more thing to list in serving() (the viewer's address).
+  void addServing(const std::string& description) { serving_.push_back(description); }
 
   hw::PioneerServer& server() { return *server_; }
   EmulatedPioneer& robot() { return robot_; }
@@ -72,6 +77,7 @@ class EmulatorSession {
   EmulatedPioneer robot_;
   std::unique_ptr<hw::PioneerServer> server_;
   std::unique_ptr<EmulatedCamera> camera_;
+  std::unique_ptr<RecordingCamera> recording_camera_;
   std::unique_ptr<controller::vision::CameraVision> camera_vision_;
   std::unique_ptr<hw::VisionServer> vision_;
   int robot_port_ = 0;

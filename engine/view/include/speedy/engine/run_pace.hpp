@@ -14,18 +14,10 @@
 #include <string>
 #include <vector>
 
+#include "speedy/engine/view_controls.hpp"
 #include "speedy/engine/view_server.hpp"
 
 namespace speedy::engine {
-
-// A control's parameter `name`; throws std::invalid_argument when it is missing.
-const std::string& requiredParam(const std::map<std::string, std::string>& params,
-                                 const std::string& name);
-// The parameter as a finite number; throws std::invalid_argument naming it otherwise.
-double numberParam(const std::map<std::string, std::string>& params, const std::string& name);
-// Throws std::invalid_argument naming the first parameter of `params` that is not in `names`.
-void expectOnlyParams(const std::map<std::string, std::string>& params,
-                      const std::vector<std::string>& names, const std::string& command);
 
 class RunPace {
  public:

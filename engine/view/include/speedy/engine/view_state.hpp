@@ -20,10 +20,10 @@
 
 namespace speedy::engine {
 
-// The page's mode: a simulated trial with its controls, a replay with its scrubber, or a run on a
-// robot link with only its STOP button.
-enum class ViewMode { kSimulation, kReplay, kRobot };
-std::string toString(ViewMode mode);  // "simulation" | "replay" | "robot"
+// The page's mode: a simulated trial with its controls, a replay with its scrubber, a run on a robot
+// link with only its STOP button, or `speedy emulate`'s robot, driven by whatever client connects.
+enum class ViewMode { kSimulation, kReplay, kRobot, kEmulator };
+std::string toString(ViewMode mode);  // "simulation" | "replay" | "robot" | "emulator"
 
 // The scene: {"mode", "title", "map": {walls, obstacles, distractors, green, yellow, dock, home,
 // bounds} (null without a map), "robot": {radius_mm, length_mm, width_mm, sonars}, "camera":
@@ -39,6 +39,13 @@ nlohmann::json viewScene(ViewMode mode, const std::string& title, const world::L
 // "firings", "resolved", "events", "commands"}.
 nlohmann::json cycleJson(int trial, const controller::CycleRecord& record, const TraceRow& row,
                          const robot::RobotStatus& status);
+
+// One status cycle of `speedy emulate` as the "cycle" event: the fields of cycleJson that the robot
+// itself knows ("t", "true", "odom", "vel", "rot_vel", "stall", "battery_v", "sonar", "commands":
+// what the clients sent during the cycle), null where only a controller would know ("state", "obs",
+// "cmd_vel", "resolved"...), and "clients": the open Pioneer sessions.
+nlohmann::json emulatorCycleJson(const robot::Pose2D& true_pose, const robot::RobotStatus& status,
+                                 const std::vector<robot::MotionCommand>& commands, int clients);
 
 // A trial backend that passes everything through to `inner`, keeping the last status its base
 // returned, and that counts as interrupted too when `stop_requested` says so (a restart from the

@@ -40,6 +40,7 @@ struct DockOptions {
   std::string camera = "sim";
   std::string vision = "inproc";
   std::string view;  // [ADDR:]PORT of the live viewer; empty: none
+  std::string status_clock = "host";
   std::string config_path;
 };
 
@@ -79,9 +80,14 @@ int report(const DockOptions& options, const engine::BackendSpec& backends,
 int runDock(const DockOptions& options) {
   const engine::BackendSpec backends =
       engine::parseBackendSpec(options.robot, options.camera, options.vision);
-  const engine::Config config = engine::loadConfigOrDefaults(options.config_path);
+  engine::Config config = engine::loadConfigOrDefaults(options.config_path);
   const world::LabMap map = world::loadMap(options.map_path);
   const bool simulated = backends.allSimulated();
+  config.link.robot.status_clock = hw::parseStatusClock(options.status_clock);
+  if (simulated && config.link.robot.status_clock != hw::StatusClock::kHost) {
+    throw std::invalid_argument(
+        "--status-clock only applies to a robot link (--robot tcp:|serial:)");
+  }
   engine::TrialSetup setup;
   setup.config = config;
   setup.map = &map;
@@ -220,6 +226,12 @@ const CommandRegistration kRegistration{
       command->add_option("--camera", options->camera, "Camera: sim | v4l2:/dev/videoN | file:PATH")
           ->capture_default_str();
       command->add_option("--vision", options->vision, "Vision: inproc | tcp:HOST:PORT")
+          ->capture_default_str();
+      command
+          ->add_option("--status-clock", options->status_clock,
+                       "host: a status is as old as its arrival says (a real robot); robot: its "
+                       "own timer field says (an emulator in lockstep, `speedy batch --lockstep`)")
+          ->check(CLI::IsMember({"host", "robot"}))
           ->capture_default_str();
       command->add_option("--view", options->view,
                           "Watch the trial in the browser on [ADDR:]PORT (ADDR 127.0.0.1 unless "

@@ -1,5 +1,6 @@
 #include "speedy/engine/hardware_trial.hpp"
 
+#include <functional>
 #include <memory>
 #include <stdexcept>
 
@@ -25,7 +26,13 @@ class RobotBackend : public TrialBackend {
   RobotBackend(const BackendSpec& spec, const TrialSetup& setup) {
     // Ctrl-C or a kill then stops the robot, disables the motors and closes the connection.
     hw::installShutdownHandlers();
-    robot_ = hw::connectPioneer(spec.robot.text, pioneerClientConfig(setup.config));
+    const hw::PioneerClientConfig link = pioneerClientConfig(setup.config);
+    robot_ = hw::connectPioneer(spec.robot.text, link);
+    // The vision's replies are stamped on the clock the statuses are on, so that their age is true.
+    std::function<double()> clock = &hw::hostClockS;
+    if (link.status_clock == hw::StatusClock::kRobotTimer) {
+      clock = [robot = robot_.get()] { return robot->statusClockS(); };
+    }
     if (spec.vision.kind == VisionSpec::Kind::kInProcess) {
       camera_ = hw::openCamera(spec.camera.text);
       if (setup.video_path || setup.on_frame) {
@@ -35,7 +42,7 @@ class RobotBackend : public TrialBackend {
       vision_ = std::make_unique<controller::vision::CameraVision>(
           recording_camera_ ? *recording_camera_ : *camera_,
           makeDetector(setup.config, setup.detector, setup.map ? *setup.map : world::LabMap{}),
-          &hw::hostClockS);
+          clock);
     } else {
       if (setup.video_path) {
         throw std::invalid_argument(
@@ -45,7 +52,7 @@ class RobotBackend : public TrialBackend {
       hw::VisionClientConfig client = setup.config.link.vision;
       client.host = spec.vision.host;
       client.port = spec.vision.port;
-      client.clock = &hw::hostClockS;
+      client.clock = clock;
       vision_ = std::make_unique<hw::VisionClient>(client);
     }
     // Only a simulator answers SIM_STAT; a real Pioneer ignores it.

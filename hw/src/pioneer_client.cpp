@@ -29,7 +29,7 @@ PioneerClient::PioneerClient(StreamFactory open_stream, std::string name,
     : open_stream_(std::move(open_stream)),
       name_(std::move(name)),
       config_(config),
-      status_decoder_(config.params) {}
+      status_decoder_(config.params, config.status_clock) {}
 
 PioneerClient::~PioneerClient() { shutdown(); }
 
@@ -218,6 +218,7 @@ void PioneerClient::dispatch(const Packet& packet, double received_at_s) {
     if (unread_status_) ++stats_.skipped_statuses;
     unread_status_ = status_decoder_.update(decoded.fields, received_at_s);
     last_status_s_ = received_at_s;
+    status_clock_s_ = unread_status_->time_s;
     ++stats_.statuses;
     return;
   }

@@ -22,6 +22,8 @@ struct PioneerServer::Session {
   std::uint64_t counted_rejections = 0;
   // Whole packets not yet written; the first may be partly out (`head_written` bytes of it).
   std::deque<std::vector<std::uint8_t>> queue;
+  // Lockstep: a command came after the last status packet it was sent.
+  bool answered = false;
   std::size_t head_written = 0;
   std::size_t queued_bytes = 0;
 };
@@ -63,7 +65,10 @@ int PioneerServer::run(const std::atomic<bool>& stop) {
 
 void PioneerServer::runCycle() {
   const auto cycle_start = Clock::now();
-  if (config_.speed_factor > 0.0) {
+  if (config_.lockstep) {
+    serveUntilAnswered(cycle_start + std::chrono::duration_cast<Clock::duration>(
+                                         std::chrono::duration<double>(config_.lockstep_wait_s)));
+  } else if (config_.speed_factor > 0.0) {
     const auto period = std::chrono::duration_cast<Clock::duration>(
         std::chrono::duration<double>(config_.params.status_cycle_s / config_.speed_factor));
     if (!pacing_started_ || cycle_start > next_cycle_ + period) {
@@ -98,6 +103,7 @@ void PioneerServer::runCycle() {
     try {
       if (session->sim_stat_mode == 2) sendSimStat(*session);
       sendTo(*session, sip);
+      session->answered = false;
       ++sent;
     } catch (const std::exception& error) {
       fail(*session, std::string("status cycle failed: ") + error.what());
@@ -121,6 +127,35 @@ void PioneerServer::serveUntil(Deadline deadline) {
     if (!busy)
       std::this_thread::sleep_for(
           std::min<Clock::duration>(deadline - now, std::chrono::milliseconds(1)));
+  }
+}
+
+void PioneerServer::serveUntilAnswered(Deadline deadline) {
+  const auto waiting = [this] {
+    return std::any_of(sessions_.begin(), sessions_.end(), [](const auto& session) {
+      return !session->broken && session->state == Session::State::kOpen && !session->answered;
+    });
+  };
+  while (true) {
+    const bool busy = serveOnce();
+    if (exit_requested_.load()) return;
+    const bool someone_open = std::any_of(sessions_.begin(), sessions_.end(), [](const auto& s) {
+      return !s->broken && s->state == Session::State::kOpen;
+    });
+    if (someone_open && !waiting()) return;
+    const auto now = Clock::now();
+    if (now >= deadline) {
+      if (someone_open) {
+        std::lock_guard lock(stats_mutex_);
+        ++stats_.lockstep_waits_expired;
+      }
+      return;
+    }
+    // Nothing arrived: wait briefly for the answer (the client's computation).
+    if (!busy) {
+      std::this_thread::sleep_for(
+          std::min<Clock::duration>(deadline - now, std::chrono::microseconds(200)));
+    }
   }
 }
 
@@ -373,6 +408,7 @@ void PioneerServer::handle(Session& session, const Packet& packet) {
   }
   std::string error;
   if (const auto command = decodeMotionCommand(packet, &error)) {
+    session.answered = true;
     robot_.apply(*command);
     std::lock_guard lock(stats_mutex_);
     ++stats_.motion_commands;

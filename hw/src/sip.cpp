@@ -141,7 +141,16 @@ SipFields sipFromStatus(const robot::RobotStatus& status, double time_s,
   return fields;
 }
 
-StatusDecoder::StatusDecoder(const robot::Pioneer1Params& params) : params_(params) { reset(); }
+StatusClock parseStatusClock(const std::string& text) {
+  if (text == "host") return StatusClock::kHost;
+  if (text == "robot") return StatusClock::kRobotTimer;
+  throw std::invalid_argument("status clock '" + text + "': host or robot");
+}
+
+StatusDecoder::StatusDecoder(const robot::Pioneer1Params& params, StatusClock clock)
+    : params_(params), clock_(clock) {
+  reset();
+}
 
 void StatusDecoder::reset() {
   have_previous_ = false;
@@ -154,13 +163,18 @@ robot::RobotStatus StatusDecoder::update(const SipFields& fields, double receive
   if (!have_previous_) {
     x_mm_ = (fields.x_units & kOdometryMask) * params_.dist_conv_mm;
     y_mm_ = (fields.y_units & kOdometryMask) * params_.dist_conv_mm;
+    timer_origin_s_ = received_at_s;
+    timer_elapsed_ms_ = 0;
     have_previous_ = true;
   } else {
+    // The 16-bit timer wraps every 65.5 s; packets come every 100 ms.
+    timer_elapsed_ms_ += static_cast<std::uint16_t>(fields.timer - previous_timer_ms_);
     x_mm_ += odometryDeltaUnits(previous_x_units_, fields.x_units) * params_.dist_conv_mm;
     y_mm_ += odometryDeltaUnits(previous_y_units_, fields.y_units) * params_.dist_conv_mm;
   }
   previous_x_units_ = fields.x_units;
   previous_y_units_ = fields.y_units;
+  previous_timer_ms_ = fields.timer;
 
   for (const SonarEntry& sonar : fields.sonars) {
     if (sonar.number >= robot::kSonarCount) {
@@ -175,7 +189,9 @@ robot::RobotStatus StatusDecoder::update(const SipFields& fields, double receive
   const double degrees_per_unit = degreesPerUnit(params_);
   robot::RobotStatus status;
   status.cycle = ++cycle_;
-  status.time_s = received_at_s;
+  status.time_s = clock_ == StatusClock::kHost
+                      ? received_at_s
+                      : timer_origin_s_ + static_cast<double>(timer_elapsed_ms_) / 1000.0;
   status.odometry.x_mm = x_mm_;
   status.odometry.y_mm = y_mm_;
   status.odometry.heading_deg = robot::wrapDeg(fields.heading_units * degrees_per_unit);

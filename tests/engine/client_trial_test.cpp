@@ -204,6 +204,28 @@ TEST_F(ClientTrialTest, TheInProcessDockAsAClientDocksUnderFaketime) {
   EXPECT_GT(result.path_length_mm, 500.0);
 }
 
+// Lockstep: the emulator waits for the dock's answer to each status, and the dock keeps time with
+// the statuses' timer, so the trial runs as fast as the two compute and docks as at real time.
+TEST_F(ClientTrialTest, TheInProcessDockAsAClientDocksInLockstepFasterThanRealTime) {
+  const auto dir = freshDir("client_docks_lockstep");
+  SimTrialConfig trial = shortTrial(kFacingGreenFromOneMetre);
+  trial.limits.max_time_s = 120.0;
+  ClientTrialConfig config =
+      client(kSpeedy + " dock --map " + kLabMap +
+                 " --robot tcp:127.0.0.1:{robot_port} --vision tcp:127.0.0.1:{vision_port}"
+                 " --status-clock robot --max-time 110",
+             dir / "client.log");
+  config.lockstep = true;
+  const TrialResult result = runClientTrial(*map_, trial, config);
+  EXPECT_EQ(result.outcome, Outcome::kDocked) << result.detail << "\n"
+                                              << readFile(dir / "client.log");
+  ASSERT_TRUE(result.time_to_dock_s.has_value());
+  EXPECT_GT(*result.time_to_dock_s, 5.0);
+  // Faster than real time by far, whatever the machine (real time would be 1x).
+  EXPECT_GT(result.sim_time_s / result.wall_time_s, 3.0)
+      << result.sim_time_s << " s simulated in " << result.wall_time_s << " s";
+}
+
 TEST_F(ClientTrialTest, EachMisbehavingClientGetsItsOwnOutcome) {
   const auto dir = freshDir("client_outcomes");
   const TrialResult crash =

@@ -262,5 +262,38 @@ TEST(PioneerServerTest, ATcpClientThatStopsReadingIsClosedWhileTheOtherGetsEvery
   RecordProperty("cycles_until_the_stalled_session_closed", cycles);
 }
 
+// Lockstep: a client that answers every status gets the next one as soon as it has, far faster
+// than the 10 a second of real time; one that stops answering gets them one wait apart, and each
+// such cycle is counted.
+TEST(PioneerServerTest, InLockstepTheNextStatusWaitsForTheAnswerOrTheBoundedWait) {
+  KinematicPioneer robot({0, 0, 0});
+  PioneerServerConfig config;
+  config.lockstep = true;
+  config.lockstep_wait_s = 0.1;
+  TcpEmulator emulator(robot, config);
+  auto client = connectPioneer(emulator.spec);
+  ASSERT_TRUE(client->nextStatus().ok);
+
+  const auto start = Clock::now();
+  int answered = 0;
+  while (answered < 100) {
+    ASSERT_TRUE(client->nextStatus().ok) << emulator.logText();
+    client->send(MotionCommand::velocity(100));
+    ++answered;
+  }
+  const double answering_s = secondsSince(start);
+  EXPECT_LT(answering_s, 3.0) << "100 answered cycles took as long as 30 s of simulated time";
+  const std::uint64_t expired_while_answering = emulator.server->stats().lockstep_waits_expired;
+  EXPECT_LE(expired_while_answering, 3u);
+
+  // Silent: statuses keep coming, each after the bounded wait.
+  const double robot_time_before_s = robot.timeS();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  const double silent_simulated_s = robot.timeS() - robot_time_before_s;
+  EXPECT_GE(silent_simulated_s, 0.5);
+  EXPECT_LE(silent_simulated_s, 1.3) << "a silent client's cycles did not wait";
+  EXPECT_GE(emulator.server->stats().lockstep_waits_expired - expired_while_answering, 5u);
+}
+
 }  // namespace
 }  // namespace speedy::hw

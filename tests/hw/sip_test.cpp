@@ -43,6 +43,27 @@ SipFields sampleFields() {
   return fields;
 }
 
+// The robot's timer as the status clock: 100 ms a packet whatever the host's arrival times say,
+// across the 16-bit wrap at 65.536 s; the host clock gives the arrival times.
+TEST(SipTest, TheStatusClockIsTheRobotsTimerWhenAskedAcrossItsWrap) {
+  StatusDecoder robot_clock(robot::pioneer1(), StatusClock::kRobotTimer);
+  StatusDecoder host_clock(robot::pioneer1());
+  SipFields fields;
+  fields.timer = 65300;
+  const double first_arrival_s = 1000.0;
+  EXPECT_DOUBLE_EQ(robot_clock.update(fields, first_arrival_s).time_s, first_arrival_s);
+  for (int packet = 1; packet <= 5; ++packet) {
+    fields.timer = static_cast<std::uint16_t>(65300 + packet * 100);  // wraps after the second
+    const double arrival_s = first_arrival_s + packet * 0.004;        // lockstep: 4 ms apart
+    EXPECT_NEAR(robot_clock.update(fields, arrival_s).time_s, first_arrival_s + packet * 0.1, 1e-9)
+        << "packet " << packet;
+    EXPECT_DOUBLE_EQ(host_clock.update(fields, arrival_s).time_s, arrival_s);
+  }
+  EXPECT_EQ(parseStatusClock("robot"), StatusClock::kRobotTimer);
+  EXPECT_EQ(parseStatusClock("host"), StatusClock::kHost);
+  EXPECT_THROW(parseStatusClock("sim"), std::invalid_argument);
+}
+
 TEST(SipTest, FieldsRoundTrip) {
   const SipFields fields = sampleFields();
   const std::vector<std::uint8_t> bytes = encodeSip(fields);

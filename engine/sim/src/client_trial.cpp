@@ -35,7 +35,7 @@ ClientExit endClient(ClientProcess& process, double grace_s) {
 
 TrialResult runClientTrial(const world::LabMap& map, const SimTrialConfig& trial,
                            const ClientTrialConfig& client) {
-  if (!(client.speed > 0.0)) {
+  if (!client.lockstep && !(client.speed > 0.0)) {
     throw std::invalid_argument("a client trial needs a speed > 0 (the client runs in real time)");
   }
   if (!map.dock) throw std::invalid_argument(map.source + ": the map has no docking station");
@@ -53,7 +53,9 @@ TrialResult runClientTrial(const world::LabMap& map, const SimTrialConfig& trial
   session_config.realism = trial.realism;
   session_config.config = trial.config;
   session_config.detector = trial.detector;
-  session_config.speed = client.speed;
+  // In lockstep the vision server renders every request afresh (no pace to sample at).
+  session_config.speed = client.lockstep ? 0.0 : client.speed;
+  session_config.lockstep = client.lockstep;
   session_config.robot_port = 0;
   session_config.vision_port = 0;
   session_config.max_clients = 1;
@@ -64,8 +66,8 @@ TrialResult runClientTrial(const world::LabMap& map, const SimTrialConfig& trial
   launch.arguments = clientArguments(client.command, session.robotPort(), session.visionPort());
   launch.robot_port = session.robotPort();
   launch.vision_port = session.visionPort();
-  launch.clock = client.clock;
-  launch.speed = client.speed;
+  launch.clock = client.lockstep ? ClientClock::kHost : client.clock;
+  launch.speed = client.lockstep ? 1.0 : client.speed;
   launch.log_path = client.log_path;
   ClientProcess process(launch);
 

@@ -13,6 +13,7 @@ EmulatorSession::EmulatorSession(const world::LabMap& map, const EmulatorSession
   hw::PioneerServerConfig server_config;
   server_config.params = config.config.robot;
   server_config.speed_factor = config.speed;
+  server_config.lockstep = config.lockstep;
   server_config.max_sessions = config.max_clients;
   server_config.log = config.robot_log;
   server_ = std::make_unique<hw::PioneerServer>(robot_, server_config);

@@ -67,6 +67,8 @@ struct PioneerClientConfig {
   // SETV / SETRV sent after OPEN; 0 leaves the firmware's limits alone.
   double max_vel_mm_s = 0.0;
   double max_rot_vel_deg_s = 0.0;
+  // The clock of RobotStatus::time_s (link health is always judged on the host clock).
+  StatusClock status_clock = StatusClock::kHost;
 };
 
 struct ClientStats {
@@ -118,6 +120,9 @@ class PioneerClient : public robot::RobotBase {
   bool connected() const { return connected_; }
   bool linkLost() const { return link_lost_; }
   ClientStats stats() const;
+  // The time_s of the newest status received, on the configured status clock (0 before the first):
+  // the clock the vision's replies are stamped with when it is the robot's.
+  double statusClockS() const { return status_clock_s_; }
 
   // Simulator only (MobileSim, `speedy emulate`): asks for the true pose and waits up to `timeout_s`
   // for the SIMSTAT reply; status packets arriving meanwhile are kept for nextStatus(). nullopt on a
@@ -171,6 +176,7 @@ class PioneerClient : public robot::RobotBase {
   std::optional<SimStat> latest_sim_stat_;
   std::uint64_t sim_stats_received_ = 0;
   ClientStats stats_;
+  double status_clock_s_ = 0.0;
 };
 
 }  // namespace speedy::hw

@@ -39,6 +39,15 @@ struct PioneerServerConfig {
   robot::Pioneer1Params params = robot::pioneer1();
   // Simulated seconds per real second; 0 runs unpaced (as fast as the machine goes).
   double speed_factor = 1.0;
+  // Lockstep (speed_factor is then not read): the next status cycle starts as soon as every open
+  // session has answered the last status packet with a command (any motion command or PULSE, as
+  // ARIA's cycle sends after each packet it reads), or after `lockstep_wait_s` of real time when
+  // one has not (ARIA sends nothing in a cycle whose commands did not change; nobody connected).
+  // The simulation then runs as fast as its clients compute.
+  bool lockstep = false;
+  // One status cycle of real time: a client that does not answer runs the robot no slower than
+  // real time.
+  double lockstep_wait_s = 0.1;
   // TCP connections served at once.
   int max_sessions = 8;
   // Unsent bytes a session may hold (about 40 s of status packets).
@@ -56,13 +65,14 @@ struct ServerStats {
   std::uint64_t malformed_commands = 0;
   std::uint64_t sessions_opened = 0;  // OPENs
   std::uint64_t sim_stats_sent = 0;
-  std::uint64_t rejected_packets = 0;     // bad count or checksum, all connections
-  std::uint64_t sessions_refused = 0;     // connections beyond max_sessions
-  std::uint64_t sessions_failed = 0;      // closed because their packets made the server throw
-  std::uint64_t sessions_stalled = 0;     // closed because they stopped reading
-  std::uint64_t packets_dropped = 0;      // whole packets a permanent line could not take
-  std::uint64_t simulation_failures = 0;  // status cycles whose simulation step threw
-  double last_cycle_real_s = 0.0;         // real time the last status cycle took
+  std::uint64_t rejected_packets = 0;        // bad count or checksum, all connections
+  std::uint64_t sessions_refused = 0;        // connections beyond max_sessions
+  std::uint64_t sessions_failed = 0;         // closed because their packets made the server throw
+  std::uint64_t sessions_stalled = 0;        // closed because they stopped reading
+  std::uint64_t packets_dropped = 0;         // whole packets a permanent line could not take
+  std::uint64_t simulation_failures = 0;     // status cycles whose simulation step threw
+  std::uint64_t lockstep_waits_expired = 0;  // lockstep cycles that began without every answer
+  double last_cycle_real_s = 0.0;            // real time the last status cycle took
 };
 
 class PioneerServer {
@@ -94,6 +104,8 @@ class PioneerServer {
  private:
   struct Session;
   void serveUntil(Deadline deadline);
+  // Lockstep: serves input until every open session has answered the last status, or `deadline`.
+  void serveUntilAnswered(Deadline deadline);
   bool serveOnce();
   void handle(Session& session, const Packet& packet);
   void handleSimCommand(Session& session, const Packet& packet);

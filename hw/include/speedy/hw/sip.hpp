@@ -81,10 +81,18 @@ int odometryDeltaUnits(std::uint16_t previous_units, std::uint16_t current_units
 SipFields sipFromStatus(const robot::RobotStatus& status, double time_s,
                         const robot::Pioneer1Params& params);
 
+// Which clock a status's time_s is on: the host's, when the packet was received (a real robot: its
+// packets come as time passes), or the robot's own millisecond timer field, unwrapped, from the
+// host time of the first packet on (an emulator in lockstep, whose simulated time is not the
+// host's).
+enum class StatusClock { kHost, kRobotTimer };
+StatusClock parseStatusClock(const std::string& text);  // "host" | "robot"
+
 // The client side: turns successive SIPs into RobotStatus values.
 class StatusDecoder {
  public:
-  explicit StatusDecoder(const robot::Pioneer1Params& params);
+  explicit StatusDecoder(const robot::Pioneer1Params& params,
+                         StatusClock clock = StatusClock::kHost);
 
   // The status for `fields`, received at `received_at_s` (host clock). The first SIP after
   // construction or reset() starts the odometry at its own 15-bit reading (0..1660 mm), as ARIA
@@ -102,6 +110,10 @@ class StatusDecoder {
   double x_mm_ = 0.0;
   double y_mm_ = 0.0;
   std::uint64_t cycle_ = 0;
+  StatusClock clock_;
+  double timer_origin_s_ = 0.0;  // host time of the first packet
+  std::uint16_t previous_timer_ms_ = 0;
+  std::uint64_t timer_elapsed_ms_ = 0;
   std::array<double, robot::kSonarCount> sonar_range_mm_{};
   std::uint64_t ignored_sonar_entries_ = 0;
 };

@@ -21,6 +21,11 @@ struct ClientTrialConfig {
   std::string command;
   double speed = 1.0;  // simulated seconds per real second; must be > 0
   ClientClock clock = ClientClock::kFaketime;
+  // Lockstep (hw::PioneerServerConfig::lockstep): each status cycle waits for the client's answer,
+  // so the robot runs as fast as the client computes. `speed` and `clock` are then not read: the
+  // client runs on the host clock, and a client that keeps its time with it (rather than with the
+  // status packets' timer, `speedy dock --status-clock robot`) sees the robot move faster than it.
+  bool lockstep = false;
   std::filesystem::path log_path;  // the client's whole output
 };
 

@@ -34,6 +34,8 @@ struct EmulatorSessionConfig {
   Config config;  // the effective configuration
   controller::vision::DetectorKind detector = controller::vision::DetectorKind::kImproved;
   double speed = 1.0;  // simulated seconds per real second; 0: unpaced
+  // Each status cycle waits for the clients' answers (hw::PioneerServerConfig::lockstep).
+  bool lockstep = false;
   std::string bind_address = "127.0.0.1";
   std::optional<int> robot_port;  // the Pioneer protocol's TCP port (0: any free one); none: no TCP
   std::optional<int> vision_port;  // the vision server's port (0: any free one); none: no camera

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include <immintrin.h>
+
 #include <Eigen/Geometry>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -216,6 +218,237 @@ TurnWarp::TurnWarp(const robot::CameraModel& camera)
   }
 }
 
+namespace {
+
+// TurnWarp's fitted source position (one coordinate) of a pixel at `at` seen turned by `turn`.
+float turnedSource(float at, float turn, float half_square, float first, float second) {
+  return at + turn * first + half_square * second;
+}
+
+// One row of one copy of TurnWarp::apply: cv::remap's bilinear interpolation at the positions
+// fixed_x, fixed_y (1/32 pixel, as FixedPointMaps rounds them) of the padded image `source` (a
+// row to spare after `height`), edges replicated, rounded as cv::remap rounds, added to `sum`
+// (four int32 per column: blue, green, red, unused). Its result is
+// (sum of pixel x weight + 512) >> 10, where the weights are the products of the 1/32 fractions'
+// complements (cv::remap's 1/32768 weights over 32); interpolated across first and then down, which
+// is the same sum in integers.
+struct RowWarp {
+  // The row's fit (TurnWarp's per-pixel derivatives), its index and the copy's turn.
+  const float* first_x;
+  const float* first_y;
+  const float* second_x;
+  const float* second_y;
+  float row;
+  float turn;
+  float half_square;
+  // The positions in 1/32 pixel (scratch of a row's length).
+  std::int32_t* fixed_x;
+  std::int32_t* fixed_y;
+  int width;
+  int height;
+  const std::uint8_t* source;
+  int source_step;
+  std::int32_t* sum;
+};
+
+// The positions of columns [from, width) in 1/32 pixel, as FixedPointMaps::set rounds them (four
+// at a time: the same float operations in the same order, and cvtps2dq rounds as lrint).
+void fixedPositions(const RowWarp& row, int from) {
+  const __m128 steps = _mm_set1_ps(static_cast<float>(kRemapSteps));
+  const __m128 turn = _mm_set1_ps(row.turn);
+  const __m128 half_square = _mm_set1_ps(row.half_square);
+  const __m128 row4 = _mm_set1_ps(row.row);
+  int col = from;
+  for (; col + 4 <= row.width; col += 4) {
+    const __m128 col4 = _mm_setr_ps(static_cast<float>(col), static_cast<float>(col + 1),
+                                    static_cast<float>(col + 2), static_cast<float>(col + 3));
+    const __m128 x = _mm_add_ps(_mm_add_ps(col4, _mm_mul_ps(turn, _mm_loadu_ps(row.first_x + col))),
+                                _mm_mul_ps(half_square, _mm_loadu_ps(row.second_x + col)));
+    const __m128 y = _mm_add_ps(_mm_add_ps(row4, _mm_mul_ps(turn, _mm_loadu_ps(row.first_y + col))),
+                                _mm_mul_ps(half_square, _mm_loadu_ps(row.second_y + col)));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(row.fixed_x + col),
+                     _mm_cvtps_epi32(_mm_mul_ps(x, steps)));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(row.fixed_y + col),
+                     _mm_cvtps_epi32(_mm_mul_ps(y, steps)));
+  }
+  for (; col < row.width; ++col) {
+    const float x = turnedSource(static_cast<float>(col), row.turn, row.half_square,
+                                 row.first_x[col], row.second_x[col]);
+    const float y =
+        turnedSource(row.row, row.turn, row.half_square, row.first_y[col], row.second_y[col]);
+    row.fixed_x[col] = static_cast<int>(std::lrint(x * static_cast<float>(kRemapSteps)));
+    row.fixed_y[col] = static_cast<int>(std::lrint(y * static_cast<float>(kRemapSteps)));
+  }
+}
+
+// Columns [from, width) one at a time.
+void warpColumns(const RowWarp& row, int from) {
+  for (int col = from; col < row.width; ++col) {
+    const int fixed_x = row.fixed_x[col];
+    const int fixed_y = row.fixed_y[col];
+    // Clamping to the image makes cv::remap's saturation to int16 of the integer part moot.
+    const int source_x = fixed_x >> kRemapBits;
+    const int source_y = fixed_y >> kRemapBits;
+    const int fraction_x = fixed_x & (kRemapSteps - 1);
+    const int fraction_y = fixed_y & (kRemapSteps - 1);
+    const int x0 = 3 * std::clamp(source_x, 0, row.width - 1);
+    const int x1 = 3 * std::clamp(source_x + 1, 0, row.width - 1);
+    const std::uint8_t* const top =
+        row.source +
+        static_cast<std::ptrdiff_t>(std::clamp(source_y, 0, row.height - 1)) * row.source_step;
+    const std::uint8_t* const bottom =
+        row.source +
+        static_cast<std::ptrdiff_t>(std::clamp(source_y + 1, 0, row.height - 1)) * row.source_step;
+    for (int channel = 0; channel < 3; ++channel) {
+      const int across_top =
+          top[x0 + channel] * (kRemapSteps - fraction_x) + top[x1 + channel] * fraction_x;
+      const int across_bottom =
+          bottom[x0 + channel] * (kRemapSteps - fraction_x) + bottom[x1 + channel] * fraction_x;
+      row.sum[4 * col + channel] += (across_top * (kRemapSteps - fraction_y) +
+                                     across_bottom * fraction_y + (1 << (2 * kRemapBits - 1))) >>
+                                    (2 * kRemapBits);
+    }
+  }
+}
+
+// Eight columns at a time with AVX2 (gathers of each pixel's four bytes), the rest by
+// warpColumns. The same integer arithmetic, so the same result. (The pragma, unlike a target
+// attribute, reaches the lambdas.)
+#pragma GCC push_options
+#pragma GCC target("avx2")
+void warpRowAvx2(const RowWarp& row) {
+  const __m256i zero = _mm256_setzero_si256();
+  const __m256i low_bits = _mm256_set1_epi32(kRemapSteps - 1);
+  const __m256i steps = _mm256_set1_epi32(kRemapSteps);
+  const __m256i one = _mm256_set1_epi32(1);
+  const __m256i last_x = _mm256_set1_epi32(row.width - 1);
+  const __m256i last_y = _mm256_set1_epi32(row.height - 1);
+  const __m256i row_step = _mm256_set1_epi32(row.source_step);
+  const __m256i half = _mm256_set1_epi32(1 << (2 * kRemapBits - 1));
+  const auto clamp = [&](__m256i value, __m256i last) {
+    return _mm256_min_epi32(_mm256_max_epi32(value, zero), last);
+  };
+  const auto times3 = [](__m256i value) {
+    return _mm256_add_epi32(value, _mm256_slli_epi32(value, 1));
+  };
+  // An int32 weight per pixel as int16 in each of its four channel lanes, for pixels (0 1 | 4 5)
+  // and (2 3 | 6 7), the order of the byte unpacks.
+  const auto spread_low = [](__m256i weight) {
+    const __m256i pairs = _mm256_unpacklo_epi32(weight, weight);
+    return _mm256_or_si256(pairs, _mm256_slli_epi32(pairs, 16));
+  };
+  const auto spread_high = [](__m256i weight) {
+    const __m256i pairs = _mm256_unpackhi_epi32(weight, weight);
+    return _mm256_or_si256(pairs, _mm256_slli_epi32(pairs, 16));
+  };
+  const auto* const base = reinterpret_cast<const int*>(row.source);
+  const __m256 position_steps = _mm256_set1_ps(static_cast<float>(kRemapSteps));
+  const __m256 turn = _mm256_set1_ps(row.turn);
+  const __m256 half_square = _mm256_set1_ps(row.half_square);
+  const __m256 row8 = _mm256_set1_ps(row.row);
+  const __m256 eight = _mm256_set1_ps(8.0f);
+  __m256 col8 = _mm256_setr_ps(0.0f, 1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f, 7.0f);
+  int col = 0;
+  for (; col + 8 <= row.width; col += 8, col8 = _mm256_add_ps(col8, eight)) {
+    // As fixedPositions, eight at a time.
+    const __m256 x =
+        _mm256_add_ps(_mm256_add_ps(col8, _mm256_mul_ps(turn, _mm256_loadu_ps(row.first_x + col))),
+                      _mm256_mul_ps(half_square, _mm256_loadu_ps(row.second_x + col)));
+    const __m256 y =
+        _mm256_add_ps(_mm256_add_ps(row8, _mm256_mul_ps(turn, _mm256_loadu_ps(row.first_y + col))),
+                      _mm256_mul_ps(half_square, _mm256_loadu_ps(row.second_y + col)));
+    const __m256i fixed_x = _mm256_cvtps_epi32(_mm256_mul_ps(x, position_steps));
+    const __m256i fixed_y = _mm256_cvtps_epi32(_mm256_mul_ps(y, position_steps));
+    const __m256i source_x = _mm256_srai_epi32(fixed_x, kRemapBits);
+    const __m256i source_y = _mm256_srai_epi32(fixed_y, kRemapBits);
+    const __m256i fraction_x = _mm256_and_si256(fixed_x, low_bits);
+    const __m256i fraction_y = _mm256_and_si256(fixed_y, low_bits);
+    const __m256i x0 = times3(clamp(source_x, last_x));
+    const __m256i x1 = times3(clamp(_mm256_add_epi32(source_x, one), last_x));
+    const __m256i top = _mm256_mullo_epi32(clamp(source_y, last_y), row_step);
+    const __m256i bottom =
+        _mm256_mullo_epi32(clamp(_mm256_add_epi32(source_y, one), last_y), row_step);
+    // Each pixel's blue, green, red and one byte more (the padding row covers the last).
+    const __m256i top_left = _mm256_i32gather_epi32(base, _mm256_add_epi32(top, x0), 1);
+    const __m256i top_right = _mm256_i32gather_epi32(base, _mm256_add_epi32(top, x1), 1);
+    const __m256i bottom_left = _mm256_i32gather_epi32(base, _mm256_add_epi32(bottom, x0), 1);
+    const __m256i bottom_right = _mm256_i32gather_epi32(base, _mm256_add_epi32(bottom, x1), 1);
+    const __m256i right_weight = fraction_x;
+    const __m256i left_weight = _mm256_sub_epi32(steps, fraction_x);
+    // Across: left x (32 - fx) + right x fx, at most 255 x 32, in int16 lanes.
+    const auto across = [&](__m256i left, __m256i right, bool high) {
+      const __m256i left16 =
+          high ? _mm256_unpackhi_epi8(left, zero) : _mm256_unpacklo_epi8(left, zero);
+      const __m256i right16 =
+          high ? _mm256_unpackhi_epi8(right, zero) : _mm256_unpacklo_epi8(right, zero);
+      const __m256i left_w = high ? spread_high(left_weight) : spread_low(left_weight);
+      const __m256i right_w = high ? spread_high(right_weight) : spread_low(right_weight);
+      return _mm256_add_epi16(_mm256_mullo_epi16(left16, left_w),
+                              _mm256_mullo_epi16(right16, right_w));
+    };
+    const __m256i top_low = across(top_left, top_right, false);  // pixels 0 1 | 4 5
+    const __m256i top_high = across(top_left, top_right, true);  // pixels 2 3 | 6 7
+    const __m256i bottom_low = across(bottom_left, bottom_right, false);
+    const __m256i bottom_high = across(bottom_left, bottom_right, true);
+    // Down: top x (32 - fy) + bottom x fy by pmaddwd on (top, bottom) pairs; the weight pair of
+    // each pixel as one int32.
+    const __m256i down_weights =
+        _mm256_or_si256(_mm256_sub_epi32(steps, fraction_y), _mm256_slli_epi32(fraction_y, 16));
+    const auto down = [&](__m256i pairs, int pixel_in_lane) {
+      __m256i weights;
+      switch (pixel_in_lane) {
+        case 0: weights = _mm256_shuffle_epi32(down_weights, 0x00); break;
+        case 1: weights = _mm256_shuffle_epi32(down_weights, 0x55); break;
+        case 2: weights = _mm256_shuffle_epi32(down_weights, 0xaa); break;
+        default: weights = _mm256_shuffle_epi32(down_weights, 0xff); break;
+      }
+      return _mm256_srai_epi32(_mm256_add_epi32(_mm256_madd_epi16(pairs, weights), half),
+                               2 * kRemapBits);
+    };
+    const __m256i p0_p4 = down(_mm256_unpacklo_epi16(top_low, bottom_low), 0);
+    const __m256i p1_p5 = down(_mm256_unpackhi_epi16(top_low, bottom_low), 1);
+    const __m256i p2_p6 = down(_mm256_unpacklo_epi16(top_high, bottom_high), 2);
+    const __m256i p3_p7 = down(_mm256_unpackhi_epi16(top_high, bottom_high), 3);
+    const auto add = [&](int offset, __m256i value) {
+      auto* const at = reinterpret_cast<__m256i*>(row.sum + 4 * col + offset);
+      _mm256_storeu_si256(at, _mm256_add_epi32(_mm256_loadu_si256(at), value));
+    };
+    add(0, _mm256_permute2x128_si256(p0_p4, p1_p5, 0x20));
+    add(8, _mm256_permute2x128_si256(p2_p6, p3_p7, 0x20));
+    add(16, _mm256_permute2x128_si256(p0_p4, p1_p5, 0x31));
+    add(24, _mm256_permute2x128_si256(p2_p6, p3_p7, 0x31));
+  }
+  fixedPositions(row, col);
+  warpColumns(row, col);
+}
+#pragma GCC pop_options
+
+bool hasAvx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+
+}  // namespace
+
+void TurnWarp::sampleMaps(const std::vector<double>& turn_rad, int sample, cv::Mat& map_x,
+                          cv::Mat& map_y) const {
+  map_x.create(height_px_, width_px_, CV_32F);
+  map_y.create(height_px_, width_px_, CV_32F);
+  for (int row = 0; row < height_px_; ++row) {
+    const auto turn =
+        static_cast<float>(turn_rad.at(static_cast<std::size_t>(sample * height_px_ + row)));
+    const float half_square = 0.5f * turn * turn;
+    const auto row_f = static_cast<float>(row);
+    for (int col = 0; col < width_px_; ++col) {
+      map_x.at<float>(row, col) =
+          turnedSource(static_cast<float>(col), turn, half_square, first_x_.at<float>(row, col),
+                       second_x_.at<float>(row, col));
+      map_y.at<float>(row, col) = turnedSource(
+          row_f, turn, half_square, first_y_.at<float>(row, col), second_y_.at<float>(row, col));
+    }
+  }
+}
+
 void TurnWarp::apply(cv::Mat& image_bgr, const std::vector<double>& turn_rad, int samples) {
   if (image_bgr.cols != width_px_ || image_bgr.rows != height_px_ || image_bgr.type() != CV_8UC3) {
     throw std::invalid_argument("TurnWarp: the image is not the camera's size or not 8-bit BGR");
@@ -223,34 +456,68 @@ void TurnWarp::apply(cv::Mat& image_bgr, const std::vector<double>& turn_rad, in
   if (samples < 1 || turn_rad.size() != static_cast<std::size_t>(samples * height_px_)) {
     throw std::invalid_argument("TurnWarp: need samples >= 1 turns for each row");
   }
-  map_x_.create(height_px_, width_px_, CV_32F);
-  map_y_.create(height_px_, width_px_, CV_32F);
-  if (samples > 1) sum_ = cv::Mat::zeros(height_px_, width_px_, CV_32FC3);
-  for (int sample = 0; sample < samples; ++sample) {
-    for (int row = 0; row < height_px_; ++row) {
-      const auto turn =
-          static_cast<float>(turn_rad[static_cast<std::size_t>(sample * height_px_ + row)]);
-      const float half_square = 0.5f * turn * turn;
-      const float* first_x = first_x_.ptr<float>(row);
-      const float* first_y = first_y_.ptr<float>(row);
-      const float* second_x = second_x_.ptr<float>(row);
-      const float* second_y = second_y_.ptr<float>(row);
-      float* map_x = map_x_.ptr<float>(row);
-      float* map_y = map_y_.ptr<float>(row);
-      const auto row_f = static_cast<float>(row);
-      for (int col = 0; col < width_px_; ++col) {
-        map_x[col] = static_cast<float>(col) + turn * first_x[col] + half_square * second_x[col];
-        map_y[col] = row_f + turn * first_y[col] + half_square * second_y[col];
+  const int width = width_px_;
+  const int height = height_px_;
+  if (samples > 1 && mean_table_samples_ != samples) {
+    // convertTo's rounding of the float sum times its scale, which it takes as a float.
+    const auto scale = static_cast<float>(1.0 / samples);
+    mean_table_.resize(static_cast<std::size_t>(255 * samples + 1));
+    for (int sum = 0; sum <= 255 * samples; ++sum) {
+      mean_table_[static_cast<std::size_t>(sum)] =
+          cv::saturate_cast<std::uint8_t>(static_cast<float>(sum) * scale);
+    }
+    mean_table_samples_ = samples;
+  }
+  // The warp reads the image as rendered while it writes the result over it.
+  padded_.create(height + 1, width, CV_8UC3);
+  cv::Mat rendered = padded_.rowRange(0, height);
+  image_bgr.copyTo(rendered);
+  fixed_x_.resize(static_cast<std::size_t>(width));
+  fixed_y_.resize(static_cast<std::size_t>(width));
+  row_sum_.resize(static_cast<std::size_t>(width) * 4);
+  RowWarp warp{};
+  warp.fixed_x = fixed_x_.data();
+  warp.fixed_y = fixed_y_.data();
+  warp.width = width;
+  warp.height = height;
+  warp.source = padded_.data;
+  warp.source_step = static_cast<int>(padded_.step);
+  warp.sum = row_sum_.data();
+  const bool avx2 = wide_vectors_ && hasAvx2();
+  for (int row = 0; row < height; ++row) {
+    warp.first_x = first_x_.ptr<float>(row);
+    warp.first_y = first_y_.ptr<float>(row);
+    warp.second_x = second_x_.ptr<float>(row);
+    warp.second_y = second_y_.ptr<float>(row);
+    warp.row = static_cast<float>(row);
+    std::fill(row_sum_.begin(), row_sum_.end(), 0);
+    for (int sample = 0; sample < samples; ++sample) {
+      warp.turn = static_cast<float>(turn_rad[static_cast<std::size_t>(sample * height + row)]);
+      warp.half_square = 0.5f * warp.turn * warp.turn;
+      if (avx2) {
+        warpRowAvx2(warp);
+      } else {
+        fixedPositions(warp, 0);
+        warpColumns(warp, 0);
       }
     }
-    cv::remap(image_bgr, warped_, map_x_, map_y_, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    std::uint8_t* const out = image_bgr.ptr<std::uint8_t>(row);
+    const std::int32_t* const sum = row_sum_.data();
     if (samples == 1) {
-      warped_.copyTo(image_bgr);
-      return;
+      for (int col = 0; col < width; ++col) {
+        for (int channel = 0; channel < 3; ++channel) {
+          out[3 * col + channel] = static_cast<std::uint8_t>(sum[4 * col + channel]);
+        }
+      }
+    } else {
+      const std::uint8_t* const mean = mean_table_.data();
+      for (int col = 0; col < width; ++col) {
+        for (int channel = 0; channel < 3; ++channel) {
+          out[3 * col + channel] = mean[sum[4 * col + channel]];
+        }
+      }
     }
-    cv::accumulate(warped_, sum_);
   }
-  sum_.convertTo(image_bgr, CV_8UC3, 1.0 / samples);
 }
 
 }  // namespace speedy::render

@@ -86,7 +86,21 @@ class TurnWarp {
   // Replaces `image_bgr` (the camera's size) by the mean of `samples` warped copies; in copy k,
   // row v is seen turned by turn_rad[k * rows + v] (radians, positive to the left) from the
   // reference heading. One sample: no blur, only the per-row shift (a rolling shutter).
+  //
+  // Bit for bit what cv::remap (INTER_LINEAR, BORDER_REPLICATE) of each copy through sampleMaps(),
+  // cv::accumulate of the copies in float and convertTo(CV_8UC3, 1.0 / samples) give, in one pass
+  // over the image: per row and copy the source positions are rounded to cv::remap's 1/32 pixel
+  // (FixedPointMaps), interpolated with its integer weights and summed in integers, and the sum
+  // goes through a table of convertTo's own rounding (a quarter of the cost at 2-5 copies).
   void apply(cv::Mat& image_bgr, const std::vector<double>& turn_rad, int samples);
+
+  // With false, apply() keeps to SSE2 even where the CPU has AVX2 (for tests: both give the
+  // same bits).
+  void useWideVectors(bool use) { wide_vectors_ = use; }
+
+  // Copy `sample`'s source positions (CV_32FC1, the camera's size) for apply()'s turns.
+  void sampleMaps(const std::vector<double>& turn_rad, int sample, cv::Mat& map_x,
+                  cv::Mat& map_y) const;
 
   // The focal length (px) that turns a turn (rad) into an approximate image shift (px).
   double pixelsPerRad() const { return pixels_per_rad_; }
@@ -97,7 +111,13 @@ class TurnWarp {
   double pixels_per_rad_;
   // Per pixel: d(source)/d(turn) and d2(source)/d(turn)^2, x and y.
   cv::Mat first_x_, first_y_, second_x_, second_y_;
-  cv::Mat map_x_, map_y_, warped_, sum_;
+  // Scratch, kept from frame to frame: the image as rendered, one row's positions in 1/32 pixel,
+  // its sums over the copies, and the mean's table for mean_table_samples_ copies.
+  bool wide_vectors_ = true;
+  cv::Mat padded_;  // the image as rendered, with a row to spare for 4-byte loads
+  std::vector<std::int32_t> fixed_x_, fixed_y_, row_sum_;
+  std::vector<std::uint8_t> mean_table_;
+  int mean_table_samples_ = 0;
 };
 
 }  // namespace speedy::render

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "render_test_support.hpp"
 #include "speedy/render/lighting.hpp"
@@ -101,6 +102,71 @@ TEST(ImageEffects, FixedPointMapsResampleAsCvRemapsFloatMapsBitForBit) {
     cv::Mat image;
     cv::remap(frame, image, fixed.xy, fixed.fraction, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
     EXPECT_FALSE(differ(image, expected));
+  }
+}
+
+// What TurnWarp::apply replaces: each copy through cv::remap of its float maps, the copies summed
+// by cv::accumulate and scaled back by convertTo.
+cv::Mat turnWarpByOpenCv(const TurnWarp& warp, const cv::Mat& image,
+                         const std::vector<double>& turn_rad, int samples) {
+  cv::Mat map_x;
+  cv::Mat map_y;
+  cv::Mat warped;
+  cv::Mat sum = cv::Mat::zeros(image.rows, image.cols, CV_32FC3);
+  for (int sample = 0; sample < samples; ++sample) {
+    warp.sampleMaps(turn_rad, sample, map_x, map_y);
+    cv::remap(image, warped, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    if (samples == 1) return warped;
+    cv::accumulate(warped, sum);
+  }
+  cv::Mat mean;
+  sum.convertTo(mean, CV_8UC3, 1.0 / samples);
+  return mean;
+}
+
+TEST(ImageEffects, TurnWarpIsCvRemapAccumulateAndConvertBitForBit) {
+  // A pinhole and a strongly barrel-distorted lens; every number of copies a frame can get; turns
+  // of a rolling shutter and a blur (rows apart, copies apart) up to well beyond the image's edge.
+  robot::CameraParams barrel = testLabRenderer().camera().params();
+  barrel.distortion.k1 = -0.3;
+  barrel.distortion.k2 = 0.05;
+  const std::array<robot::CameraModel, 2> cameras = {testLabRenderer().camera(),
+                                                     robot::CameraModel(barrel)};
+  std::vector<cv::Mat> images;
+  for (const cv::Mat& frame : frames()) {
+    if (frame.size() ==
+        cv::Size(cameras[0].intrinsics().width_px, cameras[0].intrinsics().height_px)) {
+      images.push_back(frame);
+    }
+  }
+  ASSERT_FALSE(images.empty());
+  cv::RNG random(15);
+  for (const robot::CameraModel& camera : cameras) {
+    TurnWarp warp(camera);
+    const int rows = camera.intrinsics().height_px;
+    for (int samples = 1; samples <= 16; ++samples) {
+      for (const double largest_rad : {0.004, 0.03, 0.11, 0.6}) {
+        const cv::Mat& frame = images[static_cast<std::size_t>(samples) % images.size()];
+        std::vector<double> turn_rad(static_cast<std::size_t>(samples * rows));
+        const double offset = random.uniform(-largest_rad, largest_rad);
+        for (int sample = 0; sample < samples; ++sample) {
+          for (int row = 0; row < rows; ++row) {
+            turn_rad[static_cast<std::size_t>(sample * rows + row)] =
+                offset * (1.0 - static_cast<double>(row) / rows) +
+                largest_rad * (static_cast<double>(sample) / std::max(1, samples - 1) - 0.5);
+          }
+        }
+        const cv::Mat expected = turnWarpByOpenCv(warp, frame, turn_rad, samples);
+        for (const bool wide : {true, false}) {
+          warp.useWideVectors(wide);
+          cv::Mat image = frame.clone();
+          warp.apply(image, turn_rad, samples);
+          EXPECT_FALSE(differ(image, expected))
+              << samples << " copies, " << largest_rad << " rad, wide vectors " << wide;
+          EXPECT_TRUE(differ(image, frame)) << samples << " copies, " << largest_rad << " rad";
+        }
+      }
+    }
   }
 }
 

@@ -1,5 +1,14 @@
 // `speedy bench trial`: how fast whole trials run (camera, vision and controller at the controller's
-// cycle), how throughput scales from one worker process to two, and the workers' peak memory.
+// cycle), how throughput scales from one worker process to two, the workers' peak memory, and
+// where a cycle's time goes (one worker).
+//
+// The breakdown is timed at the trial's seams: the backend's robot base (physics and sonar: the
+// simulator's nextStatus() steps the world and casts the sonar in one call) and vision source
+// (grab and detection) are wrapped by timers, the webcam's rendering and sensor effects come from
+// render::cameraTimesOnThisThread(), detection is the vision's time less the webcam's, and the
+// controller (with the loop's own bookkeeping) is the rest of the trial's time.
+
+#include <time.h>
 
 #include <chrono>
 #include <iostream>
@@ -12,6 +21,8 @@
 #include "speedy/engine/config.hpp"
 #include "speedy/engine/sim_trial.hpp"
 #include "speedy/engine/worker_pool.hpp"
+#include "speedy/render/lab_renderer.hpp"
+#include "speedy/render/sim_camera.hpp"
 #include "speedy/world/map_loader.hpp"
 
 namespace speedy::cli {
@@ -29,12 +40,180 @@ struct BenchTrialOptions {
   std::string config_path;
 };
 
+// Seconds of the trial's parts, summed over trials.
+struct CycleParts {
+  double robot_base_s = 0.0;  // physics and sonar
+  double render_s = 0.0;
+  double effects_s = 0.0;
+  double detection_s = 0.0;
+  double controller_s = 0.0;  // and the trial loop
+  double cycles = 0.0;
+
+  void add(const CycleParts& other) {
+    robot_base_s += other.robot_base_s;
+    render_s += other.render_s;
+    effects_s += other.effects_s;
+    detection_s += other.detection_s;
+    controller_s += other.controller_s;
+    cycles += other.cycles;
+  }
+};
+
+double secondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+double threadCpuSeconds() {
+  timespec now{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) + static_cast<double>(now.tv_nsec) * 1e-9;
+}
+
+class TimedBase : public robot::RobotBase {
+ public:
+  TimedBase(robot::RobotBase& base, CycleParts& parts) : base_(base), parts_(parts) {}
+  robot::StatusUpdate nextStatus() override {
+    const double start_s = threadCpuSeconds();
+    robot::StatusUpdate update = base_.nextStatus();
+    parts_.robot_base_s += threadCpuSeconds() - start_s;
+    parts_.cycles += 1.0;
+    return update;
+  }
+  void send(const robot::MotionCommand& command) override {
+    const double start_s = threadCpuSeconds();
+    base_.send(command);
+    parts_.robot_base_s += threadCpuSeconds() - start_s;
+  }
+  std::string name() const override { return base_.name(); }
+
+ private:
+  robot::RobotBase& base_;
+  CycleParts& parts_;
+};
+
+// Adds the vision's time to `vision_s` (the webcam's share is split off after the trial).
+class TimedVision : public robot::VisionSource {
+ public:
+  TimedVision(robot::VisionSource& vision, double& vision_s)
+      : vision_(vision), vision_s_(vision_s) {}
+  robot::Observation latest(robot::Landmark landmark) override {
+    const double start_s = threadCpuSeconds();
+    robot::Observation observation = vision_.latest(landmark);
+    vision_s_ += threadCpuSeconds() - start_s;
+    return observation;
+  }
+  robot::ObservationPair latestBoth() override {
+    const double start_s = threadCpuSeconds();
+    robot::ObservationPair pair = vision_.latestBoth();
+    vision_s_ += threadCpuSeconds() - start_s;
+    return pair;
+  }
+  void endSession() override { vision_.endSession(); }
+  std::string lastError() const override { return vision_.lastError(); }
+  std::string name() const override { return vision_.name(); }
+
+ private:
+  robot::VisionSource& vision_;
+  double& vision_s_;
+};
+
+class TimedBackend : public engine::TrialBackend {
+ public:
+  TimedBackend(std::unique_ptr<engine::TrialBackend> backend, CycleParts& parts, double& vision_s)
+      : backend_(std::move(backend)),
+        base_(backend_->base(), parts),
+        vision_(backend_->vision(), vision_s) {}
+  robot::RobotBase& base() override { return base_; }
+  controller::VisionSource& vision() override { return vision_; }
+  engine::TruthFn truth() override { return backend_->truth(); }
+  const world::DockStation* dock() const override { return backend_->dock(); }
+  bool interrupted() const override { return backend_->interrupted(); }
+  void endSession(bool controller_declared_docked) override {
+    backend_->endSession(controller_declared_docked);
+  }
+
+ private:
+  std::unique_ptr<engine::TrialBackend> backend_;
+  TimedBase base_;
+  TimedVision vision_;
+};
+
+// One worker's trials: SimTrialRunner::run's trial (the same setup from the same SimTrialConfig,
+// the same kept renderer), on a timed backend.
+class TimedTrialRunner {
+ public:
+  TimedTrialRunner(const world::LabMap& map, const robot::CameraModel& camera)
+      : map_(map), renderer_(map_, camera) {}
+
+  engine::TrialResult run(const engine::SimTrialConfig& config, CycleParts& parts) {
+    engine::TrialSetup setup;
+    setup.map = &map_;
+    setup.start = config.start;
+    setup.seed = config.seed;
+    setup.lighting = config.lighting;
+    setup.realism = config.realism;
+    setup.detector = config.detector;
+    setup.config = config.config;
+    setup.renderer = &renderer_;
+    const double start_s = threadCpuSeconds();
+    const render::CameraTimes camera_before = render::cameraTimesOnThisThread();
+    double vision_s = 0.0;
+    const double base_before_s = parts.robot_base_s;
+    TimedBackend backend(engine::openSimulatedBackend(setup), parts, vision_s);
+    controller::ControllerConfig controller_config =
+        engine::controllerConfig(config.config, config.profile);
+    controller_config.map = &map_;
+    engine::TrialResult result = engine::runTrial(
+        backend, {std::move(controller_config), config.seed, config.limits, config.keep_trace, {}});
+    const double trial_s = threadCpuSeconds() - start_s;
+    const render::CameraTimes camera_after = render::cameraTimesOnThisThread();
+    const double render_s = camera_after.render_s - camera_before.render_s;
+    const double effects_s = camera_after.effects_s - camera_before.effects_s;
+    parts.render_s += render_s;
+    parts.effects_s += effects_s;
+    parts.detection_s += vision_s - render_s - effects_s;
+    parts.controller_s += trial_s - vision_s - (parts.robot_base_s - base_before_s);
+    return result;
+  }
+
+ private:
+  world::LabMap map_;
+  render::LabRenderer renderer_;
+};
+
+nlohmann::json toJson(const CycleParts& parts) {
+  const double cycles = std::max(1.0, parts.cycles);
+  const auto us = [cycles](double seconds) { return seconds / cycles * 1e6; };
+  return {{"cycles", parts.cycles},
+          {"physics_sonar_us", us(parts.robot_base_s)},
+          {"render_us", us(parts.render_s)},
+          {"effects_us", us(parts.effects_s)},
+          {"detection_us", us(parts.detection_s)},
+          {"controller_us", us(parts.controller_s)}};
+}
+
+CycleParts cyclePartsFromJson(const nlohmann::json& json) {
+  CycleParts parts;
+  parts.cycles = json.at("cycles").get<double>();
+  const double cycles_s = parts.cycles * 1e-6;
+  parts.robot_base_s = json.at("physics_sonar_us").get<double>() * cycles_s;
+  parts.render_s = json.at("render_us").get<double>() * cycles_s;
+  parts.effects_s = json.at("effects_us").get<double>() * cycles_s;
+  parts.detection_s = json.at("detection_us").get<double>() * cycles_s;
+  parts.controller_s = json.at("controller_us").get<double>() * cycles_s;
+  return parts;
+}
+
 struct Throughput {
   double sim_s = 0.0;
   double wall_s = 0.0;
   double peak_rss_mb = 0.0;
+  CycleParts parts;
   double factor() const { return wall_s > 0.0 ? sim_s / wall_s : 0.0; }
 };
+
+// The key of the benchmark's own timings in a worker's record.
+constexpr const char* kPartsKey = "bench_cycle_parts";
 
 Throughput measure(const world::LabMap& map, const engine::Config& config,
                    const BenchTrialOptions& options, int jobs) {
@@ -42,7 +221,7 @@ Throughput measure(const world::LabMap& map, const engine::Config& config,
   for (std::uint64_t i = 0; i < options.trials; ++i) indices.push_back(i);
   engine::TrialLimits limits;
   limits.max_time_s = options.max_time_s;
-  std::unique_ptr<engine::SimTrialRunner> runner;
+  std::unique_ptr<TimedTrialRunner> runner;
   const world::ReachableFloor floor = world::reachableFromHome(map);
   const engine::LightingMode lighting = engine::parseLightingMode(options.lighting);
   const engine::RealismPlan realism = realismPlan(options.realism);
@@ -51,14 +230,15 @@ Throughput measure(const world::LabMap& map, const engine::Config& config,
   throughput.peak_rss_mb =
       engine::runInWorkers(
           indices, {jobs},
-          [&] {
-            runner = std::make_unique<engine::SimTrialRunner>(map, engine::cameraModel(config));
-          },
+          [&] { runner = std::make_unique<TimedTrialRunner>(map, engine::cameraModel(config)); },
           [&](std::uint64_t index) {
             const engine::SimTrialConfig trial =
                 engine::batchTrialConfig(map, floor, 7, index, controller::Profile::kImproved,
                                          lighting, limits, config, realism);
-            return engine::toJson(runner->run(trial));
+            CycleParts parts;
+            nlohmann::json record = engine::toJson(runner->run(trial, parts));
+            record[kPartsKey] = toJson(parts);
+            return record;
           },
           [&](const nlohmann::json& record) {
             if (record.value("outcome", "") == "ERROR") {
@@ -66,10 +246,10 @@ Throughput measure(const world::LabMap& map, const engine::Config& config,
                                        record.value("error", std::string()));
             }
             throughput.sim_s += record["sim_time_s"].get<double>();
+            throughput.parts.add(cyclePartsFromJson(record.at(kPartsKey)));
           })
           .peak_worker_rss_mb;
-  throughput.wall_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  throughput.wall_s = secondsSince(start);
   return throughput;
 }
 
@@ -89,6 +269,7 @@ int runBenchTrial(const BenchTrialOptions& options) {
                                 {"sim_seconds", one.sim_s},
                                 {"wall_seconds_1_worker", one.wall_s},
                                 {"wall_seconds_2_workers", two.wall_s},
+                                {"cycle_parts_1_worker", toJson(one.parts)},
                                 {"lighting", options.lighting},
                                 {"realism", options.realism.mode},
                                 {"config_hash", engine::configHash(config)}}
@@ -102,6 +283,13 @@ int runBenchTrial(const BenchTrialOptions& options) {
                              two.factor(), scaling);
     std::cout << fmt::format("  peak memory per worker: {:.0f} MB (target < 150 MB)\n",
                              peak_rss_mb);
+    const nlohmann::json parts = toJson(one.parts);
+    std::cout << fmt::format(
+        "  per cycle (one worker, {:.0f} cycles), us: physics and sonar {:.0f}, render {:.0f}, "
+        "effects {:.0f}, detection {:.0f}, controller {:.0f}\n",
+        one.parts.cycles, parts["physics_sonar_us"].get<double>(), parts["render_us"].get<double>(),
+        parts["effects_us"].get<double>(), parts["detection_us"].get<double>(),
+        parts["controller_us"].get<double>());
   }
   return 0;
 }

@@ -1,5 +1,7 @@
 #include "speedy/render/sim_camera.hpp"
 
+#include <time.h>
+
 #include <algorithm>
 #include <cmath>
 #include <exception>
@@ -40,7 +42,17 @@ double lagStep(double time_constant_frames) {
   return time_constant_frames <= 0.0 ? 1.0 : 1.0 - std::exp(-1.0 / time_constant_frames);
 }
 
+thread_local CameraTimes camera_times;
+
+double threadCpuSeconds() {
+  timespec now{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) + static_cast<double>(now.tv_nsec) * 1e-9;
+}
+
 }  // namespace
+
+CameraTimes cameraTimesOnThisThread() { return camera_times; }
 
 std::uint64_t sensorEffectsSeed(std::uint64_t run_seed) {
   return robot::deriveSeed(run_seed, "sim-camera-sensor");
@@ -100,6 +112,7 @@ robot::CameraFrame SimCamera::grab() {
   }
   frame.captured_at_s = now_s - effects_.latency_s;
   try {
+    const double render_start_s = threadCpuSeconds();
     const robot::Pose2D pose = true_pose_at_s_(frame.captured_at_s);
     frame.image_bgr = renderer_.render(pose, exposedLighting(), frame_index, false).image_bgr;
     // The camera settles on its first frame: it meters and exposes it again until the exposure
@@ -111,7 +124,10 @@ robot::CameraFrame SimCamera::grab() {
       exposure_gain_ = wanted;
       frame.image_bgr = renderer_.render(pose, exposedLighting(), frame_index, false).image_bgr;
     }
+    const double effects_start_s = threadCpuSeconds();
+    camera_times.render_s += effects_start_s - render_start_s;
     applyEffects(frame.image_bgr, frame.captured_at_s);
+    camera_times.effects_s += threadCpuSeconds() - effects_start_s;
     frame.ok = true;
   } catch (const std::exception& error) {
     frame.ok = false;

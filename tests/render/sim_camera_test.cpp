@@ -51,6 +51,28 @@ TEST(SimCamera, FramesKeepTheirOwnImages) {
   EXPECT_FALSE(differ(first.image_bgr, copy));
 }
 
+TEST(SimCamera, CountsItsRenderingAndEffectsTimeOnItsThread) {
+  const robot::Pose2D pose{testlab::kGreenCenterX, 1400.0, 90.0};
+  SensorEffects effects;
+  effects.yuyv = true;
+  effects.mjpeg_quality = 70;
+  SimCamera plain(
+      testLabRenderer(), [&pose] { return pose; }, [] { return 0.0; });
+  SimCamera webcam(
+      testLabRenderer(), [&pose](double) { return pose; }, [] { return 0.0; }, Lighting{}, effects,
+      1);
+  const CameraTimes before = cameraTimesOnThisThread();
+  for (int frame = 0; frame < 5; ++frame) ASSERT_TRUE(plain.grab().ok);
+  const CameraTimes after_plain = cameraTimesOnThisThread();
+  EXPECT_GT(after_plain.render_s, before.render_s);
+  for (int frame = 0; frame < 5; ++frame) ASSERT_TRUE(webcam.grab().ok);
+  const CameraTimes after_webcam = cameraTimesOnThisThread();
+  EXPECT_GT(after_webcam.render_s, after_plain.render_s);
+  // YUYV and JPEG take time of their own; without effects there is next to nothing to do.
+  EXPECT_GT(after_webcam.effects_s - after_plain.effects_s,
+            10.0 * (after_plain.effects_s - before.effects_s));
+}
+
 TEST(SimCamera, NoiseChangesFromFrameToFrame) {
   const robot::Pose2D pose{testlab::kGreenCenterX, 1400.0, 90.0};
   SimCamera camera(

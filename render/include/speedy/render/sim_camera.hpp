@@ -51,6 +51,15 @@ class TurnWarp;
 // The `seed` argument of SimCamera's constructor for the run (trial, emulator session) of `seed`.
 std::uint64_t sensorEffectsSeed(std::uint64_t run_seed);
 
+// What the SimCameras of the calling thread have spent in grab() since the thread started, in the
+// thread's CPU time: rendering (the renderer's calls, a first frame's meterings included) and the sensor
+// effects applied after it (steps 3-5). For benchmarks (`speedy bench trial`'s per-cycle parts).
+struct CameraTimes {
+  double render_s = 0.0;
+  double effects_s = 0.0;
+};
+CameraTimes cameraTimesOnThisThread();
+
 class SimCamera : public robot::Camera {
  public:
   // `renderer` must outlive the camera and belong to the thread that calls grab(). `true_pose`

@@ -316,6 +316,9 @@ void warpColumns(const RowWarp& row, int from) {
 // attribute, reaches the lambdas.)
 #pragma GCC push_options
 #pragma GCC target("avx2")
+// The lambdas pass AVX vectors only among themselves, within this function: no ABI to keep.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
 void warpRowAvx2(const RowWarp& row) {
   const __m256i zero = _mm256_setzero_si256();
   const __m256i low_bits = _mm256_set1_epi32(kRemapSteps - 1);
@@ -421,6 +424,7 @@ void warpRowAvx2(const RowWarp& row) {
   fixedPositions(row, col);
   warpColumns(row, col);
 }
+#pragma GCC diagnostic pop
 #pragma GCC pop_options
 
 bool hasAvx2() {

@@ -191,7 +191,7 @@ TEST_F(VisionClientTest, ConnectTimesOutOnAServerThatNeverAccepts) {
       EXPECT_GE(elapsed_s, 0.09);
       EXPECT_LT(elapsed_s, 0.5);
     }
-    fillers.push_back(testing::connectTo(never.port()));
+    fillers.push_back(test::connectLoopback(never.port()));
   }
   for (const int fd : fillers) {
     if (fd >= 0) ::close(fd);

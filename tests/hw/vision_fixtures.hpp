@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "speedy/robot/vision_source.hpp"
+#include "support/loopback.hpp"
 
 namespace speedy::hw::testing {
 
@@ -83,21 +84,6 @@ class ScriptedSource : public robot::VisionSource {
 };
 
 // ---- raw sockets ----
-
-inline int connectTo(int port) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_port = htons(static_cast<std::uint16_t>(port));
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) {
-    ::close(fd);
-    return -1;
-  }
-  const int one = 1;
-  ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
-  return fd;
-}
 
 inline void writeBytes(int fd, const std::string& bytes) {
   std::size_t offset = 0;

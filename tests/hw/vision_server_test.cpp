@@ -22,15 +22,15 @@ namespace speedy::hw {
 namespace {
 
 using namespace std::string_literals;
+using test::connectLoopback;
 using testing::closedByPeer;
-using testing::connectTo;
 using testing::readLines;
 using testing::ScriptedSource;
 using testing::writeBytes;
 
 // An owned test socket.
 struct Connection {
-  explicit Connection(int port) : fd(connectTo(port)) {}
+  explicit Connection(int port) : fd(connectLoopback(port)) {}
   ~Connection() {
     if (fd >= 0) ::close(fd);
   }
@@ -196,7 +196,7 @@ TEST_F(VisionServerTest, AClientVanishingMidReplyDoesNotDisturbTheServer) {
     // A client floods requests and disappears without reading, while the server is still
     // writing replies: a plain close (the server's next writes meet a reset: EPIPE, which would
     // be a SIGPIPE) or, on odd rounds, a hard reset (SO_LINGER 0).
-    const int rude = connectTo(port_);
+    const int rude = connectLoopback(port_);
     ASSERT_GE(rude, 0);
     std::string flood;
     for (int k = 0; k < 20000; ++k) flood += "0\0"s;

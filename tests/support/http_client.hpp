@@ -2,8 +2,6 @@
 // exact bytes sent (malformed requests too) and the reply up to the server's close.
 #pragma once
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -13,21 +11,9 @@
 #include <regex>
 #include <string>
 
-namespace speedy::test {
+#include "support/loopback.hpp"
 
-// A connected socket to 127.0.0.1:port; -1 when nothing listens there.
-inline int connectLoopback(int port) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in address{};
-  address.sin_family = AF_INET;
-  address.sin_port = htons(static_cast<std::uint16_t>(port));
-  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) {
-    ::close(fd);
-    return -1;
-  }
-  return fd;
-}
+namespace speedy::test {
 
 // What `fd` receives until the peer closes, `limit` bytes came or `timeout_s` passed.
 inline std::string receiveFrom(int fd, double timeout_s, std::size_t limit = 1 << 24) {

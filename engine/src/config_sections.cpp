@@ -102,6 +102,9 @@ const ConfigKey<Detector> kDetectorKeys[] = {
      "A blob side shorter than this in the image is not judged for direction (the standing-face "
      "test): corner rounding, a torn tape corner and lens distortion bend it more than a face's "
      "spread."},
+    {"green_face_min_step_share", &Detector::green_face_min_step_share, {0, 1}, "",
+     "A green blob cut by the top border whose V-shaped foot steps in level by this share along "
+     "the vertical through its corner is two faces of a box, not the tape (1: never)."},
     {"green_hue_saturation_level", &Detector::green_hue_saturation_level, {0, 256}, "8-bit level",
      "The hue test is skipped when the blob's green reaches this level (256: never)."},
     {"yellow_min_width_px", &Detector::yellow_min_width_px, {1, 320}, "px",

@@ -226,6 +226,106 @@ TEST(LandmarkDetector, TheFootOfABoxOfTheTapesColourAtTheTopBorderIsNotTheTape) 
   }
 }
 
+// Paints the faces of a box standing on the floor (as paintStandingBox) that look towards the
+// lens, each in `colour` scaled by `face_shade(i)` for the face over base edge i (corner i to
+// corner i + 1): a lamp lights faces of different normals differently.
+template <typename Shade>
+void paintBoxFaces(cv::Mat& image, const std::vector<cv::Point2d>& base_mm, double height_mm,
+                   const cv::Scalar& colour, Shade face_shade) {
+  const robot::CameraModel camera;
+  const Eigen::Vector3d lens = camera.lensPositionMm();
+  const auto pixel = [&](const cv::Point2d& corner, double z_mm) {
+    const std::optional<Eigen::Vector2d> p =
+        camera.pixelOf({lens.x() + corner.x, lens.y() + corner.y, z_mm});
+    EXPECT_TRUE(p.has_value());
+    return p ? cv::Point(static_cast<int>(std::lround(p->x())),
+                         static_cast<int>(std::lround(p->y())))
+             : cv::Point();
+  };
+  const std::size_t n = base_mm.size();
+  cv::Point2d centre;
+  for (const cv::Point2d& corner : base_mm) centre += corner / static_cast<double>(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const cv::Point2d& a = base_mm[i];
+    const cv::Point2d& b = base_mm[(i + 1) % n];
+    const cv::Point2d middle = (a + b) / 2.0;
+    // Seen from the lens (at the footprint's origin) when the face's outward side faces it.
+    if ((middle - centre).dot(-middle) <= 0.0) continue;
+    const std::vector<cv::Point> face = {pixel(a, 0.0), pixel(b, 0.0), pixel(b, height_mm),
+                                         pixel(a, height_mm)};
+    cv::fillConvexPoly(image, face, colour * face_shade(i), cv::LINE_AA);
+  }
+}
+
+TEST(LandmarkDetector, TwoFacesOfABoxMeetingAtItsFootAreNotTheTape) {
+  // The 400 x 300 x 300 mm box of the tape's colour turned by 25 deg, its near corner 1.15 m
+  // ahead, just below the top border: its foot is a V, like a turned rectangle's near corner, and
+  // its outer vertical edges are too short to judge. The lamp lights its two faces differently
+  // (by 12 %): the step along the vertical through the V's corner says it is a box. Lit alike, it
+  // still passes for the tape (the test's known limit), and so it does with the two-faces test
+  // turned off.
+  SyntheticScene scene;
+  scene.lighting.noise_sigma = 3.0;
+  const double yaw = 25.0 * CV_PI / 180.0;
+  std::vector<cv::Point2d> base;
+  for (const auto& [forward, left] :
+       {std::pair{0.0, -200.0}, {0.0, 200.0}, {300.0, 200.0}, {300.0, -200.0}}) {
+    base.emplace_back(forward * std::cos(yaw) - left * std::sin(yaw),
+                      forward * std::sin(yaw) + left * std::cos(yaw));
+  }
+  double nearest = 1e9;
+  for (const cv::Point2d& corner : base) nearest = std::min(nearest, corner.x);
+  for (cv::Point2d& corner : base) corner += cv::Point2d(1150.0 - nearest, 0.0);
+  const auto frameWithShades = [&](double first, double second) {
+    SyntheticFrame frame = renderSyntheticScene(scene);
+    paintBoxFaces(frame.image_bgr, base, 300.0, kSyntheticGreenBgr,
+                  [&](std::size_t face) { return face % 2 == 0 ? first : second; });
+    return frame.image_bgr;
+  };
+  const auto verdictOf = [](const cv::Mat& image, double min_step_share) {
+    DetectorParams params;
+    params.green_face_min_step_share = min_step_share;
+    LandmarkDetector detector(params);
+    const LandmarkDetection detection = detector.detect(image, 0.0);
+    std::string verdict;
+    for (const BlobReport& blob : detector.lastBlobs()) {
+      if (blob.landmark != Landmark::kGreen) continue;
+      EXPECT_EQ(blob.box_px.y, 0) << "the box must reach the top border";
+      verdict = blob.verdict;
+    }
+    EXPECT_EQ(detection.green.seen(), verdict == "landmark") << verdict;
+    return verdict;
+  };
+  const double share = DetectorParams{}.green_face_min_step_share;
+  const cv::Mat two_shades = frameWithShades(1.0, 0.88);
+  EXPECT_EQ(verdictOf(two_shades, share),
+            "two faces meeting at a vertical edge, like a box's corner");
+  EXPECT_EQ(verdictOf(two_shades, 1.0), "landmark");
+  EXPECT_EQ(verdictOf(frameWithShades(0.94, 0.94), share), "landmark");
+}
+
+TEST(LandmarkDetector, TheNearCornerOfTheTapeCutByTheTopBorderIsStillTheTape) {
+  // The rectangle turned by 35 deg, far away, only its near corner below the top border: one
+  // surface, one level, under a soft shadow across part of the view as well.
+  SyntheticScene scene;
+  scene.lighting.noise_sigma = 3.0;
+  scene.lighting.shadow_depth = 0.4;
+  scene.green = FloorRect{};
+  scene.green->centre_forward_cm = 150.0;
+  scene.green->yaw_deg = 35.0;
+  const SyntheticFrame frame = renderSyntheticScene(scene);
+  ASSERT_GE(frame.green_visible_fraction, 0.05);
+  LandmarkDetector detector;
+  const LandmarkDetection detection = detector.detect(frame.image_bgr, 0.0);
+  for (const BlobReport& blob : detector.lastBlobs()) {
+    if (blob.landmark == Landmark::kGreen) {
+      EXPECT_EQ(blob.box_px.y, 0) << "the tape must reach the top border";
+    }
+  }
+  ASSERT_TRUE(detection.green.seen());
+  EXPECT_LE(greenError(detection.green, frame.green_truth), 3.0);
+}
+
 TEST(LandmarkDetector, TheStripIsNotPartOfABlueGreenRectangle) {
   // A teal rectangle (0x00a651, the detector told so) with the yellow strip leaving its centre
   // sideways, the strip's colour turned towards green as a magenta floor balanced to grey turns it

@@ -1,6 +1,7 @@
 #include "speedy/controller/vision/landmark_detector.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -316,6 +317,7 @@ LandmarkDetection LandmarkDetector::detect(const cv::Mat& image_bgr, double take
   cv::resize(image_bgr, half_bgr_, cv::Size(kHalfWidthPx, kHalfHeightPx), 0, 0, cv::INTER_AREA);
   estimateWhiteBalance();
   LandmarkDetection detection;
+  frame_bgr_ = &image_bgr;
   detection.green = findGreen(taken_at_s);
   detection.yellow = findYellow(image_bgr, taken_at_s);
   return detection;
@@ -520,6 +522,9 @@ Observation LandmarkDetector::findGreen(double taken_at_s) {
         report.verdict = "not the tape's hue";
       } else if (only_top_border && standsUp(contour)) {
         report.verdict = "sides spread away like a standing face's";
+        candidate.foreign = true;
+      } else if (candidate.box.y <= 0 && showsTwoFaces(contour)) {
+        report.verdict = "two faces meeting at a vertical edge, like a box's corner";
         candidate.foreign = true;
       } else {
         candidate.plausible = true;
@@ -732,6 +737,120 @@ bool LandmarkDetector::standsUp(const std::vector<cv::Point>& contour) {
   const double spread = left_lean + right_lean;
   const double slack = left_slack + right_slack;
   return spread - slack > 0.0 && spread + slack < CV_PI / 2.0;
+}
+
+bool LandmarkDetector::showsTwoFaces(const std::vector<cv::Point>& contour) const {
+  // The outline's lowest corner, where two sides climbing one to each side meet (a V): the near
+  // corner of a turned floor rectangle, or the foot of the edge between two faces of a box.
+  std::vector<cv::Point> hull, corners;
+  cv::convexHull(contour, hull);
+  cv::approxPolyDP(hull, corners, 1.0, true);
+  const int n = static_cast<int>(corners.size());
+  if (n < 3) return false;
+  int lowest = 0;
+  for (int i = 1; i < n; ++i) {
+    if (corners[i].y > corners[lowest].y) lowest = i;
+  }
+  const cv::Point& apex_half = corners[lowest];
+  const cv::Point& previous = corners[(lowest + n - 1) % n];
+  const cv::Point& next = corners[(lowest + 1) % n];
+  constexpr int kMinClimbHalfPx = 2;  // a V, not a flat foot's staircase
+  if (apex_half.y - previous.y < kMinClimbHalfPx || apex_half.y - next.y < kMinClimbHalfPx ||
+      (previous.x - apex_half.x) * (next.x - apex_half.x) >= 0) {
+    return false;
+  }
+  const cv::Point2d apex(2.0 * apex_half.x + 0.5, 2.0 * apex_half.y + 0.5);
+  const std::optional<Eigen::Vector2d> foot = params_.camera.floorPointAt({apex.x, apex.y});
+  if (!foot) return false;
+  constexpr double kProbeHeightMm = 100.0;
+  const std::optional<Eigen::Vector2d> above =
+      params_.camera.pixelOf({foot->x(), foot->y(), kProbeHeightMm});
+  if (!above) return false;
+  cv::Point2d up(above->x() - apex.x, above->y() - apex.y);
+  const double up_px = std::hypot(up.x, up.y);
+  if (up_px < 1e-9 || up.y >= 0.0) return false;
+  up /= up_px;
+  const cv::Point2d across(-up.y, up.x);
+  const double line_px = apex.y / -up.y;  // from the apex up to the top border
+
+  // Levels (white-balanced b + g + r) of the pixels inside the blob -- their half-resolution
+  // neighbourhood all green, so no pixel of the blob's own edge -- on lines parallel to that
+  // vertical: near (kNearPx..kNearPx + 1 to each side) and far (kFarPx - 1..kFarPx), each near
+  // side also split into the lower and upper half of the line.
+  constexpr int kNearPx = 2, kFarPx = 6;
+  struct Sums {
+    double sum = 0.0, sum_sq = 0.0;
+    int count = 0;
+    void add(double level) {
+      sum += level;
+      sum_sq += level * level;
+      ++count;
+    }
+    double mean() const { return count > 0 ? sum / count : 0.0; }
+    double variance() const {
+      return count > 0 ? std::max(0.0, sum_sq / count - mean() * mean()) : 0.0;
+    }
+  };
+  Sums near[2], far[2], near_half[2][2];  // [side][half]
+  const cv::Mat& image = *frame_bgr_;
+  const auto insideBlob = [&](int x, int y) {
+    const int hx = x / 2, hy = y / 2;
+    for (int qy = hy - 1; qy <= hy + 1; ++qy) {
+      for (int qx = hx - 1; qx <= hx + 1; ++qx) {
+        if (qx < 0 || qx >= kHalfWidthPx || qy >= kHalfHeightPx) return false;
+        if (qy >= 0 && green_mask_.at<uchar>(qy, qx) == 0) return false;
+      }
+    }
+    return true;
+  };
+  // From a blur's width above the apex, where the two sides' edges have parted.
+  for (double t = 1.5 * params_.green_edge_uncertainty_px; t <= line_px; t += 1.0) {
+    const cv::Point2d on = apex + t * up;
+    for (int side = 0; side < 2; ++side) {
+      for (int d = kNearPx; d <= kFarPx; ++d) {
+        if (d > kNearPx + 1 && d < kFarPx - 1) continue;
+        const cv::Point2d p = on + (side == 0 ? -d : d) * across;
+        const int x = static_cast<int>(std::floor(p.x)), y = static_cast<int>(std::floor(p.y));
+        if (x < 0 || y < 0 || x >= kFullWidthPx || y >= kFullHeightPx || !insideBlob(x, y)) {
+          continue;
+        }
+        const cv::Vec3b& px = image.at<cv::Vec3b>(y, x);
+        const double level = px[0] * gains_bgr_[0] + px[1] * gains_bgr_[1] + px[2] * gains_bgr_[2];
+        if (d <= kNearPx + 1) {
+          near[side].add(level);
+          near_half[side][t < line_px / 2.0 ? 0 : 1].add(level);
+        } else {
+          far[side].add(level);
+        }
+      }
+    }
+  }
+  constexpr int kMinPixels = 6;  // per side and distance: enough for a mean and its spread
+  for (int side = 0; side < 2; ++side) {
+    if (near[side].count < kMinPixels || far[side].count < kMinPixels) return false;
+  }
+  // Two faces: a step across the line that is significant, at least the configured share of the
+  // level, flat on either side (each face evenly lit over a few pixels), and the same along the
+  // line's lower and upper half (a shadow's edge or a scuff on the tape is local).
+  const double step = near[1].mean() - near[0].mean();
+  const double standard_error =
+      std::sqrt(near[0].variance() / near[0].count + near[1].variance() / near[1].count);
+  const double level = (near[0].mean() + near[1].mean()) / 2.0;
+  const double drift =
+      std::max(std::abs(near[0].mean() - far[0].mean()), std::abs(near[1].mean() - far[1].mean()));
+  constexpr double kMinStepStandardErrors = 5.0;
+  constexpr double kMaxDriftShareOfStep = 0.25;
+  if (std::abs(step) < kMinStepStandardErrors * standard_error ||
+      std::abs(step) < params_.green_face_min_step_share * level ||
+      drift > kMaxDriftShareOfStep * std::abs(step)) {
+    return false;
+  }
+  for (int half = 0; half < 2; ++half) {
+    if (near_half[0][half].count == 0 || near_half[1][half].count == 0) return false;
+    const double half_step = near_half[1][half].mean() - near_half[0][half].mean();
+    if (half_step * step <= 0.0 || std::abs(half_step) < std::abs(step) / 2.0) return false;
+  }
+  return true;
 }
 
 bool LandmarkDetector::touchesGreenAbove(const cv::Rect& full_box) const {

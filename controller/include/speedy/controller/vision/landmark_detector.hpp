@@ -37,7 +37,9 @@
 //      at its near corner (standsUp). That needs sides long enough to judge: a box seen face on
 //      with its foot a dozen rows or more below the border. A box turned towards the camera (its
 //      foot a V, its vertical edges a few rows long) or also cut by a side border still passes
-//      for the tape. A blob touching no border that is smaller than the whole rectangle but has
+//      for the tape, unless its foot is a V whose halves are lit as two faces of a box are
+//      (showsTwoFaces: a step in level along the vertical through the V's corner; the tape, flat,
+//      has one normal). A blob touching no border that is smaller than the whole rectangle but has
 //      the footprint of one of the map's green floor patches whole (a sticker) is that patch.
 //   6. Pieces an occluder cut off the rectangle are joined to it when together they still fit.
 
@@ -174,6 +176,16 @@ struct DetectorParams {
   // lens and unworn tape may lower it. Shorter sides leave the blob to the other tests: a box's
   // foot that close to the border still passes for the tape.
   double green_min_judged_side_px = 12.0;
+  // The least difference in level between two faces of a box meeting at a vertical edge, as a share
+  // of their mean level, that the two-faces test (LandmarkDetector::showsTwoFaces) takes for two
+  // faces: a blob cut by the image's top border whose V-shaped foot shows such a step along the
+  // vertical through its lowest corner is the corner of something standing up (the lab's green
+  // box), not the near corner of the floor rectangle. Below it, what marks a flat tape's level
+  // along such a line -- the edge of a furniture or lamp shadow, scuffs of worn tape -- is too
+  // alike. Not derived: on randomly lit randomized frames (dataset seeds 11 and 12) steps on the
+  // tape measured up to 0.024 and the box's corners 0.064 to 0.108; a box whose faces the lamp
+  // lights alike keeps passing for the tape. 1 turns the test off.
+  double green_face_min_step_share = 0.04;
 
   // --- Yellow in the bottom band (full-resolution pixels) ---
   int yellow_min_width_px = 4;
@@ -271,6 +283,14 @@ class LandmarkDetector : public Detector {
   // green_edge_uncertainty_px: the footprint of a vertical face. Through a camera tilted down at
   // least as far as the real one, a floor rectangle's parallel sides never spread away from it.
   bool standsUp(const std::vector<cv::Point>& contour);
+  // True when a green blob cut by the image's top border (its contour at half resolution) comes
+  // down to a V whose two halves are two faces of a box, not one floor surface: across the line
+  // from the V's lowest corner towards the vertical vanishing point (the camera model's image of a
+  // vertical there) the level steps by at least green_face_min_step_share of it, by five standard
+  // errors, flat on either side and the same along the line's lower and upper half. Two faces at
+  // right angles are lit differently by any lamp not square to both; the tape, flat on the floor,
+  // has one normal throughout.
+  bool showsTwoFaces(const std::vector<cv::Point>& contour) const;
   // The first of green_like_patches_ whose whole footprint the blob's (its contour at half
   // resolution) matches within `slack_mm` in diameter, width and area, through the configured
   // camera or one at either end of the mount uncertainty; none when no patch matches.
@@ -283,6 +303,8 @@ class LandmarkDetector : public Detector {
   std::optional<double> greenHue(const cv::Rect& half_box);
 
   DetectorParams params_;
+  // The frame detect() is working on (showsTwoFaces reads its full-resolution levels).
+  const cv::Mat* frame_bgr_ = nullptr;
   ColourGates gates_;
   // params_.floor_patches whose colour passes the green tests (the others never make a blob).
   std::vector<world::Distractor> green_like_patches_;

@@ -34,6 +34,7 @@ struct BatchOptions {
   std::string client_command;  // empty: the in-process controller
   double client_speed = 1.0;
   std::string client_clock;  // empty: faketime unless the speed is 1
+  bool client_lockstep = false;
   std::string keep_traces = "none";
 };
 
@@ -96,8 +97,10 @@ engine::BatchConfig toConfig(const BatchOptions& options, const std::string& pro
     engine::checkClientCommand(client.command);
     client.speed = options.client_speed;
     client.clock = !options.client_clock.empty() ? engine::parseClientClock(options.client_clock)
-                   : client.speed == 1.0         ? engine::ClientClock::kHost
-                                                 : engine::ClientClock::kFaketime;
+                   : client.speed == 1.0 || options.client_lockstep
+                       ? engine::ClientClock::kHost
+                       : engine::ClientClock::kFaketime;
+    client.lockstep = options.client_lockstep;
     config.client = client;
   }
   config.keep_failure_traces = options.keep_traces == "failures";
@@ -222,6 +225,14 @@ const CommandRegistration kBatch{
                        "--speed; the default unless --speed is 1) or host")
           ->check(CLI::IsMember({"faketime", "host"}))
           ->needs(client);
+      command
+          ->add_flag("--lockstep", options->client_lockstep,
+                     "With --client: each status packet waits for the client's answer to the last "
+                     "(or one status cycle of real time), so the trial runs as fast as the client "
+                     "computes; the client runs on the host clock")
+          ->needs(client)
+          ->excludes("--speed")
+          ->excludes("--client-clock");
       client->excludes("--profile")->excludes("--start-known");
       command
           ->add_option("--keep-traces", options->keep_traces,

@@ -343,6 +343,13 @@ TEST(ClientBatch, TheCommandLineRefusesWhatItCannotRun) {
   const test::CommandRun pipe = batch("--client 'robotica | tee log'");
   EXPECT_NE(pipe.status, 0);
   EXPECT_NE(pipe.output.find("a pipe, redirection"), std::string::npos) << pipe.output;
+  const test::CommandRun lockstep_alone = batch("--lockstep");
+  EXPECT_NE(lockstep_alone.status, 0);
+  EXPECT_NE(lockstep_alone.output.find("--lockstep requires --client"), std::string::npos)
+      << lockstep_alone.output;
+  const test::CommandRun lockstep_paced = batch("--client true --lockstep --speed 4");
+  EXPECT_NE(lockstep_paced.status, 0);
+  EXPECT_NE(lockstep_paced.output.find("excludes"), std::string::npos) << lockstep_paced.output;
   const test::CommandRun speed_alone = batch("--speed 4");
   EXPECT_NE(speed_alone.status, 0);
   EXPECT_NE(speed_alone.output.find("--speed requires --client"), std::string::npos)

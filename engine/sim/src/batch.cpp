@@ -226,7 +226,8 @@ nlohmann::json batchIdentity(const BatchConfig& config) {
   if (config.client) {
     identity["client"] = {{"command", config.client->command},
                           {"speed", config.client->speed},
-                          {"clock", toString(config.client->clock)}};
+                          {"clock", toString(config.client->clock)},
+                          {"lockstep", config.client->lockstep}};
   }
   return identity;
 }
@@ -312,8 +313,12 @@ BatchReport runBatch(const BatchConfig& config, const ProgressFn& progress) {
   pool.task_deadline_s =
       config.trial_deadline_s > 0.0
           ? config.trial_deadline_s
-          : trialDeadlineS(config.limits,
-                           config.client ? std::optional(config.client->speed) : std::nullopt);
+          : trialDeadlineS(config.limits, !config.client ? std::nullopt
+                                          // In lockstep a client that never answers runs the
+                                          // robot at real time, the slowest pace there is.
+                                          : config.client->lockstep
+                                              ? std::optional(1.0)
+                                              : std::optional(config.client->speed));
   const StopSignals stop_signals;
   pool.stop_requested = [] { return StopSignals::requested(); };
   const WorkerPoolReport pool_report =

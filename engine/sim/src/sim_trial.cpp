@@ -5,9 +5,8 @@
 #include <random>
 #include <stdexcept>
 
-#include <opencv2/videoio.hpp>
-
 #include "speedy/controller/vision/camera_vision.hpp"
+#include "speedy/engine/recording_camera.hpp"
 #include "speedy/render/lab_renderer.hpp"
 #include "speedy/render/sim_camera.hpp"
 #include "speedy/robot/random_stream.hpp"
@@ -19,27 +18,6 @@ namespace {
 // Rejection sampling gives up after this many draws: a map whose free floor is that small is an
 // input error, not something to loop on.
 constexpr int kMaxStartPoseDraws = 100000;
-
-// Hands every frame it grabs to a video file and to the frame hook too (either may be absent), so
-// recording and the live viewer see exactly what the vision saw.
-class RecordingCamera : public robot::Camera {
- public:
-  RecordingCamera(robot::Camera& camera, cv::VideoWriter& video,
-                  std::function<void(const robot::CameraFrame&)> on_frame)
-      : camera_(camera), video_(video), on_frame_(std::move(on_frame)) {}
-  robot::CameraFrame grab() override {
-    robot::CameraFrame frame = camera_.grab();
-    if (frame.ok && video_.isOpened()) video_.write(frame.image_bgr);
-    if (on_frame_) on_frame_(frame);
-    return frame;
-  }
-  std::string name() const override { return camera_.name(); }
-
- private:
-  robot::Camera& camera_;
-  cv::VideoWriter& video_;
-  std::function<void(const robot::CameraFrame&)> on_frame_;
-};
 
 // The trial's webcam: the configured one, or with sensor effects when the realism draw has any.
 render::SimCamera makeSimCamera(render::LabRenderer& renderer, world::SimWorld& world,
@@ -77,15 +55,9 @@ class SimulatedBackend : public TrialBackend {
         base_(world_),
         camera_(
             makeSimCamera(owned_renderer_ ? *owned_renderer_ : *setup.renderer, world_, setup)) {
-    if (setup.video_path) {
-      video_.open(setup.video_path->string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10.0,
-                  cv::Size(robot::kImageWidthPx, robot::kImageHeightPx));
-      if (!video_.isOpened()) {
-        throw std::runtime_error("cannot write video " + setup.video_path->string());
-      }
-    }
     if (setup.video_path || setup.on_frame) {
-      recording_camera_ = std::make_unique<RecordingCamera>(camera_, video_, setup.on_frame);
+      recording_camera_ =
+          std::make_unique<RecordingCamera>(camera_, setup.video_path, setup.on_frame);
     }
     robot::Camera& camera = recording_camera_ ? static_cast<robot::Camera&>(*recording_camera_)
                                               : static_cast<robot::Camera&>(camera_);
@@ -110,7 +82,6 @@ class SimulatedBackend : public TrialBackend {
   world::SimWorld world_;
   world::SimRobotBase base_;
   render::SimCamera camera_;
-  cv::VideoWriter video_;
   std::unique_ptr<RecordingCamera> recording_camera_;
   std::unique_ptr<controller::vision::CameraVision> vision_;
 };

@@ -3,6 +3,8 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 
@@ -44,6 +46,12 @@ TrialResult runClientTrial(const world::LabMap& map, const SimTrialConfig& trial
   }
   const auto wall_start = std::chrono::steady_clock::now();
   std::atomic<bool> declared_docked{false};
+  // Where the robot was when the claim came (the vision server's thread): the robot is judged
+  // there, as the in-process trial judges it in the cycle its controller declares, not after the
+  // client has stopped pushing and let go of the end stops.
+  std::atomic<const EmulatedPioneer*> claimed_robot{nullptr};
+  std::mutex claim_mutex;
+  std::optional<TruthSample> truth_at_claim;
   EmulatorSessionConfig session_config;
   session_config.start = trial.start.value_or(map.home.value_or(robot::Pose2D{}));
   session_config.seed = trial.seed;
@@ -59,8 +67,15 @@ TrialResult runClientTrial(const world::LabMap& map, const SimTrialConfig& trial
   session_config.robot_port = 0;
   session_config.vision_port = 0;
   session_config.max_clients = 1;
-  session_config.on_finish = [&declared_docked] { declared_docked = true; };
+  session_config.on_finish = [&] {
+    if (const EmulatedPioneer* robot = claimed_robot.load()) {
+      std::lock_guard<std::mutex> lock(claim_mutex);
+      if (!truth_at_claim) truth_at_claim = truthOf(*robot);
+    }
+    declared_docked = true;
+  };
   EmulatorSession session(map, session_config);
+  claimed_robot = &session.robot();
 
   ClientLaunch launch;
   launch.arguments = clientArguments(client.command, session.robotPort(), session.visionPort());
@@ -126,6 +141,10 @@ TrialResult runClientTrial(const world::LabMap& map, const SimTrialConfig& trial
     }
   }
   if (judged_by_claim) {
+    {
+      std::lock_guard<std::mutex> lock(claim_mutex);
+      if (truth_at_claim) truth = *truth_at_claim;
+    }
     result.controller_declared_docked = true;
     result.outcome = isDocked(*map.dock, truth) ? Outcome::kDocked : Outcome::kFalseDock;
     result.detail = result.outcome == Outcome::kDocked

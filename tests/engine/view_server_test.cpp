@@ -125,17 +125,20 @@ TEST(ViewServerTest, RoutesControlsAndAnswersBadRequestsWithA4xxThatSaysWhy) {
   EXPECT_EQ(statusOf(missing), 404);
   EXPECT_NE(bodyOf(missing).find("no such page: /no/such/page"), std::string::npos);
   // Not HTTP at all; a POST without its length; a body beyond the limit.
-  EXPECT_EQ(statusOf(sendRaw(port, "BLAH BLAH\r\n\r\n")), 400);
+  const std::string not_http = sendRaw(port, "BLAH BLAH\r\n\r\n");
+  EXPECT_EQ(statusOf(not_http), 400);
+  EXPECT_NE(bodyOf(not_http).find("not an HTTP request"), std::string::npos) << not_http;
   const std::string no_length =
       sendRaw(port, "POST /control/pause HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
-  EXPECT_EQ(statusOf(no_length), 400);
+  EXPECT_EQ(statusOf(no_length), 411);
   EXPECT_NE(bodyOf(no_length).find("Content-Length"), std::string::npos) << no_length;
   // The announced length alone is refused: no body follows, so the server closes with nothing
   // unread (unread bytes would make the kernel reset the connection, and the reply could be lost).
-  EXPECT_EQ(statusOf(sendRaw(port,
-                             "POST /control/pause HTTP/1.1\r\nHost: x\r\nContent-Length: "
-                             "1000000\r\nConnection: close\r\n\r\n")),
-            413);
+  const std::string too_long = sendRaw(port,
+                                       "POST /control/pause HTTP/1.1\r\nHost: x\r\nContent-Length: "
+                                       "1000000\r\nConnection: close\r\n\r\n");
+  EXPECT_EQ(statusOf(too_long), 413);
+  EXPECT_NE(bodyOf(too_long).find("announced 1000000"), std::string::npos) << too_long;
   // Only the well-formed requests reached the handler; the server still serves.
   EXPECT_EQ(recorded.calls.size(), 3u);
   EXPECT_EQ(statusOf(get(port, "/scene.json")), 200);

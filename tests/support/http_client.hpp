@@ -15,11 +15,12 @@
 
 namespace speedy::test {
 
-// What `fd` receives until the peer closes, `limit` bytes came or `timeout_s` passed.
-inline std::string receiveFrom(int fd, double timeout_s, std::size_t limit = 1 << 24) {
+// What `fd` receives until the peer closes, `timeout_s` passed or `enough` says the text is whole.
+template <typename Enough>
+std::string receiveUntil(int fd, double timeout_s, Enough enough) {
   std::string text;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (text.size() < limit && std::chrono::steady_clock::now() < deadline) {
+  while (!enough(text) && std::chrono::steady_clock::now() < deadline) {
     pollfd ready{fd, POLLIN, 0};
     if (::poll(&ready, 1, 50) <= 0) continue;
     char buffer[65536];
@@ -30,12 +31,34 @@ inline std::string receiveFrom(int fd, double timeout_s, std::size_t limit = 1 <
   return text;
 }
 
-// Sends `raw` (a whole request, or anything at all) and returns the whole reply.
+// What `fd` receives until the peer closes, `limit` bytes came or `timeout_s` passed.
+inline std::string receiveFrom(int fd, double timeout_s, std::size_t limit = 1 << 24) {
+  return receiveUntil(fd, timeout_s,
+                      [limit](const std::string& text) { return text.size() >= limit; });
+}
+
+// Whether `text` holds a whole reply: its head and as many body bytes as its Content-Length says.
+// Without that header the reply ends only when the server closes.
+inline bool isWholeReply(const std::string& text) {
+  const std::size_t head_end = text.find("\r\n\r\n");
+  if (head_end == std::string::npos) return false;
+  std::smatch match;
+  const std::string head = text.substr(0, head_end);
+  if (!std::regex_search(head, match,
+                         std::regex(R"(\r\ncontent-length: *(\d+))", std::regex::icase))) {
+    return false;
+  }
+  return text.size() >= head_end + 4 + std::stoul(match[1].str());
+}
+
+// Sends `raw` (a whole request, or anything at all) and returns the whole reply: up to its
+// Content-Length, or to the server's close. Not waiting for the close once the reply is whole
+// matters: after a bad request a server may keep the connection open until its read timeout.
 inline std::string sendRaw(int port, const std::string& raw, double timeout_s = 5.0) {
   const int fd = connectLoopback(port);
   if (fd < 0) return "";
   ::send(fd, raw.data(), raw.size(), MSG_NOSIGNAL);
-  std::string reply = receiveFrom(fd, timeout_s);
+  std::string reply = receiveUntil(fd, timeout_s, isWholeReply);
   ::close(fd);
   return reply;
 }

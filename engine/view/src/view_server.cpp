@@ -3,6 +3,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cstdint>
 #include <deque>
 #include <mutex>
 #include <regex>
@@ -186,6 +187,29 @@ ViewServer::ViewServer(const ListenAddress& address, nlohmann::json scene, Contr
   });
   server.set_read_timeout(5, 0);
   server.set_write_timeout(5, 0);
+  // Refused before the body is read, so the client hears why at once: a POST that says neither
+  // its length nor that it is chunked has a body that ends only when the client closes, and one
+  // beyond the limit would be read and thrown away; cpp-httplib would wait the whole read timeout
+  // for either.
+  server.set_pre_routing_handler([](const httplib::Request& request, httplib::Response& response) {
+    if (request.method != "POST" || request.get_header_value("Transfer-Encoding") == "chunked") {
+      return httplib::Server::HandlerResponse::Unhandled;
+    }
+    if (!request.has_header("Content-Length")) {
+      replyJson(
+          response, 411,
+          {{"error", "a POST needs a Content-Length header (0 for a control without a body)"}});
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    if (request.get_header_value<std::uint64_t>("Content-Length") > kMaxRequestBytes) {
+      replyJson(response, 413,
+                {{"error", "a request body is at most " + std::to_string(kMaxRequestBytes) +
+                               " bytes; this one announced " +
+                               request.get_header_value("Content-Length")}});
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    return httplib::Server::HandlerResponse::Unhandled;
+  });
 
   server.Get("/", [](const httplib::Request&, httplib::Response& response) {
     response.set_content(viewPageHtml(), "text/html; charset=utf-8");
@@ -212,11 +236,9 @@ ViewServer::ViewServer(const ListenAddress& address, nlohmann::json scene, Contr
   });
   server.set_error_handler([](const httplib::Request& request, httplib::Response& response) {
     if (!response.body.empty()) return;
-    const std::string what =
-        response.status == 404
-            ? "no such page: " + request.path
-            : "bad request for " + request.path +
-                  " (malformed, too large, or a POST without a Content-Length header)";
+    const std::string what = response.status == 404 ? "no such page: " + request.path
+                             : request.path.empty() ? std::string("not an HTTP request")
+                                                    : "bad request for " + request.path;
     replyJson(response, response.status, {{"error", what}});
   });
 

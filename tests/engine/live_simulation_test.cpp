@@ -221,6 +221,10 @@ TEST(ViewCommand, KeepTracesLeavesAReplayFolderForEachTrialThatDidNotDock) {
     EXPECT_EQ(replay.result["map"], kLabMap);
     EXPECT_NEAR(replay.cycles.back()["t"].get<double>(), record["sim_time_s"].get<double>(), 0.11);
     EXPECT_TRUE(std::filesystem::exists(folder / "trajectory.png"));
+    // The camera's video, a frame for each controller cycle, as `speedy dock --video` records it.
+    ASSERT_TRUE(replay.video) << folder;
+    EXPECT_FALSE(replay.result.contains("video")) << replay.result["video"];
+    EXPECT_NEAR(VideoFrames(*replay.video).count(), static_cast<int>(replay.cycles.size()), 1);
   }
   EXPECT_GT(failed, 0) << "every trial docked: lower --max-time";
   EXPECT_FALSE(std::filesystem::exists(plain / "traces"));

@@ -9,9 +9,11 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -154,11 +156,37 @@ std::string listOf(const std::vector<std::uint64_t>& values, std::size_t at_most
 }
 
 // The folder `speedy view --replay` plays, for trial `index` that did not dock.
+// The camera's video of a failed trial, as `speedy dock --video` records it: the trial run again
+// with its frames recorded. A trial is a function of its configuration, so this is the same trial,
+// and only the trials that failed pay for a second run. Returns why there is no video, if none.
+std::optional<std::string> recordFailureVideo(SimTrialRunner& runner, const SimTrialConfig& trial,
+                                              const TrialResult& result,
+                                              const std::filesystem::path& video_path) {
+  SimTrialConfig again = trial;
+  again.keep_trace = false;
+  again.video_path = video_path;
+  try {
+    const TrialResult rerun = runner.run(again);
+    if (rerun.outcome == result.outcome && rerun.sim_time_s == result.sim_time_s) return {};
+    std::filesystem::remove(video_path);
+    return fmt::format(
+        "not kept: the run that recorded it ended {} at {} s, not as the batch's run",
+        toString(rerun.outcome), rerun.sim_time_s);
+  } catch (const std::exception& error) {
+    std::filesystem::remove(video_path);
+    return std::string("not recorded: ") + error.what();
+  }
+}
+
 void writeFailureFolder(const BatchConfig& config, const world::LabMap& map, std::uint64_t index,
-                        const SimTrialConfig& trial, const TrialResult& result) {
+                        const SimTrialConfig& trial, const TrialResult& result,
+                        SimTrialRunner& runner) {
   const std::filesystem::path dir = config.out_dir / "traces" / fmt::format("trial_{:06d}", index);
   std::filesystem::create_directories(dir);
   nlohmann::json json = toJson(result);
+  if (const auto no_video = recordFailureVideo(runner, trial, result, dir / "camera.avi")) {
+    json["video"] = *no_video;
+  }
   json["map"] = config.map_path.string();
   json["trial_index"] = index;
   json["seed"] = trial.seed;
@@ -302,7 +330,7 @@ BatchReport runBatch(const BatchConfig& config, const ProgressFn& progress) {
     } else {
       record.result = runner->run(trial);
       if (config.keep_failure_traces && record.result.outcome != Outcome::kDocked) {
-        writeFailureFolder(config, map, index, trial, record.result);
+        writeFailureFolder(config, map, index, trial, record.result, *runner);
       }
       record.result.trace.clear();
     }

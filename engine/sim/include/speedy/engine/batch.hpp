@@ -48,9 +48,10 @@ struct BatchConfig {
   // then unused): its command line, speed and clock. Each trial's log_path is
   // out_dir/clients/trial-INDEX.log.
   std::optional<ClientTrialConfig> client;
-  // Each trial that does not dock leaves out_dir/traces/trial_INDEX/ as `speedy dock --out` does
-  // (result.json, trace.csv, trajectory.png) for `speedy view --replay`. Not part of the identity:
-  // the records are the same either way.
+  // Each trial that does not dock leaves out_dir/traces/trial_INDEX/ as `speedy dock --out --video`
+  // does (result.json, trace.csv, trajectory.png, camera.avi) for `speedy view --replay`; the video
+  // comes from a second run of the trial. Not part of the identity: the records are the same either
+  // way.
   bool keep_failure_traces = false;
 };
 

@@ -235,9 +235,10 @@ const CommandRegistration kBatch{
           ->excludes("--client-clock");
       client->excludes("--profile")->excludes("--start-known");
       command
-          ->add_option("--keep-traces", options->keep_traces,
-                       "failures: each trial that did not dock leaves traces/trial_INDEX/ "
-                       "(result.json, trace.csv, trajectory.png) for `speedy view --replay`")
+          ->add_option(
+              "--keep-traces", options->keep_traces,
+              "failures: each trial that did not dock leaves traces/trial_INDEX/ "
+              "(result.json, trace.csv, trajectory.png, camera.avi) for `speedy view --replay`")
           ->check(CLI::IsMember({"none", "failures"}))
           ->capture_default_str()
           // A client trial's trace is the client's own; its log is in clients/.

@@ -86,6 +86,7 @@ void PioneerServer::runCycle() {
   std::vector<std::uint8_t> sip;
   try {
     const robot::RobotStatus status = robot_.advanceToNextStatus();
+    if (config_.before_status) config_.before_status();
     sip = encodeSip(sipFromStatus(status, robot_.timeS(), config_.params));
   } catch (const std::exception& error) {
     // Whatever a client made of the robot, the emulator goes on: back to the start pose.

@@ -101,9 +101,12 @@ struct VisionServer::Impl {
   std::string source_error;
   VisionServerStats counters;
 
-  // Sampling-thread pacing and stop.
+  // Sampling-thread pacing and stop; with sample_on_demand, the samples asked for and taken.
   std::mutex pace_mutex;
   std::condition_variable pace_wakeup;
+  std::condition_variable sample_taken;
+  std::uint64_t samples_asked = 0;
+  std::uint64_t samples_taken = 0;
 
   // Finish notifications.
   std::mutex finish_mutex;
@@ -121,6 +124,7 @@ struct VisionServer::Impl {
 
   // ---- sampling thread ----
   void sampleLoop() {
+    if (config.sample_on_demand) return sampleWhenAsked();
     double next_sample_s = hostClockS();
     while (!stopping.load()) {
       sampleSource();
@@ -128,6 +132,20 @@ struct VisionServer::Impl {
       std::unique_lock lock(pace_mutex);
       const auto wait = std::chrono::duration<double>(next_sample_s - hostClockS());
       pace_wakeup.wait_for(lock, wait, [this] { return stopping.load(); });
+    }
+  }
+
+  void sampleWhenAsked() {
+    std::unique_lock lock(pace_mutex);
+    while (true) {
+      pace_wakeup.wait(lock, [this] { return stopping.load() || samples_taken < samples_asked; });
+      if (stopping.load()) return;
+      const std::uint64_t asked = samples_asked;
+      lock.unlock();
+      sampleSource();
+      lock.lock();
+      samples_taken = asked;
+      sample_taken.notify_all();
     }
   }
 
@@ -164,7 +182,8 @@ struct VisionServer::Impl {
 
   robot::Observation servedObservation(robot::Landmark landmark) const {
     std::lock_guard lock(state_mutex);
-    if (!have_sample || hostClockS() - sampled_at_s > config.max_sample_age_s) {
+    if (!have_sample ||
+        (!config.sample_on_demand && hostClockS() - sampled_at_s > config.max_sample_age_s)) {
       return robot::Observation::notSeen(0.0);
     }
     return sample.of(landmark);
@@ -458,6 +477,7 @@ void VisionServer::stop() {
   s.stopping = true;
   { std::lock_guard lock(s.pace_mutex); }
   s.pace_wakeup.notify_all();
+  s.sample_taken.notify_all();
   const char wake = 1;
   [[maybe_unused]] const ssize_t written = ::write(s.wake_write, &wake, 1);
   if (s.network_thread.joinable()) s.network_thread.join();
@@ -474,6 +494,16 @@ bool VisionServer::waitForFinish(double timeout_s) {
   std::unique_lock lock(impl_->finish_mutex);
   return impl_->finish_signal.wait_for(lock, std::chrono::duration<double>(timeout_s),
                                        [this] { return impl_->finishes > 0; });
+}
+
+void VisionServer::sampleNow() {
+  Impl& s = *impl_;
+  std::unique_lock lock(s.pace_mutex);
+  if (!s.is_running.load()) return;
+  const std::uint64_t wanted = ++s.samples_asked;
+  s.pace_wakeup.notify_all();
+  s.sample_taken.wait(lock,
+                      [&s, wanted] { return s.stopping.load() || s.samples_taken >= wanted; });
 }
 
 VisionServerStats VisionServer::stats() const {

@@ -198,6 +198,26 @@ TEST(PioneerServerTest, AStalledLineCannotSlowTheStatusCycle) {
   EXPECT_GT(server.stats().packets_dropped, 50u);  // whole packets, none cut
 }
 
+TEST(PioneerServerTest, BeforeStatusRunsEachCycleOnTheSteppedWorldBeforeThePacketGoesOut) {
+  KinematicPioneer robot;
+  PioneerServerConfig config;
+  config.speed_factor = 0.0;
+  std::vector<double> seen_time_s;
+  PioneerServer* serving = nullptr;
+  config.before_status = [&] {
+    // The step is done and this cycle's packet is not counted as sent yet.
+    seen_time_s.push_back(robot.timeS());
+    EXPECT_EQ(serving->stats().cycles, seen_time_s.size() - 1);
+  };
+  PioneerServer server(robot, config);
+  serving = &server;
+  for (int k = 0; k < 5; ++k) server.runCycle();
+  ASSERT_EQ(seen_time_s.size(), 5u);
+  for (std::size_t k = 0; k < seen_time_s.size(); ++k) {
+    EXPECT_NEAR(seen_time_s[k], static_cast<double>(k + 1) * config.params.status_cycle_s, 1e-9);
+  }
+}
+
 // The same over TCP: a client that completes the handshake and then never reads. Its socket fills,
 // its queue passes the bound and the session is closed, while a client that reads gets every
 // status, and no cycle waits on the full socket.

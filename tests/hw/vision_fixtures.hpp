@@ -65,6 +65,11 @@ class ScriptedSource : public robot::VisionSource {
     std::lock_guard lock(mutex_);
     throw_message_ = std::move(message);
   }
+  void setGreen(int x, int y) {
+    std::lock_guard lock(mutex_);
+    green_.x = x;
+    green_.y = y;
+  }
   void setDelay(double seconds) {
     std::lock_guard lock(mutex_);
     delay_s_ = seconds;

@@ -465,6 +465,35 @@ TEST_F(VisionServerTest, AStuckSourceIsNotServedAsFresh) {
   source_.setDelay(0.0);
 }
 
+// A lockstep emulator's webcam: a sample only when asked, served however old it gets, so that a
+// reply is about the status cycle it was taken for and not about the world after it.
+TEST_F(VisionServerTest, OnDemandItSamplesOnlyWhenAskedAndServesThatSampleHoweverOld) {
+  VisionServerConfig config;
+  config.port = 0;
+  config.sample_on_demand = true;
+  config.max_sample_age_s = 0.05;
+  VisionServer server(source_, config);
+  const int port = server.start();
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_EQ(source_.samples(), 0) << "sampled on the clock";
+  Connection connection(port);
+  writeBytes(connection.fd, "0\0"s);
+  EXPECT_EQ(readLines(connection.fd, 1), "999 999\r\n") << "nothing sampled yet";
+
+  server.sampleNow();
+  EXPECT_EQ(source_.samples(), 1);
+  source_.setGreen(5, 60);  // the world moves on after the sample
+  std::this_thread::sleep_for(std::chrono::milliseconds(150));
+  writeBytes(connection.fd, "0\0"s);
+  EXPECT_EQ(readLines(connection.fd, 1), "120 150\r\n");
+  server.sampleNow();
+  EXPECT_EQ(source_.samples(), 2);
+  writeBytes(connection.fd, "0\0"s);
+  EXPECT_EQ(readLines(connection.fd, 1), "5 60\r\n");
+  server.stop();
+  server.sampleNow();  // a stopped server does not wait
+}
+
 TEST_F(VisionServerTest, StopClosesConnectionsAndAllowsARestart) {
   startServer();
   Connection connection(port_);

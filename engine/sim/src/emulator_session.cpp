@@ -16,6 +16,13 @@ EmulatorSession::EmulatorSession(const world::LabMap& map, const EmulatorSession
   server_config.lockstep = config.lockstep;
   server_config.max_sessions = config.max_clients;
   server_config.log = config.robot_log;
+  // In lockstep the webcam is too: a frame of each status cycle, taken before the status goes out,
+  // whatever the client's pace (a free-running camera would be cycles behind a fast client).
+  if (config.lockstep) {
+    server_config.before_status = [this] {
+      if (vision_) vision_->sampleNow();
+    };
+  }
   server_ = std::make_unique<hw::PioneerServer>(robot_, server_config);
   if (config.robot_port) {
     auto listener = std::make_unique<hw::TcpListener>(config.bind_address, *config.robot_port);
@@ -41,6 +48,7 @@ EmulatorSession::EmulatorSession(const world::LabMap& map, const EmulatorSession
     vision_config.port = *config.vision_port;
     // Fresh enough for a client polling every 100 ms of simulated time.
     vision_config.sample_interval_s = config.speed > 0.0 ? 0.05 / config.speed : 0.0;
+    vision_config.sample_on_demand = config.lockstep;
     vision_config.log = config.vision_log;
     vision_config.on_finish = config.on_finish;
     vision_ = std::make_unique<hw::VisionServer>(*camera_vision_, vision_config);

@@ -52,6 +52,9 @@ struct PioneerServerConfig {
   int max_sessions = 8;
   // Unsent bytes a session may hold (about 40 s of status packets).
   std::size_t max_queued_bytes = 16 * 1024;
+  // Runs each status cycle after the simulation step and before the status packet goes out: for
+  // what must see the world as that packet reports it first (a lockstep emulator's webcam frame).
+  std::function<void()> before_status;
   // Connection events, one line each ("tcp:127.0.0.1:40112: SYNC done, robot Speedy"). May be empty.
   std::function<void(const std::string&)> log;
 };

@@ -48,6 +48,10 @@ struct VisionServerConfig {
   double sample_interval_s = 1.0 / 30.0;
   // Samples older than this (host time) are not served: the answer is 999 999.
   double max_sample_age_s = 1.0;
+  // The source is sampled only when sampleNow() asks, never on the clock, and a sample is served
+  // however old it is: a lockstep emulator takes one sample of each status cycle, so a reply is
+  // about the world the client's last status packet describes, as in an in-process trial.
+  bool sample_on_demand = false;
   int logged_bad_requests = 5;
   double bad_request_log_interval_s = 10.0;
   double accept_backoff_initial_s = 0.05;
@@ -94,6 +98,9 @@ class VisionServer {
 
   // Waits until some client has sent "2" (counting from start()); false on timeout.
   bool waitForFinish(double timeout_s);
+  // With sample_on_demand: returns once the sampling thread has sampled the source after this
+  // call (or the server stopped). Called from any one thread.
+  void sampleNow();
 
   VisionServerStats stats() const;
   // The newest sample as it would be served (not seen when the source is failing or stale).

@@ -18,6 +18,7 @@
 #include <gtest/gtest.h>
 
 #include "speedy/engine/batch.hpp"
+#include "speedy/engine/batch_stats.hpp"
 #include "speedy/engine/trial_log.hpp"
 #include "speedy/world/map_loader.hpp"
 #include "support/test_files.hpp"
@@ -332,6 +333,43 @@ TEST(ClientBatch, EachTrialRunsItsClientAndKeepsItsLog) {
   } catch (const std::runtime_error& error) {
     EXPECT_NE(std::string(error.what()).find("client"), std::string::npos) << error.what();
   }
+}
+
+// The test of the wire: from the same 20 starts the dock as an external lockstep client
+// docks in the same share as the in-process controller, within the client share's interval, and
+// is never judged FALSE_DOCK (in-process it never is). The interval is 99.9 % (z 3.29) because the
+// client's trials are not repeatable (its vision polling races the cycles; a chaotic wander
+// amplifies that): at 95 % this test would fail about one CI run in fifty on an unchanged tree.
+TEST(ClientBatch, TheDockAsALockstepClientDocksInTheInProcessShare) {
+  BatchConfig in_process;
+  in_process.map_path = kLabMap;
+  in_process.trials = 20;
+  in_process.seed = 1;
+  in_process.jobs = 2;
+  in_process.limits.max_time_s = 200.0;
+  in_process.out_dir = freshPath("share_in_process");
+  BatchConfig over_the_wire = in_process;
+  over_the_wire.out_dir = freshPath("share_lockstep");
+  ClientTrialConfig client;
+  client.command = kSpeedy + " dock --map " + kLabMap +
+                   " --robot tcp:127.0.0.1:{robot_port} --vision tcp:127.0.0.1:{vision_port}"
+                   " --status-clock robot --max-time 210";
+  client.lockstep = true;
+  client.clock = ClientClock::kHost;
+  over_the_wire.client = client;
+
+  const nlohmann::json direct = runBatch(in_process).summary;
+  const nlohmann::json wired = runBatch(over_the_wire).summary;
+  const auto docked = [](const nlohmann::json& summary) {
+    return summary["outcomes"].value("DOCKED", 0);
+  };
+  const double direct_share = docked(direct) / 20.0;
+  const Interval wired_interval = wilsonInterval(docked(wired), 20, 3.29);
+  EXPECT_GE(direct_share, wired_interval.low) << direct.dump() << "\n" << wired.dump();
+  EXPECT_LE(direct_share, wired_interval.high) << direct.dump() << "\n" << wired.dump();
+  EXPECT_EQ(wired["outcomes"].value("FALSE_DOCK", 0), direct["outcomes"].value("FALSE_DOCK", 0))
+      << wired.dump();
+  EXPECT_EQ(wired["outcomes"].value("ERROR", 0), 0) << wired.dump();
 }
 
 TEST(ClientBatch, TheCommandLineRefusesWhatItCannotRun) {

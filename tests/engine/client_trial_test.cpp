@@ -19,6 +19,7 @@
 
 #include "speedy/engine/batch.hpp"
 #include "speedy/engine/batch_stats.hpp"
+#include "speedy/engine/html_report.hpp"
 #include "speedy/engine/trial_log.hpp"
 #include "speedy/world/map_loader.hpp"
 #include "support/test_files.hpp"
@@ -370,6 +371,51 @@ TEST(ClientBatch, TheDockAsALockstepClientDocksInTheInProcessShare) {
   EXPECT_EQ(wired["outcomes"].value("FALSE_DOCK", 0), direct["outcomes"].value("FALSE_DOCK", 0))
       << wired.dump();
   EXPECT_EQ(wired["outcomes"].value("ERROR", 0), 0) << wired.dump();
+}
+
+// The report's command for a client batch's trial serves that trial again (same start, same seed)
+// and starts the same client on it.
+TEST(ClientBatch, TheReportsReplayCommandRunsTheSameTrialThroughTheClient) {
+  BatchConfig config;
+  config.map_path = kLabMap;
+  config.trials = 3;
+  config.seed = 5;
+  config.jobs = 1;
+  config.out_dir = freshPath("client_replay_batch");
+  config.limits.max_time_s = 20.0;
+  ClientTrialConfig client;
+  client.command = "sh -c 'echo on $SPEEDY_ROBOT_PORT; exit 3'";
+  client.speed = 10.0;
+  client.clock = ClientClock::kHost;
+  config.client = client;
+  runBatch(config);
+  const BatchFolder folder = readBatchFolder(config.out_dir);
+  const TrialRecord& recorded = folder.records.at(2);
+  const std::string command = clientReplayCommand(folder, recorded, kLabMap, "");
+  const std::string options =
+      " --trials 3 --seed 5 --shard 2/3 --detector improved --lighting "
+      "nominal --max-time 20 --speed 10 --client-clock host --out "
+      "out/replay-2 --client ";
+  EXPECT_EQ(command.substr(0, command.find(" --client ") + 10),
+            "speedy batch --map " + kLabMap + options)
+      << command;
+
+  // The client's quoted command reads back through the shell: the trial runs its client again.
+  const std::filesystem::path where = freshDir("client_replay_run");
+  const test::CommandRun run =
+      test::shell("cd " + where.string() + " && " + kSpeedy + command.substr(6) + " 2>&1");
+  ASSERT_EQ(run.status, 0) << run.output;
+  const auto replayed = readTrialLog(where / "out/replay-2/trials.jsonl").records;
+  ASSERT_EQ(replayed.size(), 1u);
+  const TrialRecord& again = replayed.begin()->second;
+  EXPECT_EQ(again.index, 2u);
+  EXPECT_EQ(again.trial_seed, recorded.trial_seed);
+  ASSERT_TRUE(again.result.start_pose && recorded.result.start_pose);
+  EXPECT_EQ(again.result.start_pose->x_mm, recorded.result.start_pose->x_mm);
+  EXPECT_EQ(again.result.start_pose->heading_deg, recorded.result.start_pose->heading_deg);
+  EXPECT_EQ(again.result.outcome, Outcome::kClientFailed);
+  EXPECT_NE(test::readFile(where / "out/replay-2/clients/trial-000002.log").find("on "),
+            std::string::npos);
 }
 
 TEST(ClientBatch, TheCommandLineRefusesWhatItCannotRun) {

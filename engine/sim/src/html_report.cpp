@@ -415,6 +415,10 @@ std::string heatMapSvg(const world::LabMap& map, const std::vector<TrialRecord>&
 // ---- Page sections ----------------------------------------------------------------------------
 
 // A batch as the page shows it: its folder, its map and its name on the page.
+bool isClientBatch(const BatchFolder& folder) {
+  return folder.identity.contains("client") && !folder.identity["client"].is_null();
+}
+
 struct ReportBatch {
   const BatchFolder* folder = nullptr;
   world::LabMap map;
@@ -592,6 +596,10 @@ struct ReplayEntry {
 ReplayEntry replayEntry(const ReportBatch& batch, const TrialRecord& record) {
   ReplayEntry entry;
   try {
+    if (isClientBatch(*batch.folder)) {
+      entry.command = clientReplayCommand(*batch.folder, record, batch.map_path, batch.config_path);
+      return entry;
+    }
     entry.replay = dockReplayOf(*batch.folder, record, batch.map_path, batch.config_path);
     entry.command = dockCommand(*entry.replay);
   } catch (const std::exception& error) {
@@ -847,6 +855,10 @@ ReportBatch reportBatch(const BatchFolder& folder, const std::string& map_overri
         "the batch ran under configuration {} but {} has {}: pass --config with the batch's "
         "configuration file",
         wanted, config_path.empty() ? std::string("the built-in defaults") : config_path, hash);
+  } else if (isClientBatch(folder)) {
+    batch.why_not_replayable =
+        "an external client drove these trials: each command runs its trial again through the "
+        "client, which keeps its own time, so the trial need not end as recorded";
   }
   return batch;
 }
@@ -973,6 +985,44 @@ std::string dockCommand(const DockReplay& replay) {
   }
   command += fmt::format(" --max-time {}", replay.max_time_s);
   if (!replay.config_path.empty()) command += " --config " + shellWord(replay.config_path);
+  return command;
+}
+
+std::string clientReplayCommand(const BatchFolder& batch, const TrialRecord& record,
+                                const std::string& map_path, const std::string& config_path) {
+  const nlohmann::json& identity = batch.identity;
+  if (identity["stuck_after_s"].get<double>() != TrialLimits{}.stuck_after_s) {
+    throw std::runtime_error(fmt::format(
+        "the batch ran with a stuck limit of {:g} s; `speedy batch` has only its default {:g} s",
+        identity["stuck_after_s"].get<double>(), TrialLimits{}.stuck_after_s));
+  }
+  const std::uint64_t trials = identity["trials"].get<std::uint64_t>();
+  std::string command = "speedy batch --map " + shellWord(map_path);
+  command += fmt::format(" --trials {} --seed {} --shard {}/{}", trials,
+                         identity["seed"].get<std::uint64_t>(), record.index, trials);
+  command += " --detector " + shellWord(identity["detector"].get<std::string>());
+  command += " --lighting " + shellWord(identity["lighting"].get<std::string>());
+  const nlohmann::json& realism = identity["realism"];
+  if (realism.value("mode", "nominal") != "nominal") {
+    std::string factors;
+    for (const auto& factor : realism.value("factors", nlohmann::json::array())) {
+      factors += (factors.empty() ? "" : ",") + factor.get<std::string>();
+    }
+    command += " --realism " + shellWord(realism["mode"].get<std::string>()) +
+               " --realism-factors " + shellWord(factors);
+    if (realism.value("ablation", false)) command += " --ablation";
+  }
+  command += fmt::format(" --max-time {}", identity["max_time_s"].get<double>());
+  if (!config_path.empty()) command += " --config " + shellWord(config_path);
+  const nlohmann::json& client = identity["client"];
+  if (client.value("lockstep", false)) {
+    command += " --lockstep";
+  } else {
+    command += fmt::format(" --speed {} --client-clock {}", client["speed"].get<double>(),
+                           shellWord(client["clock"].get<std::string>()));
+  }
+  command += fmt::format(" --out out/replay-{}", record.index);
+  command += " --client " + shellWord(client["command"].get<std::string>());
   return command;
 }
 

@@ -2,8 +2,6 @@
 // status checked) and on one bad input (a wrong flag value or a missing file: a clear error naming
 // it, and a failing exit status). Kept to a few seconds each.
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
 #include <signal.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
@@ -21,6 +19,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "support/loopback.hpp"
 #include "support/test_files.hpp"
 
 namespace speedy::engine {
@@ -413,16 +412,8 @@ TEST(Cli, VisionServerAnswersRequestsAndEndsOnFinish) {
   }
   int fd = -1;
   for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
-    fd = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in address{};
-    address.sin_family = AF_INET;
-    address.sin_port = htons(static_cast<std::uint16_t>(port));
-    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    if (::connect(fd, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) {
-      ::close(fd);
-      fd = -1;
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
+    fd = test::connectLoopback(port);
+    if (fd < 0) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   ASSERT_GE(fd, 0) << "the server did not listen on port " << port;
   // The image faces the green rectangle one metre away: "0" (green) sees it, in the -50..50 range.

@@ -15,7 +15,8 @@ void EmulatedPioneer::apply(const robot::MotionCommand& command) {
 robot::RobotStatus EmulatedPioneer::advanceToNextStatus() {
   std::lock_guard lock(mutex_);
   last_cycle_.status = world_.advanceToNextStatus();
-  last_cycle_.commands = std::move(commands_this_cycle_);
+  // Swapped, not moved: both vectors keep their capacity, so a cycle allocates nothing.
+  last_cycle_.commands.swap(commands_this_cycle_);
   commands_this_cycle_.clear();
   return last_cycle_.status;
 }

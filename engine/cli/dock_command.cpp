@@ -114,6 +114,11 @@ int runDock(const DockOptions& options) {
     if (options.out_dir.empty()) {
       throw std::invalid_argument("--video needs --out DIR to write the video into");
     }
+    if (backends.vision.kind != engine::VisionSpec::Kind::kInProcess) {
+      throw std::invalid_argument(
+          "--video needs the camera in this process (--vision inproc): a vision server keeps its "
+          "frames");
+    }
     setup.video_path = out_dir / "camera.avi";
   }
   if (!options.out_dir.empty()) std::filesystem::create_directories(out_dir);

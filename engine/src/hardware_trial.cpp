@@ -44,11 +44,6 @@ class RobotBackend : public TrialBackend {
           makeDetector(setup.config, setup.detector, setup.map ? *setup.map : world::LabMap{}),
           clock);
     } else {
-      if (setup.video_path) {
-        throw std::invalid_argument(
-            "--video needs the camera in this process (--vision inproc): a vision server keeps its "
-            "frames");
-      }
       hw::VisionClientConfig client = setup.config.link.vision;
       client.host = spec.vision.host;
       client.port = spec.vision.port;

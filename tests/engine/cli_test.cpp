@@ -489,6 +489,13 @@ TEST(Cli, DockRefusesBackendFlagsThatCannotWork) {
   EXPECT_NE(bad_mix.status, 0);
   EXPECT_TRUE(contains(bad_mix.output, "--robot sim runs the whole trial in-process"))
       << bad_mix.output;
+  // Refused before any link is opened (nothing listens on port 9).
+  const CommandRun video_of_a_server =
+      speedy("dock --map " + kLabMap + " --robot tcp:127.0.0.1:9 --vision tcp:127.0.0.1:9 " +
+             "--video --out " + test::freshPath("video_of_a_server").string());
+  EXPECT_NE(video_of_a_server.status, 0);
+  EXPECT_TRUE(contains(video_of_a_server.output, "--video needs the camera in this process"))
+      << video_of_a_server.output;
   const CommandRun short_run = speedy("dock --map " + kLabMap + " --max-time 2 --json");
   EXPECT_EQ(short_run.status, 2) << "not docked in 2 s: " << short_run.output;
   EXPECT_TRUE(contains(short_run.output, "\"outcome\":\"TIMEOUT\"")) << short_run.output;

@@ -71,7 +71,8 @@ struct TrialSetup {
   // The effective configuration: the simulator (simConfig), the detector, the lighting ranges of
   // LightingMode::kRandom, the robot and vision links' timings.
   Config config;
-  // When set, every camera frame is written to this video file (MJPG .avi).
+  // When set, every camera frame is written to this video file (MJPG .avi); only a camera in this
+  // process has frames (not a vision server's).
   std::optional<std::filesystem::path> video_path;
   // When set, sees every camera frame the vision grabs, before the detector does (the live viewer).
   std::function<void(const robot::CameraFrame&)> on_frame;

@@ -2,13 +2,15 @@
 
 #include <unistd.h>
 
-#include <cmath>
 #include <cstdio>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
 
 #include <fmt/format.h>
+
+#include "speedy/engine/number_text.hpp"
 
 namespace speedy::cli {
 
@@ -17,17 +19,11 @@ robot::Pose2D parsePose(const std::string& text, const std::string& flag) {
   std::stringstream stream(text);
   std::string part;
   while (std::getline(stream, part, ',')) {
-    std::size_t used = 0;
-    double value = 0.0;
-    try {
-      value = std::stod(part, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != part.size() || !std::isfinite(value)) {
+    const std::optional<double> value = engine::finiteNumberOf(part);
+    if (!value) {
       throw std::invalid_argument(flag + " '" + text + "': '" + part + "' is not a finite number");
     }
-    values.push_back(value);
+    values.push_back(*value);
   }
   if (values.size() != 3) {
     throw std::invalid_argument(flag + " '" + text + "': expected X_MM,Y_MM,TH_DEG");

@@ -7,12 +7,14 @@
 #include <chrono>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <thread>
 
 #include "cli_util.hpp"
 #include "command_registry.hpp"
 #include "speedy/engine/config.hpp"
 #include "speedy/engine/live_simulation.hpp"
+#include "speedy/engine/number_text.hpp"
 #include "speedy/engine/replay.hpp"
 #include "speedy/engine/view_state.hpp"
 #include "speedy/hw/shutdown_signal.hpp"
@@ -95,15 +97,11 @@ int runView(const ViewOptions& options) {
   if (options.speed == "max") {
     settings.speed = 0.0;
   } else {
-    std::size_t used = 0;
-    try {
-      settings.speed = std::stod(options.speed, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != options.speed.size() || !(settings.speed > 0.0)) {
+    const std::optional<double> speed = engine::finiteNumberOf(options.speed);
+    if (!speed || !(*speed > 0.0)) {
       throw std::invalid_argument("--speed '" + options.speed + "': a positive factor or 'max'");
     }
+    settings.speed = *speed;
   }
   settings.paused = options.paused;
   settings.config = engine::loadConfigOrDefaults(options.config_path);

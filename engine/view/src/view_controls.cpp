@@ -1,11 +1,12 @@
 #include "speedy/engine/view_controls.hpp"
 
 #include <algorithm>
-#include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include <fmt/format.h>
 
+#include "speedy/engine/number_text.hpp"
 #include "speedy/robot/units.hpp"
 #include "speedy/world/robot_footprint.hpp"
 
@@ -20,17 +21,9 @@ const std::string& requiredParam(const std::map<std::string, std::string>& param
 
 double numberParam(const std::map<std::string, std::string>& params, const std::string& name) {
   const std::string& text = requiredParam(params, name);
-  std::size_t used = 0;
-  double value = 0.0;
-  try {
-    value = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(value)) {
-    throw std::invalid_argument(name + " '" + text + "' is not a finite number");
-  }
-  return value;
+  const std::optional<double> value = finiteNumberOf(text);
+  if (!value) throw std::invalid_argument(name + " '" + text + "' is not a finite number");
+  return *value;
 }
 
 void expectOnlyParams(const std::map<std::string, std::string>& params,

@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include <time.h>
+
 #include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -56,6 +58,14 @@ struct BenchOptions {
 
 double msSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+// CPU time this thread has used (ms): unlike the wall clock, it does not count the time the thread
+// waited for a core, so it measures the detector on a machine shared with other work.
+double threadCpuMs() {
+  timespec now{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return 1e3 * static_cast<double>(now.tv_sec) + 1e-6 * static_cast<double>(now.tv_nsec);
 }
 
 std::vector<cv::Mat> loadFrames(const BenchOptions& options, const speedy::engine::Config& config,
@@ -139,7 +149,7 @@ int runBenchVision(const BenchOptions& options) {
   const speedy::world::LabMap map = speedy::world::loadMap(options.map_path);
   LandmarkDetector detector(speedy::engine::detectorParams(config, map));
   for (const cv::Mat& frame : frames) detector.detect(frame, 0.0);  // warm-up
-  std::vector<double> frame_ms;
+  std::vector<double> frame_ms, frame_cpu_ms;
   const auto bench_start = Clock::now();
   std::size_t passes = 0;
   double best_pass_ms_per_frame = 1e9;
@@ -147,7 +157,9 @@ int runBenchVision(const BenchOptions& options) {
     const auto pass_start = Clock::now();
     for (const cv::Mat& frame : frames) {
       const auto start = Clock::now();
+      const double start_cpu_ms = threadCpuMs();
       detector.detect(frame, 0.0);
+      frame_cpu_ms.push_back(threadCpuMs() - start_cpu_ms);
       frame_ms.push_back(msSince(start));
     }
     best_pass_ms_per_frame =
@@ -157,6 +169,10 @@ int runBenchVision(const BenchOptions& options) {
   const double total_ms = msSince(bench_start);
   const double detect_ms = total_ms / static_cast<double>(frame_ms.size());
   const Percentiles per_frame = percentiles(frame_ms);
+  double cpu_total_ms = 0.0;
+  for (const double ms : frame_cpu_ms) cpu_total_ms += ms;
+  const double detect_cpu_ms = cpu_total_ms / static_cast<double>(frame_cpu_ms.size());
+  const Percentiles per_frame_cpu = percentiles(frame_cpu_ms);
 
   // Round trip: the real server and client over loopback, alternating green and yellow.
   FrameListCamera camera(frames);
@@ -188,6 +204,9 @@ int runBenchVision(const BenchOptions& options) {
                                 {"detect_p50_ms", per_frame.p50},
                                 {"detect_p95_ms", per_frame.p95},
                                 {"detect_max_ms", per_frame.max},
+                                {"detect_cpu_ms", detect_cpu_ms},
+                                {"detect_cpu_p50_ms", per_frame_cpu.p50},
+                                {"detect_cpu_p95_ms", per_frame_cpu.p95},
                                 {"frames", frames.size()},
                                 {"detections", frame_ms.size()},
                                 {"frame_source", source},
@@ -207,6 +226,8 @@ int runBenchVision(const BenchOptions& options) {
         "max %.3f)   target <= 0.15 ms\n",
         detect_ms, frame_ms.size(), best_pass_ms_per_frame, per_frame.p50, per_frame.p95,
         per_frame.max);
+    std::printf("  detect CPU  %.4f ms per frame (thread CPU time: mean; P50 %.4f P95 %.4f)\n",
+                detect_cpu_ms, per_frame_cpu.p50, per_frame_cpu.p95);
     std::printf(
         "  round trip  P50 %.3f ms  P99 %.3f ms  max %.3f ms over %zu requests (%zu "
         "failed)   target P99 <= 1 ms\n",

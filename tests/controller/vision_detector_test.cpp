@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -12,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "speedy/controller/vision/landmark_detector.hpp"
@@ -608,6 +610,94 @@ TEST(LandmarkDetector, SameImageSameAnswer) {
   EXPECT_EQ(a.green.y, b.green.y);
   EXPECT_EQ(a.yellow.x, c.yellow.x);
   EXPECT_EQ(a.green.pixel_count, c.green.pixel_count);
+}
+
+// openBlobs works on the mask's non-zero bounding box only; it must give what the opening and the
+// contours over the whole mask give, blobs at every border and lone speckles included.
+TEST(OpenBlobs, GivesTheWholeMasksOpeningAndContours) {
+  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
+  cv::RNG rng(7);
+  for (int trial = 0; trial < 200; ++trial) {
+    cv::Mat raw(120, 160, CV_8UC1, cv::Scalar(0));
+    const int blobs = rng.uniform(0, 4);
+    for (int k = 0; k < blobs; ++k) {
+      const cv::Point corner(rng.uniform(-10, 160), rng.uniform(-10, 120));
+      cv::rectangle(raw, cv::Rect(corner, cv::Size(rng.uniform(1, 40), rng.uniform(1, 30))),
+                    cv::Scalar(255), cv::FILLED);
+    }
+    const int speckles = rng.uniform(0, 30);
+    for (int k = 0; k < speckles; ++k) {
+      raw.at<uchar>(rng.uniform(0, 120), rng.uniform(0, 160)) = 255;
+    }
+    cv::Mat expected;
+    cv::morphologyEx(raw, expected, cv::MORPH_OPEN, kernel);
+    std::vector<std::vector<cv::Point>> expected_contours;
+    cv::findContours(expected, expected_contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+
+    cv::Mat opened(5, 5, CV_8UC1, cv::Scalar(255));  // a stale buffer of another size
+    std::vector<std::vector<cv::Point>> contours{{cv::Point(1, 1)}};
+    openBlobs(raw, kernel, opened, contours);
+    ASSERT_EQ(opened.size(), raw.size()) << "trial " << trial;
+    EXPECT_EQ(cv::countNonZero(opened != expected), 0) << "trial " << trial;
+    EXPECT_EQ(contours, expected_contours) << "trial " << trial;
+  }
+}
+
+// The detector computes the white balance's 20x15 thumbnail by hand; its gains must be those of
+// the OpenCV calls the thumbnail's steps stand for (cv::resize nearest, cv::transform,
+// cv::cvtColor, cv::inRange, cv::mean), to the last bit, in any light.
+TEST(LandmarkDetector, WhiteBalanceGainsAreThoseOfOpenCvsCalls) {
+  const double max_gain = DetectorParams{}.max_white_balance_gain;
+  const auto greyWorld = [max_gain](const cv::Scalar& mean_bgr) {
+    const double level = (mean_bgr[0] + mean_bgr[1] + mean_bgr[2]) / 3.0;
+    cv::Vec3d gains{1.0, 1.0, 1.0};
+    if (level < 1.0) return gains;
+    for (int channel = 0; channel < 3; ++channel) {
+      gains[channel] =
+          std::clamp(level / std::max(mean_bgr[channel], 1e-3), 1.0 / max_gain, max_gain);
+    }
+    return gains;
+  };
+  const auto referenceGains = [&](const cv::Mat& image_bgr) {
+    cv::Mat half, thumb, balanced, hsv, neutral;
+    cv::resize(image_bgr, half, cv::Size(160, 120), 0, 0, cv::INTER_AREA);
+    cv::resize(half, thumb, cv::Size(20, 15), 0, 0, cv::INTER_NEAREST);
+    cv::Vec3d gains{1.0, 1.0, 1.0};
+    bool found = false;
+    for (const int max_saturation : {110, 48}) {
+      cv::transform(thumb, balanced, cv::Matx33d(gains[0], 0, 0, 0, gains[1], 0, 0, 0, gains[2]));
+      cv::cvtColor(balanced, hsv, cv::COLOR_BGR2HSV);
+      cv::inRange(hsv, cv::Scalar(0, 0, 12), cv::Scalar(180, max_saturation, 255), neutral);
+      if (cv::countNonZero(neutral) < 60) break;
+      gains = greyWorld(cv::mean(thumb, neutral));
+      found = true;
+    }
+    return found ? gains : greyWorld(cv::mean(thumb));
+  };
+  LandmarkDetector detector;
+  const auto check = [&](const cv::Mat& image, const std::string& what) {
+    detector.detect(image, 0.0);
+    const cv::Vec3d expected = referenceGains(image);
+    for (int channel = 0; channel < 3; ++channel) {
+      EXPECT_EQ(detector.lastWhiteBalanceGains()[channel], expected[channel])
+          << what << " channel " << channel;
+    }
+  };
+  for (std::uint64_t index = 0; index < 150; ++index) {
+    check(renderSyntheticScene(randomSyntheticScene(11, index)).image_bgr,
+          "random scene " + std::to_string(index));
+  }
+  for (const char* set : {"rendered", "rendered_teal"}) {
+    std::vector<cv::String> files;
+    cv::glob(std::string(SPEEDY_TEST_DATA_DIR) + "/vision/" + set + "/images/*.png", files);
+    EXPECT_FALSE(files.empty()) << set;
+    for (const cv::String& file : files) check(cv::imread(file, cv::IMREAD_COLOR), file);
+  }
+  // Flat frames: a grey floor under tinted light, a saturated colour (too few neutral pixels),
+  // black.
+  check(cv::Mat(240, 320, CV_8UC3, cv::Scalar(90, 120, 160)), "warm grey");
+  check(cv::Mat(240, 320, CV_8UC3, cv::Scalar(20, 200, 30)), "green");
+  check(cv::Mat(240, 320, CV_8UC3, cv::Scalar(0, 0, 0)), "black");
 }
 
 // The footprint checks measure blobs on the floor through DetectorParams::camera: a camera mounted

@@ -294,6 +294,24 @@ DetectorParams useMapLandmarks(DetectorParams params, const world::LabMap& map) 
   return params;
 }
 
+// The opening keeps only pixels `raw` has, so it runs on their bounding box grown by its reach
+// (erosion, then dilation, one pixel each), whose outer ring is all zero.
+void openBlobs(const cv::Mat& raw, const cv::Mat& kernel, cv::Mat& opened,
+               std::vector<std::vector<cv::Point>>& contours) {
+  opened.create(raw.size(), CV_8UC1);
+  opened.setTo(0);
+  contours.clear();
+  const cv::Rect box = cv::boundingRect(raw);
+  if (box.empty()) return;
+  constexpr int kReachPx = 2;
+  const cv::Rect reach = cv::Rect(box.x - kReachPx, box.y - kReachPx, box.width + 2 * kReachPx,
+                                  box.height + 2 * kReachPx) &
+                         cv::Rect(0, 0, raw.cols, raw.rows);
+  cv::Mat opened_reach = opened(reach);
+  cv::morphologyEx(raw(reach), opened_reach, cv::MORPH_OPEN, kernel);
+  cv::findContours(opened_reach, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE, reach.tl());
+}
+
 LandmarkDetector::LandmarkDetector(DetectorParams params)
     : params_(params),
       gates_(colourGates(params_)),
@@ -324,30 +342,68 @@ LandmarkDetection LandmarkDetector::detect(const cv::Mat& image_bgr, double take
 }
 
 void LandmarkDetector::estimateWhiteBalance() {
-  cv::resize(half_bgr_, thumb_bgr_, cv::Size(kThumbWidthPx, kThumbHeightPx), 0, 0,
-             cv::INTER_NEAREST);
+  // The thumbnail: every eighth pixel of the half-resolution frame, as cv::resize with
+  // cv::INTER_NEAREST takes them. Its 300 pixels are handled here, where OpenCV's calls would cost
+  // more than their work; each step gives what the OpenCV call it stands for gives.
+  constexpr int kThumbStepPx = kHalfWidthPx / kThumbWidthPx;
+  static_assert(kThumbStepPx * kThumbWidthPx == kHalfWidthPx &&
+                kThumbStepPx * kThumbHeightPx == kHalfHeightPx);
+  constexpr int kThumbPixels = kThumbWidthPx * kThumbHeightPx;
+  thumb_bgr_.create(kThumbHeightPx, kThumbWidthPx, CV_8UC3);
+  for (int y = 0; y < kThumbHeightPx; ++y) {
+    for (int x = 0; x < kThumbWidthPx; ++x) {
+      thumb_bgr_.at<cv::Vec3b>(y, x) = half_bgr_.at<cv::Vec3b>(kThumbStepPx * y, kThumbStepPx * x);
+    }
+  }
+  // The mean colour of the thumbnail's pixels whose `neutral` entry is set (all when null), as
+  // cv::mean gives it: integer sums times the reciprocal of the count.
+  const auto thumbMean = [this](const std::array<bool, kThumbPixels>* neutral) {
+    const cv::Vec3b* pixels = thumb_bgr_.ptr<cv::Vec3b>();
+    int sums[3] = {0, 0, 0};
+    int count = 0;
+    for (int i = 0; i < kThumbPixels; ++i) {
+      if (neutral != nullptr && !(*neutral)[i]) continue;
+      for (int channel = 0; channel < 3; ++channel) sums[channel] += pixels[i][channel];
+      ++count;
+    }
+    const double scale = count > 0 ? 1.0 / count : 0.0;
+    return cv::Scalar(sums[0] * scale, sums[1] * scale, sums[2] * scale);
+  };
   // Grey world over the near-neutral pixels only, in two passes: first those of low saturation as
   // they come (a colour-temperature shift leaves the grey floor below kNeutralSaturation[0]), then
   // those that look neutral under the first estimate. Tape, distractors and a landmark filling much
   // of the view never take part. Too few neutral pixels: grey world over the whole frame.
-  cv::Scalar mean_bgr = cv::mean(thumb_bgr_);
+  cv::Scalar mean_bgr = thumbMean(nullptr);
   gains_bgr_ = {1.0, 1.0, 1.0};
   bool found_neutral = false;
+  std::array<bool, kThumbPixels> neutral{};
   for (const int max_saturation : kNeutralSaturation) {
-    const cv::Matx33d balance(gains_bgr_[0], 0, 0, 0, gains_bgr_[1], 0, 0, 0, gains_bgr_[2]);
-    cv::transform(thumb_bgr_, thumb_balanced_, balance);
-    cv::cvtColor(thumb_balanced_, thumb_hsv_, cv::COLOR_BGR2HSV);
-    cv::inRange(thumb_hsv_, cv::Scalar(0, 0, kNeutralMinValue),
-                cv::Scalar(180, max_saturation, 255), thumb_neutral_);
-    if (cv::countNonZero(thumb_neutral_) < kNeutralMinShare * kThumbWidthPx * kThumbHeightPx) {
-      break;
+    // Balanced as cv::transform applies a diagonal matrix to 8-bit pixels: gain (as a float)
+    // times level, rounded to the nearest and saturated.
+    const float gains[3] = {static_cast<float>(gains_bgr_[0]), static_cast<float>(gains_bgr_[1]),
+                            static_cast<float>(gains_bgr_[2])};
+    thumb_balanced_.create(kThumbHeightPx, kThumbWidthPx, CV_8UC3);
+    const cv::Vec3b* pixels = thumb_bgr_.ptr<cv::Vec3b>();
+    cv::Vec3b* balanced = thumb_balanced_.ptr<cv::Vec3b>();
+    for (int i = 0; i < kThumbPixels; ++i) {
+      for (int channel = 0; channel < 3; ++channel) {
+        balanced[i][channel] = cv::saturate_cast<uchar>(gains[channel] * pixels[i][channel]);
+      }
     }
-    mean_bgr = cv::mean(thumb_bgr_, thumb_neutral_);
+    cv::cvtColor(thumb_balanced_, thumb_hsv_, cv::COLOR_BGR2HSV);
+    const cv::Vec3b* hsv = thumb_hsv_.ptr<cv::Vec3b>();
+    int neutral_count = 0;
+    for (int i = 0; i < kThumbPixels; ++i) {
+      neutral[i] = hsv[i][1] <= max_saturation && hsv[i][2] >= kNeutralMinValue;
+      neutral_count += neutral[i] ? 1 : 0;
+    }
+    if (neutral_count < kNeutralMinShare * kThumbPixels) break;
+    mean_bgr = thumbMean(&neutral);
     gains_bgr_ = greyWorldGains(mean_bgr, params_.max_white_balance_gain);
     found_neutral = true;
   }
   if (!found_neutral) {
-    mean_bgr = cv::mean(thumb_bgr_);
+    mean_bgr = thumbMean(nullptr);
     gains_bgr_ = greyWorldGains(mean_bgr, params_.max_white_balance_gain);
   }
   mean_level_ =
@@ -407,13 +463,21 @@ Observation LandmarkDetector::findGreen(double taken_at_s) {
   colourMask(half_smooth_, tests, margin, green_forms_, green_average_, green_raw_mask_);
   // The strip joins the rectangle: a pixel that also passes the yellow tests is strip. (Under a
   // white balance that lifts green -- a magenta floor balanced to grey -- the yellow strip can pass
-  // the tests of a blue-green tape and would widen the rectangle's footprint.)
-  colourMask(half_smooth_, yellowTests(), margin, green_forms_, green_average_, strip_mask_);
-  green_raw_mask_.setTo(0, strip_mask_);
-  cv::morphologyEx(green_raw_mask_, green_mask_, cv::MORPH_OPEN, open_kernel_);
-
+  // the tests of a blue-green tape and would widen the rectangle's footprint.) Tested on the rows
+  // with green only, whole rows (an even number of them): cv::transform computes the pixels left
+  // over from whole vectors apart, with its bias rounded another way, and 320 pixels are whole
+  // vectors of every width OpenCV dispatches to.
+  const cv::Rect green_box = cv::boundingRect(green_raw_mask_);
+  if (!green_box.empty()) {
+    const int bottom = green_box.y + green_box.height + green_box.height % 2;
+    const cv::Range green_rows(bottom <= kHalfHeightPx ? green_box.y : green_box.y - 1,
+                               std::min(bottom, kHalfHeightPx));
+    colourMask(half_smooth_.rowRange(green_rows), yellowTests(), margin, green_forms_,
+               green_average_, strip_mask_);
+    green_raw_mask_.rowRange(green_rows).setTo(0, strip_mask_);
+  }
   std::vector<std::vector<cv::Point>> contours;
-  cv::findContours(green_mask_, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  openBlobs(green_raw_mask_, open_kernel_, green_mask_, contours);
   // Areas in half-resolution pixels; one is four full-resolution pixels.
   const double min_area = params_.green_min_area_px / 4.0;
   const double rectangle_area_mm2 = params_.green_length_mm * params_.green_depth_mm;
@@ -881,19 +945,25 @@ Observation LandmarkDetector::findYellow(const cv::Mat& image_bgr, double taken_
   const int band_top = kFullHeightPx - kBottomBandRows;
   colourMask(image_bgr.rowRange(band_top, kFullHeightPx), tests, margin, yellow_forms_,
              yellow_average_, yellow_raw_mask_);
-  cv::morphologyEx(yellow_raw_mask_, yellow_mask_, cv::MORPH_OPEN, open_kernel_);
   std::vector<std::vector<cv::Point>> contours;
-  cv::findContours(yellow_mask_, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  openBlobs(yellow_raw_mask_, open_kernel_, yellow_mask_, contours);
   if (contours.empty()) return Observation::notSeen(taken_at_s);
 
-  // The rows above it at half resolution, for the strip's shape on the floor.
+  // The rows above it at half resolution, for the strip's shape on the floor: made when the first
+  // band blob big enough to be the strip asks for them.
   const int context_rows = std::clamp(params_.yellow_context_rows, kBottomBandRows, kFullHeightPx);
   const int context_top = kFullHeightPx - context_rows;
-  colourMask(half_bgr_.rowRange(context_top / 2, kHalfHeightPx), tests, margin, context_forms_,
-             context_average_, context_raw_mask_);
-  cv::morphologyEx(context_raw_mask_, context_mask_, cv::MORPH_OPEN, open_kernel_);
   std::vector<std::vector<cv::Point>> context_contours;
-  cv::findContours(context_mask_, context_contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  bool context_made = false;
+  const auto contextContours = [&]() -> const std::vector<std::vector<cv::Point>>& {
+    if (!context_made) {
+      colourMask(half_bgr_.rowRange(context_top / 2, kHalfHeightPx), tests, margin, context_forms_,
+                 context_average_, context_raw_mask_);
+      openBlobs(context_raw_mask_, open_kernel_, context_mask_, context_contours);
+      context_made = true;
+    }
+    return context_contours;
+  };
 
   const int min_rows =
       static_cast<int>(std::ceil(params_.yellow_min_band_rows_fraction * kBottomBandRows));
@@ -919,7 +989,7 @@ Observation LandmarkDetector::findYellow(const cv::Mat& image_bgr, double taken_
         static_cast<float>((blob.centroid_y + band_top - context_top - 0.5) / 2.0));
     const std::vector<cv::Point>* context = nullptr;
     double nearest = 1e9;
-    for (const auto& candidate : context_contours) {
+    for (const auto& candidate : contextContours()) {
       const double distance = -cv::pointPolygonTest(candidate, probe, true);
       if (distance < nearest) {
         nearest = distance;

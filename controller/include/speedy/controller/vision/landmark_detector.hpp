@@ -224,6 +224,13 @@ ColourGates colourGates(const DetectorParams& params);
 // map without one of the tapes leaves that tape's defaults.
 DetectorParams useMapLandmarks(DetectorParams params, const world::LabMap& map);
 
+// `raw` (CV_8UC1, 0 or 255) opened by `kernel` (3x3) into `opened` (made raw's size), and the
+// outer contours (cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE) of the result: the same mask and
+// contours as cv::morphologyEx and cv::findContours over the whole image, worked out on the
+// bounding box of raw's non-zero pixels only (the detector's masks are mostly empty).
+void openBlobs(const cv::Mat& raw, const cv::Mat& kernel, cv::Mat& opened,
+               std::vector<std::vector<cv::Point>>& contours);
+
 // Why a blob was or was not taken, for tools and tests (LandmarkDetector::lastBlobs()).
 struct BlobReport {
   Landmark landmark = Landmark::kGreen;
@@ -315,7 +322,7 @@ class LandmarkDetector : public Detector {
   cv::Vec3d gains_bgr_{1.0, 1.0, 1.0};
   double mean_level_ = 0.0;
   // Buffers reused across frames.
-  cv::Mat half_bgr_, half_smooth_, thumb_bgr_, thumb_balanced_, thumb_hsv_, thumb_neutral_;
+  cv::Mat half_bgr_, half_smooth_, thumb_bgr_, thumb_balanced_, thumb_hsv_;
   cv::Mat green_forms_, green_average_, green_raw_mask_, strip_mask_, green_mask_, blob_scratch_;
   cv::Mat yellow_forms_, yellow_average_, yellow_raw_mask_, yellow_mask_;
   cv::Mat context_forms_, context_average_, context_raw_mask_, context_mask_;

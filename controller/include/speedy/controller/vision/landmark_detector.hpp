@@ -6,7 +6,8 @@
 //            -50..50 by round((x_px - 160) * 50 / 160), y the constant kYellowReportedY;
 //   999 999 = not seen.
 //
-// How (all OpenCV operations, no per-pixel loops):
+// How (OpenCV operations on the image; loops only over the 300 pixels of the white balance's
+// thumbnail, where a call costs more than its work, and over a few lines of a candidate blob):
 //   1. The frame is averaged down to 160x120 (the green search works there; the bottom band is kept
 //      at full resolution for the yellow midpoint).
 //   2. The illuminant is estimated by a grey world over the near-neutral pixels of a 20x15 thumbnail
@@ -21,7 +22,8 @@
 //      coefficients of one cv::transform, whose saturating output a second transform and a
 //      threshold turn into the mask.
 //   4. A 3x3 mean before the green tests and a morphological opening after them remove speckle;
-//      contours give candidate blobs.
+//      contours give candidate blobs. What follows the colour tests runs on the rows or the
+//      bounding box that hold colour (openBlobs): the same masks as over the whole frame.
 //   5. Size and shape checks reject distractors, most of them on the blob's floor footprint (its
 //      outline mapped onto the floor through the camera model, robot::CameraModel): the visible part of
 //      the green rectangle must fit in 42 x 18 cm, and a blob that touches no image border (so is

@@ -6,7 +6,8 @@
 //            -50..50 by round((x_px - 160) * 50 / 160), y the constant kYellowReportedY;
 //   999 999 = not seen.
 //
-// How (all OpenCV operations, no per-pixel loops):
+// How (OpenCV operations on the image; loops only over the 300 pixels of the white balance's
+// thumbnail, where a call costs more than its work, and over a few lines of a candidate blob):
 //   1. The frame is averaged down to 160x120 (the green search works there; the bottom band is kept
 //      at full resolution for the yellow midpoint).
 //   2. The illuminant is estimated by a grey world over the near-neutral pixels of a 20x15 thumbnail
@@ -21,7 +22,8 @@
 //      coefficients of one cv::transform, whose saturating output a second transform and a
 //      threshold turn into the mask.
 //   4. A 3x3 mean before the green tests and a morphological opening after them remove speckle;
-//      contours give candidate blobs.
+//      contours give candidate blobs. What follows the colour tests runs on the rows or the
+//      bounding box that hold colour (openBlobs): the same masks as over the whole frame.
 //   5. Size and shape checks reject distractors, most of them on the blob's floor footprint (its
 //      outline mapped onto the floor through the camera model, robot::CameraModel): the visible part of
 //      the green rectangle must fit in 42 x 18 cm, and a blob that touches no image border (so is
@@ -224,6 +226,13 @@ ColourGates colourGates(const DetectorParams& params);
 // map without one of the tapes leaves that tape's defaults.
 DetectorParams useMapLandmarks(DetectorParams params, const world::LabMap& map);
 
+// `raw` (CV_8UC1, 0 or 255) opened by `kernel` (3x3) into `opened` (made raw's size), and the
+// outer contours (cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE) of the result: the same mask and
+// contours as cv::morphologyEx and cv::findContours over the whole image, worked out on the
+// bounding box of raw's non-zero pixels only (the detector's masks are mostly empty).
+void openBlobs(const cv::Mat& raw, const cv::Mat& kernel, cv::Mat& opened,
+               std::vector<std::vector<cv::Point>>& contours);
+
 // Why a blob was or was not taken, for tools and tests (LandmarkDetector::lastBlobs()).
 struct BlobReport {
   Landmark landmark = Landmark::kGreen;
@@ -315,7 +324,7 @@ class LandmarkDetector : public Detector {
   cv::Vec3d gains_bgr_{1.0, 1.0, 1.0};
   double mean_level_ = 0.0;
   // Buffers reused across frames.
-  cv::Mat half_bgr_, half_smooth_, thumb_bgr_, thumb_balanced_, thumb_hsv_, thumb_neutral_;
+  cv::Mat half_bgr_, half_smooth_, thumb_bgr_, thumb_balanced_, thumb_hsv_;
   cv::Mat green_forms_, green_average_, green_raw_mask_, strip_mask_, green_mask_, blob_scratch_;
   cv::Mat yellow_forms_, yellow_average_, yellow_raw_mask_, yellow_mask_;
   cv::Mat context_forms_, context_average_, context_raw_mask_, context_mask_;

@@ -307,6 +307,23 @@ std::vector<Eigen::Vector2d> convexHull(std::vector<Eigen::Vector2d> points) {
   return hull;
 }
 
+// Whether two cameras are the same, field for field (what the renderer builds from a camera
+// depends on nothing else).
+bool sameCamera(const robot::CameraParams& a, const robot::CameraParams& b) {
+  const robot::CameraIntrinsics& ai = a.intrinsics;
+  const robot::CameraIntrinsics& bi = b.intrinsics;
+  const robot::LensDistortion& ad = a.distortion;
+  const robot::LensDistortion& bd = b.distortion;
+  const robot::CameraMount& am = a.mount;
+  const robot::CameraMount& bm = b.mount;
+  return ai.width_px == bi.width_px && ai.height_px == bi.height_px && ai.fx_px == bi.fx_px &&
+         ai.fy_px == bi.fy_px && ai.cx_px == bi.cx_px && ai.cy_px == bi.cy_px && ad.k1 == bd.k1 &&
+         ad.k2 == bd.k2 && ad.p1 == bd.p1 && ad.p2 == bd.p2 && ad.k3 == bd.k3 &&
+         am.ahead_of_centre_mm == bm.ahead_of_centre_mm && am.lateral_mm == bm.lateral_mm &&
+         am.height_mm == bm.height_mm && am.tilt_down_deg == bm.tilt_down_deg &&
+         am.yaw_deg == bm.yaw_deg && am.roll_deg == bm.roll_deg;
+}
+
 }  // namespace
 
 struct LabRenderer::Impl {
@@ -1054,12 +1071,14 @@ LabRenderer::LabRenderer(const world::LabMap& map, const robot::CameraModel& cam
 }
 
 void LabRenderer::setCamera(const robot::CameraModel& camera) {
+  if (sameCamera(camera.params(), impl_->camera.params())) return;
   impl_->makeCurrent();
   impl_->applyCamera(camera);
 }
 
 void LabRenderer::setScene(const SceneRealism& realism) {
   validate(realism);
+  if (realism == impl_->realism) return;
   impl_->makeCurrent();
   impl_->realism = realism;
   impl_->uploadSceneMesh();

@@ -37,24 +37,34 @@ render::SimCamera makeSimCamera(render::LabRenderer& renderer, world::SimWorld& 
       [&world] { return world.timeS(); }, lighting, effects, render::sensorEffectsSeed(setup.seed));
 }
 
+// The camera the trial's frames are rendered through: the configured one as this trial's realism
+// draw mounts it.
+robot::CameraModel trialCamera(const TrialSetup& setup) {
+  return robot::CameraModel(render::trueCamera(setup.config.camera, setup.realism.camera));
+}
+
+// A worker's kept renderer, turned to this trial's camera and scene: it then renders as a new
+// one of them would, without a new OpenGL context, shaders and their compiled variants (a
+// nominal trial's camera and scene are the ones it was made with: nothing changes).
+render::LabRenderer& reuse(render::LabRenderer& renderer, const TrialSetup& setup) {
+  renderer.setCamera(trialCamera(setup));
+  renderer.setScene(setup.realism.scene);
+  return renderer;
+}
+
 // The in-process simulator: the Box2D world, its rendered camera and in-process vision, judged from
 // the world's true pose and contacts.
 class SimulatedBackend : public TrialBackend {
  public:
   SimulatedBackend(const TrialSetup& setup, const robot::Pose2D& start)
       : map_(*setup.map),
-        owned_renderer_(setup.renderer && !render::changesGeometry(setup.realism.camera) &&
-                                render::isNominal(setup.realism.scene)
-                            ? nullptr
-                            : std::make_unique<render::LabRenderer>(
-                                  map_,
-                                  robot::CameraModel(render::trueCamera(setup.config.camera,
-                                                                        setup.realism.camera)),
-                                  setup.realism.scene)),
+        owned_renderer_(setup.renderer ? nullptr
+                                       : std::make_unique<render::LabRenderer>(
+                                             map_, trialCamera(setup), setup.realism.scene)),
         world_(map_, start, setup.seed, simConfig(setup.config, map_, setup.realism)),
         base_(world_),
-        camera_(
-            makeSimCamera(owned_renderer_ ? *owned_renderer_ : *setup.renderer, world_, setup)) {
+        camera_(makeSimCamera(owned_renderer_ ? *owned_renderer_ : reuse(*setup.renderer, setup),
+                              world_, setup)) {
     if (setup.video_path || setup.on_frame) {
       recording_camera_ =
           std::make_unique<RecordingCamera>(camera_, setup.video_path, setup.on_frame);

@@ -63,7 +63,8 @@ class LabRenderer {
 
   // Re-use this renderer (its OpenGL context and compiled shaders, the costly part of making one)
   // for another camera, or another scene realism of the same map: it then renders bit for bit as
-  // a new LabRenderer(map(), camera(), sceneRealism()) would. setScene throws
+  // a new LabRenderer(map(), camera(), sceneRealism()) would. Either does nothing when given the
+  // camera (field for field) or the scene it already has. setScene throws
   // std::invalid_argument when `realism` does not validate(); setCamera throws RenderError when
   // OSMesa cannot make a frame of the camera's image size.
   void setCamera(const robot::CameraModel& camera);

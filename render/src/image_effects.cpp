@@ -164,26 +164,6 @@ constexpr int kRemapBits = 5;
 constexpr int kRemapSteps = 1 << kRemapBits;
 }  // namespace
 
-void FixedPointMaps::create(int rows, int cols) {
-  xy.create(rows, cols, CV_16SC2);
-  fraction.create(rows, cols, CV_16UC1);
-}
-
-void FixedPointMaps::set(int row, int col, float x, float y) {
-  // As cv::remap and cv::convertMaps: the float product, rounded by the current (nearest, ties to
-  // even) mode, then the integer part by an arithmetic shift (floor) and the low bits.
-  const auto fixed_x = static_cast<int>(std::lrint(x * static_cast<float>(kRemapSteps)));
-  const auto fixed_y = static_cast<int>(std::lrint(y * static_cast<float>(kRemapSteps)));
-  const auto clamp_short = [](int value) {
-    return static_cast<std::int16_t>(std::clamp(value, -32768, 32767));
-  };
-  auto* const integer = xy.ptr<std::int16_t>(row) + 2 * col;
-  integer[0] = clamp_short(fixed_x >> kRemapBits);
-  integer[1] = clamp_short(fixed_y >> kRemapBits);
-  fraction.ptr<std::uint16_t>(row)[col] = static_cast<std::uint16_t>(
-      (fixed_y & (kRemapSteps - 1)) * kRemapSteps + (fixed_x & (kRemapSteps - 1)));
-}
-
 TurnWarp::TurnWarp(const robot::CameraModel& camera)
     : width_px_(camera.intrinsics().width_px),
       height_px_(camera.intrinsics().height_px),
@@ -226,7 +206,7 @@ float turnedSource(float at, float turn, float half_square, float first, float s
 }
 
 // One row of one copy of TurnWarp::apply: cv::remap's bilinear interpolation at the positions
-// fixed_x, fixed_y (1/32 pixel, as FixedPointMaps rounds them) of the padded image `source` (a
+// fixed_x, fixed_y (1/32 pixel, as cv::remap rounds them) of the padded image `source` (a
 // row to spare after `height`), edges replicated, rounded as cv::remap rounds, added to `sum`
 // (four int32 per column: blue, green, red, unused). Its result is
 // (sum of pixel x weight + 512) >> 10, where the weights are the products of the 1/32 fractions'
@@ -248,10 +228,11 @@ struct RowWarp {
   int height;
   const std::uint8_t* source;
   int source_step;
+  int source_pixel_bytes;  // 3 (BGR, with a row to spare) or 4 (BGRA, the fourth byte unused)
   std::int32_t* sum;
 };
 
-// The positions of columns [from, width) in 1/32 pixel, as FixedPointMaps::set rounds them (four
+// The positions of columns [from, width) in 1/32 pixel, as cv::remap rounds them (four
 // at a time: the same float operations in the same order, and cvtps2dq rounds as lrint).
 void fixedPositions(const RowWarp& row, int from) {
   const __m128 steps = _mm_set1_ps(static_cast<float>(kRemapSteps));
@@ -291,8 +272,8 @@ void warpColumns(const RowWarp& row, int from) {
     const int source_y = fixed_y >> kRemapBits;
     const int fraction_x = fixed_x & (kRemapSteps - 1);
     const int fraction_y = fixed_y & (kRemapSteps - 1);
-    const int x0 = 3 * std::clamp(source_x, 0, row.width - 1);
-    const int x1 = 3 * std::clamp(source_x + 1, 0, row.width - 1);
+    const int x0 = row.source_pixel_bytes * std::clamp(source_x, 0, row.width - 1);
+    const int x1 = row.source_pixel_bytes * std::clamp(source_x + 1, 0, row.width - 1);
     const std::uint8_t* const top =
         row.source +
         static_cast<std::ptrdiff_t>(std::clamp(source_y, 0, row.height - 1)) * row.source_step;
@@ -319,7 +300,10 @@ void warpColumns(const RowWarp& row, int from) {
 // The lambdas pass AVX vectors only among themselves, within this function: no ABI to keep.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wpsabi"
-void warpRowAvx2(const RowWarp& row) {
+// Eight columns from `col` at the positions fixed_x, fixed_y (1/32 pixel): their interpolated
+// pixels added to the row's sums.
+__attribute__((always_inline)) inline void interpolateEightAvx2(const RowWarp& row, int col,
+                                                                __m256i fixed_x, __m256i fixed_y) {
   const __m256i zero = _mm256_setzero_si256();
   const __m256i low_bits = _mm256_set1_epi32(kRemapSteps - 1);
   const __m256i steps = _mm256_set1_epi32(kRemapSteps);
@@ -331,8 +315,10 @@ void warpRowAvx2(const RowWarp& row) {
   const auto clamp = [&](__m256i value, __m256i last) {
     return _mm256_min_epi32(_mm256_max_epi32(value, zero), last);
   };
-  const auto times3 = [](__m256i value) {
-    return _mm256_add_epi32(value, _mm256_slli_epi32(value, 1));
+  const int pixel_bytes = row.source_pixel_bytes;
+  const auto byte_offset = [pixel_bytes](__m256i value) {
+    return pixel_bytes == 4 ? _mm256_slli_epi32(value, 2)
+                            : _mm256_add_epi32(value, _mm256_slli_epi32(value, 1));
   };
   // An int32 weight per pixel as int16 in each of its four channel lanes, for pixels (0 1 | 4 5)
   // and (2 3 | 6 7), the order of the byte unpacks.
@@ -345,6 +331,67 @@ void warpRowAvx2(const RowWarp& row) {
     return _mm256_or_si256(pairs, _mm256_slli_epi32(pairs, 16));
   };
   const auto* const base = reinterpret_cast<const int*>(row.source);
+  const __m256i source_x = _mm256_srai_epi32(fixed_x, kRemapBits);
+  const __m256i source_y = _mm256_srai_epi32(fixed_y, kRemapBits);
+  const __m256i fraction_x = _mm256_and_si256(fixed_x, low_bits);
+  const __m256i fraction_y = _mm256_and_si256(fixed_y, low_bits);
+  const __m256i x0 = byte_offset(clamp(source_x, last_x));
+  const __m256i x1 = byte_offset(clamp(_mm256_add_epi32(source_x, one), last_x));
+  const __m256i top = _mm256_mullo_epi32(clamp(source_y, last_y), row_step);
+  const __m256i bottom =
+      _mm256_mullo_epi32(clamp(_mm256_add_epi32(source_y, one), last_y), row_step);
+  // Each pixel's blue, green, red and one byte more (the padding row covers the last).
+  const __m256i top_left = _mm256_i32gather_epi32(base, _mm256_add_epi32(top, x0), 1);
+  const __m256i top_right = _mm256_i32gather_epi32(base, _mm256_add_epi32(top, x1), 1);
+  const __m256i bottom_left = _mm256_i32gather_epi32(base, _mm256_add_epi32(bottom, x0), 1);
+  const __m256i bottom_right = _mm256_i32gather_epi32(base, _mm256_add_epi32(bottom, x1), 1);
+  const __m256i right_weight = fraction_x;
+  const __m256i left_weight = _mm256_sub_epi32(steps, fraction_x);
+  // Across: left x (32 - fx) + right x fx, at most 255 x 32, in int16 lanes.
+  const auto across = [&](__m256i left, __m256i right, bool high) {
+    const __m256i left16 =
+        high ? _mm256_unpackhi_epi8(left, zero) : _mm256_unpacklo_epi8(left, zero);
+    const __m256i right16 =
+        high ? _mm256_unpackhi_epi8(right, zero) : _mm256_unpacklo_epi8(right, zero);
+    const __m256i left_w = high ? spread_high(left_weight) : spread_low(left_weight);
+    const __m256i right_w = high ? spread_high(right_weight) : spread_low(right_weight);
+    return _mm256_add_epi16(_mm256_mullo_epi16(left16, left_w),
+                            _mm256_mullo_epi16(right16, right_w));
+  };
+  const __m256i top_low = across(top_left, top_right, false);  // pixels 0 1 | 4 5
+  const __m256i top_high = across(top_left, top_right, true);  // pixels 2 3 | 6 7
+  const __m256i bottom_low = across(bottom_left, bottom_right, false);
+  const __m256i bottom_high = across(bottom_left, bottom_right, true);
+  // Down: top x (32 - fy) + bottom x fy by pmaddwd on (top, bottom) pairs; the weight pair of
+  // each pixel as one int32.
+  const __m256i down_weights =
+      _mm256_or_si256(_mm256_sub_epi32(steps, fraction_y), _mm256_slli_epi32(fraction_y, 16));
+  const auto down = [&](__m256i pairs, int pixel_in_lane) {
+    __m256i weights;
+    switch (pixel_in_lane) {
+      case 0: weights = _mm256_shuffle_epi32(down_weights, 0x00); break;
+      case 1: weights = _mm256_shuffle_epi32(down_weights, 0x55); break;
+      case 2: weights = _mm256_shuffle_epi32(down_weights, 0xaa); break;
+      default: weights = _mm256_shuffle_epi32(down_weights, 0xff); break;
+    }
+    return _mm256_srai_epi32(_mm256_add_epi32(_mm256_madd_epi16(pairs, weights), half),
+                             2 * kRemapBits);
+  };
+  const __m256i p0_p4 = down(_mm256_unpacklo_epi16(top_low, bottom_low), 0);
+  const __m256i p1_p5 = down(_mm256_unpackhi_epi16(top_low, bottom_low), 1);
+  const __m256i p2_p6 = down(_mm256_unpacklo_epi16(top_high, bottom_high), 2);
+  const __m256i p3_p7 = down(_mm256_unpackhi_epi16(top_high, bottom_high), 3);
+  const auto add = [&](int offset, __m256i value) {
+    auto* const at = reinterpret_cast<__m256i*>(row.sum + 4 * col + offset);
+    _mm256_storeu_si256(at, _mm256_add_epi32(_mm256_loadu_si256(at), value));
+  };
+  add(0, _mm256_permute2x128_si256(p0_p4, p1_p5, 0x20));
+  add(8, _mm256_permute2x128_si256(p2_p6, p3_p7, 0x20));
+  add(16, _mm256_permute2x128_si256(p0_p4, p1_p5, 0x31));
+  add(24, _mm256_permute2x128_si256(p2_p6, p3_p7, 0x31));
+}
+
+void warpRowAvx2(const RowWarp& row) {
   const __m256 position_steps = _mm256_set1_ps(static_cast<float>(kRemapSteps));
   const __m256 turn = _mm256_set1_ps(row.turn);
   const __m256 half_square = _mm256_set1_ps(row.half_square);
@@ -360,68 +407,21 @@ void warpRowAvx2(const RowWarp& row) {
     const __m256 y =
         _mm256_add_ps(_mm256_add_ps(row8, _mm256_mul_ps(turn, _mm256_loadu_ps(row.first_y + col))),
                       _mm256_mul_ps(half_square, _mm256_loadu_ps(row.second_y + col)));
-    const __m256i fixed_x = _mm256_cvtps_epi32(_mm256_mul_ps(x, position_steps));
-    const __m256i fixed_y = _mm256_cvtps_epi32(_mm256_mul_ps(y, position_steps));
-    const __m256i source_x = _mm256_srai_epi32(fixed_x, kRemapBits);
-    const __m256i source_y = _mm256_srai_epi32(fixed_y, kRemapBits);
-    const __m256i fraction_x = _mm256_and_si256(fixed_x, low_bits);
-    const __m256i fraction_y = _mm256_and_si256(fixed_y, low_bits);
-    const __m256i x0 = times3(clamp(source_x, last_x));
-    const __m256i x1 = times3(clamp(_mm256_add_epi32(source_x, one), last_x));
-    const __m256i top = _mm256_mullo_epi32(clamp(source_y, last_y), row_step);
-    const __m256i bottom =
-        _mm256_mullo_epi32(clamp(_mm256_add_epi32(source_y, one), last_y), row_step);
-    // Each pixel's blue, green, red and one byte more (the padding row covers the last).
-    const __m256i top_left = _mm256_i32gather_epi32(base, _mm256_add_epi32(top, x0), 1);
-    const __m256i top_right = _mm256_i32gather_epi32(base, _mm256_add_epi32(top, x1), 1);
-    const __m256i bottom_left = _mm256_i32gather_epi32(base, _mm256_add_epi32(bottom, x0), 1);
-    const __m256i bottom_right = _mm256_i32gather_epi32(base, _mm256_add_epi32(bottom, x1), 1);
-    const __m256i right_weight = fraction_x;
-    const __m256i left_weight = _mm256_sub_epi32(steps, fraction_x);
-    // Across: left x (32 - fx) + right x fx, at most 255 x 32, in int16 lanes.
-    const auto across = [&](__m256i left, __m256i right, bool high) {
-      const __m256i left16 =
-          high ? _mm256_unpackhi_epi8(left, zero) : _mm256_unpacklo_epi8(left, zero);
-      const __m256i right16 =
-          high ? _mm256_unpackhi_epi8(right, zero) : _mm256_unpacklo_epi8(right, zero);
-      const __m256i left_w = high ? spread_high(left_weight) : spread_low(left_weight);
-      const __m256i right_w = high ? spread_high(right_weight) : spread_low(right_weight);
-      return _mm256_add_epi16(_mm256_mullo_epi16(left16, left_w),
-                              _mm256_mullo_epi16(right16, right_w));
-    };
-    const __m256i top_low = across(top_left, top_right, false);  // pixels 0 1 | 4 5
-    const __m256i top_high = across(top_left, top_right, true);  // pixels 2 3 | 6 7
-    const __m256i bottom_low = across(bottom_left, bottom_right, false);
-    const __m256i bottom_high = across(bottom_left, bottom_right, true);
-    // Down: top x (32 - fy) + bottom x fy by pmaddwd on (top, bottom) pairs; the weight pair of
-    // each pixel as one int32.
-    const __m256i down_weights =
-        _mm256_or_si256(_mm256_sub_epi32(steps, fraction_y), _mm256_slli_epi32(fraction_y, 16));
-    const auto down = [&](__m256i pairs, int pixel_in_lane) {
-      __m256i weights;
-      switch (pixel_in_lane) {
-        case 0: weights = _mm256_shuffle_epi32(down_weights, 0x00); break;
-        case 1: weights = _mm256_shuffle_epi32(down_weights, 0x55); break;
-        case 2: weights = _mm256_shuffle_epi32(down_weights, 0xaa); break;
-        default: weights = _mm256_shuffle_epi32(down_weights, 0xff); break;
-      }
-      return _mm256_srai_epi32(_mm256_add_epi32(_mm256_madd_epi16(pairs, weights), half),
-                               2 * kRemapBits);
-    };
-    const __m256i p0_p4 = down(_mm256_unpacklo_epi16(top_low, bottom_low), 0);
-    const __m256i p1_p5 = down(_mm256_unpackhi_epi16(top_low, bottom_low), 1);
-    const __m256i p2_p6 = down(_mm256_unpacklo_epi16(top_high, bottom_high), 2);
-    const __m256i p3_p7 = down(_mm256_unpackhi_epi16(top_high, bottom_high), 3);
-    const auto add = [&](int offset, __m256i value) {
-      auto* const at = reinterpret_cast<__m256i*>(row.sum + 4 * col + offset);
-      _mm256_storeu_si256(at, _mm256_add_epi32(_mm256_loadu_si256(at), value));
-    };
-    add(0, _mm256_permute2x128_si256(p0_p4, p1_p5, 0x20));
-    add(8, _mm256_permute2x128_si256(p2_p6, p3_p7, 0x20));
-    add(16, _mm256_permute2x128_si256(p0_p4, p1_p5, 0x31));
-    add(24, _mm256_permute2x128_si256(p2_p6, p3_p7, 0x31));
+    interpolateEightAvx2(row, col, _mm256_cvtps_epi32(_mm256_mul_ps(x, position_steps)),
+                         _mm256_cvtps_epi32(_mm256_mul_ps(y, position_steps)));
   }
   fixedPositions(row, col);
+  warpColumns(row, col);
+}
+
+// A row at the positions already in fixed_x, fixed_y.
+void remapRowAvx2(const RowWarp& row) {
+  int col = 0;
+  for (; col + 8 <= row.width; col += 8) {
+    interpolateEightAvx2(row, col,
+                         _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row.fixed_x + col)),
+                         _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row.fixed_y + col)));
+  }
   warpColumns(row, col);
 }
 #pragma GCC diagnostic pop
@@ -486,6 +486,7 @@ void TurnWarp::apply(cv::Mat& image_bgr, const std::vector<double>& turn_rad, in
   warp.height = height;
   warp.source = padded_.data;
   warp.source_step = static_cast<int>(padded_.step);
+  warp.source_pixel_bytes = 3;
   warp.sum = row_sum_.data();
   const bool avx2 = wide_vectors_ && hasAvx2();
   for (int row = 0; row < height; ++row) {
@@ -519,6 +520,62 @@ void TurnWarp::apply(cv::Mat& image_bgr, const std::vector<double>& turn_rad, in
         for (int channel = 0; channel < 3; ++channel) {
           out[3 * col + channel] = mean[sum[4 * col + channel]];
         }
+      }
+    }
+  }
+}
+
+FixedRemap::FixedRemap(const cv::Mat& map_x, const cv::Mat& map_y)
+    : width_px_(map_x.cols), height_px_(map_x.rows) {
+  if (map_x.type() != CV_32FC1 || map_y.type() != CV_32FC1 || map_x.size() != map_y.size()) {
+    throw std::invalid_argument("FixedRemap: the maps must be two CV_32FC1 of one size");
+  }
+  const std::size_t count = map_x.total();
+  fixed_x_.resize(count);
+  fixed_y_.resize(count);
+  for (int row = 0; row < height_px_; ++row) {
+    for (int col = 0; col < width_px_; ++col) {
+      // As cv::remap and cv::convertMaps: the float product, rounded by the current (nearest,
+      // ties to even) mode; its integer part, an arithmetic shift (floor), and its saturation to
+      // int16 are moot once clamped to the image.
+      const std::size_t at = static_cast<std::size_t>(row) * width_px_ + col;
+      fixed_x_[at] = static_cast<std::int32_t>(
+          std::lrint(map_x.at<float>(row, col) * static_cast<float>(kRemapSteps)));
+      fixed_y_[at] = static_cast<std::int32_t>(
+          std::lrint(map_y.at<float>(row, col) * static_cast<float>(kRemapSteps)));
+    }
+  }
+  row_sum_.resize(static_cast<std::size_t>(width_px_) * 4);
+}
+
+void FixedRemap::apply(const cv::Mat& source_bgra, cv::Mat& image_bgr) {
+  if (source_bgra.type() != CV_8UC4 || source_bgra.cols != width_px_ ||
+      source_bgra.rows != height_px_) {
+    throw std::invalid_argument("FixedRemap: the source is not 8-bit BGRA of the maps' size");
+  }
+  image_bgr.create(height_px_, width_px_, CV_8UC3);
+  RowWarp remap{};
+  remap.width = width_px_;
+  remap.height = height_px_;
+  remap.source = source_bgra.data;
+  remap.source_step = static_cast<int>(source_bgra.step);
+  remap.source_pixel_bytes = 4;
+  remap.sum = row_sum_.data();
+  const bool avx2 = wide_vectors_ && hasAvx2();
+  for (int row = 0; row < height_px_; ++row) {
+    remap.fixed_x = fixed_x_.data() + static_cast<std::size_t>(row) * width_px_;
+    remap.fixed_y = fixed_y_.data() + static_cast<std::size_t>(row) * width_px_;
+    std::fill(row_sum_.begin(), row_sum_.end(), 0);
+    if (avx2) {
+      remapRowAvx2(remap);
+    } else {
+      warpColumns(remap, 0);
+    }
+    std::uint8_t* const out = image_bgr.ptr<std::uint8_t>(row);
+    const std::int32_t* const sum = row_sum_.data();
+    for (int col = 0; col < width_px_; ++col) {
+      for (int channel = 0; channel < 3; ++channel) {
+        out[3 * col + channel] = static_cast<std::uint8_t>(sum[4 * col + channel]);
       }
     }
   }

@@ -55,16 +55,31 @@ void applyYuyvChroma(cv::Mat& image_bgr, cv::Mat& ycrcb);
 // it. `encoded` is scratch space, reused from frame to frame.
 void applyJpeg(cv::Mat& image_bgr, int quality, std::vector<std::uint8_t>& encoded);
 
-// cv::remap's own fixed-point form of a source position (x, y): with INTER_LINEAR it rounds
-// x and y times 32 to integers (to nearest, ties to even) and interpolates between the four pixels
-// around the integer part with weights of the 1/32 fractions. Filling maps of this form (CV_16SC2
-// integer parts, CV_16UC1 fractions) gives cv::remap's result for float maps bit for bit, without
-// its converting them again for every frame.
-struct FixedPointMaps {
-  cv::Mat xy;        // CV_16SC2
-  cv::Mat fraction;  // CV_16UC1: 32 * (y fraction) + (x fraction), in 1/32
-  void create(int rows, int cols);
-  void set(int row, int col, float x, float y);
+// cv::remap (INTER_LINEAR, BORDER_REPLICATE) of an image through fixed float maps, bit for bit,
+// from a BGRA source (as the renderer reads frames back) straight to BGR, where cvtColor to BGR
+// and cv::remap cost twice as much. cv::remap rounds each position times 32 to an integer (to
+// nearest, ties to even: 1/32 pixel) and interpolates between the four pixels around its integer
+// part with integer weights of the 1/32 fractions; FixedRemap rounds the positions so once, when
+// it is made, and interpolates with TurnWarp's row kernel (AVX2 where the CPU has it).
+class FixedRemap {
+ public:
+  // `map_x`, `map_y` (CV_32FC1, the output's size): each output pixel's source position, in a
+  // source of the same size. Throws std::invalid_argument for maps of another type or two sizes.
+  FixedRemap(const cv::Mat& map_x, const cv::Mat& map_y);
+
+  // `image_bgr` (made CV_8UC3 of the maps' size) from `source_bgra` (CV_8UC4, the maps' size; its
+  // fourth channel unused). Throws std::invalid_argument for a source of another type or size.
+  void apply(const cv::Mat& source_bgra, cv::Mat& image_bgr);
+
+  // With false, apply() keeps to plain code even where the CPU has AVX2 (for tests).
+  void useWideVectors(bool use) { wide_vectors_ = use; }
+
+ private:
+  int width_px_;
+  int height_px_;
+  bool wide_vectors_ = true;
+  std::vector<std::int32_t> fixed_x_, fixed_y_;  // per pixel, in 1/32 pixel
+  std::vector<std::int32_t> row_sum_;            // scratch: one row's four int32 per column
 };
 
 // The image of a camera whose robot turns about its vertical axis (through the robot's centre)
@@ -90,7 +105,7 @@ class TurnWarp {
   // Bit for bit what cv::remap (INTER_LINEAR, BORDER_REPLICATE) of each copy through sampleMaps(),
   // cv::accumulate of the copies in float and convertTo(CV_8UC3, 1.0 / samples) give, in one pass
   // over the image: per row and copy the source positions are rounded to cv::remap's 1/32 pixel
-  // (FixedPointMaps), interpolated with its integer weights and summed in integers, and the sum
+  // (as FixedRemap), interpolated with its integer weights and summed in integers, and the sum
   // goes through a table of convertTo's own rounding (a quarter of the cost at 2-5 copies).
   void apply(cv::Mat& image_bgr, const std::vector<double>& turn_rad, int samples);
 

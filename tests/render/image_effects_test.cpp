@@ -74,35 +74,43 @@ TEST(ImageEffects, JpegRoundTripIsADecodeOfTheEncodingAndLeavesSharedImagesAlone
   EXPECT_EQ(image.data, pixels);
 }
 
-TEST(ImageEffects, FixedPointMapsResampleAsCvRemapsFloatMapsBitForBit) {
+TEST(ImageEffects, FixedRemapOfBgraIsCvtColorAndCvRemapBitForBit) {
   // Positions over and beyond the frame (the border is replicated), on the 1/64 grid where
   // rounding to 1/32 ties, and in between.
   for (const cv::Mat& frame : frames()) {
     cv::Mat map_x(frame.rows, frame.cols, CV_32FC1);
     cv::Mat map_y(frame.rows, frame.cols, CV_32FC1);
-    FixedPointMaps fixed;
-    fixed.create(frame.rows, frame.cols);
     cv::RNG random(static_cast<std::uint64_t>(frame.cols) * 31 + frame.rows);
     for (int row = 0; row < frame.rows; ++row) {
       for (int col = 0; col < frame.cols; ++col) {
         const bool tie = (row + col) % 3 == 0;
-        const float x =
+        map_x.at<float>(row, col) =
             tie ? static_cast<float>(random.uniform(-256, 64 * (frame.cols + 4))) / 64.0f
                 : random.uniform(-3.0f, frame.cols + 3.0f);
-        const float y =
+        map_y.at<float>(row, col) =
             tie ? static_cast<float>(random.uniform(-256, 64 * (frame.rows + 4))) / 64.0f
                 : random.uniform(-3.0f, frame.rows + 3.0f);
-        map_x.at<float>(row, col) = x;
-        map_y.at<float>(row, col) = y;
-        fixed.set(row, col, x, y);
       }
     }
+    cv::Mat bgra;
+    cv::cvtColor(frame, bgra, cv::COLOR_BGR2BGRA);
+    // An alpha that is not all 255, as it is ignored.
+    cv::randu(bgra.reshape(1, static_cast<int>(bgra.total())).col(3), 0, 256);
     cv::Mat expected;
     cv::remap(frame, expected, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-    cv::Mat image;
-    cv::remap(frame, image, fixed.xy, fixed.fraction, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-    EXPECT_FALSE(differ(image, expected));
+    FixedRemap remap(map_x, map_y);
+    for (const bool wide : {true, false}) {
+      remap.useWideVectors(wide);
+      cv::Mat image;
+      remap.apply(bgra, image);
+      EXPECT_FALSE(differ(image, expected)) << frame.size() << ", wide vectors " << wide;
+    }
   }
+  EXPECT_THROW(FixedRemap(cv::Mat(4, 4, CV_32FC1), cv::Mat(4, 5, CV_32FC1)), std::invalid_argument);
+  cv::Mat wrong_size(3, 3, CV_8UC4);
+  cv::Mat image;
+  FixedRemap remap(cv::Mat::zeros(4, 4, CV_32FC1), cv::Mat::zeros(4, 4, CV_32FC1));
+  EXPECT_THROW(remap.apply(wrong_size, image), std::invalid_argument);
 }
 
 // What TurnWarp::apply replaces: each copy through cv::remap of its float maps, the copies summed

@@ -424,6 +424,32 @@ void remapRowAvx2(const RowWarp& row) {
   }
   warpColumns(row, col);
 }
+
+// A row's sums (four int32 per column, the fourth unused) as BGR bytes: each sum times `scale`,
+// a float product rounded to nearest (ties to even) and saturated, which is what the mean's table
+// holds (convertTo's rounding) and, at scale 1, the sum itself. Four columns at a time while a
+// 16-byte store stays within the row, the rest one at a time.
+void packRowAvx2(const std::int32_t* sum, std::uint8_t* out, int width, float scale) {
+  const __m128 scale4 = _mm_set1_ps(scale);
+  const __m128i compact = _mm_setr_epi8(0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1);
+  const auto scaled = [&](int col) {
+    const __m128i value = _mm_loadu_si128(reinterpret_cast<const __m128i*>(sum + 4 * col));
+    return _mm_cvtps_epi32(_mm_mul_ps(_mm_cvtepi32_ps(value), scale4));
+  };
+  int col = 0;
+  for (; col + 6 <= width; col += 4) {
+    const __m128i first = _mm_packs_epi32(scaled(col), scaled(col + 1));
+    const __m128i second = _mm_packs_epi32(scaled(col + 2), scaled(col + 3));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 3 * col),
+                     _mm_shuffle_epi8(_mm_packus_epi16(first, second), compact));
+  }
+  for (; col < width; ++col) {
+    for (int channel = 0; channel < 3; ++channel) {
+      out[3 * col + channel] =
+          cv::saturate_cast<std::uint8_t>(static_cast<float>(sum[4 * col + channel]) * scale);
+    }
+  }
+}
 #pragma GCC diagnostic pop
 #pragma GCC pop_options
 
@@ -462,13 +488,13 @@ void TurnWarp::apply(cv::Mat& image_bgr, const std::vector<double>& turn_rad, in
   }
   const int width = width_px_;
   const int height = height_px_;
+  // convertTo's rounding of the float sum times its scale, which it takes as a float.
+  const auto mean_scale = static_cast<float>(1.0 / samples);
   if (samples > 1 && mean_table_samples_ != samples) {
-    // convertTo's rounding of the float sum times its scale, which it takes as a float.
-    const auto scale = static_cast<float>(1.0 / samples);
     mean_table_.resize(static_cast<std::size_t>(255 * samples + 1));
     for (int sum = 0; sum <= 255 * samples; ++sum) {
       mean_table_[static_cast<std::size_t>(sum)] =
-          cv::saturate_cast<std::uint8_t>(static_cast<float>(sum) * scale);
+          cv::saturate_cast<std::uint8_t>(static_cast<float>(sum) * mean_scale);
     }
     mean_table_samples_ = samples;
   }
@@ -508,7 +534,9 @@ void TurnWarp::apply(cv::Mat& image_bgr, const std::vector<double>& turn_rad, in
     }
     std::uint8_t* const out = image_bgr.ptr<std::uint8_t>(row);
     const std::int32_t* const sum = row_sum_.data();
-    if (samples == 1) {
+    if (avx2) {
+      packRowAvx2(sum, out, width, mean_scale);
+    } else if (samples == 1) {
       for (int col = 0; col < width; ++col) {
         for (int channel = 0; channel < 3; ++channel) {
           out[3 * col + channel] = static_cast<std::uint8_t>(sum[4 * col + channel]);
@@ -573,6 +601,10 @@ void FixedRemap::apply(const cv::Mat& source_bgra, cv::Mat& image_bgr) {
     }
     std::uint8_t* const out = image_bgr.ptr<std::uint8_t>(row);
     const std::int32_t* const sum = row_sum_.data();
+    if (avx2) {
+      packRowAvx2(sum, out, width_px_, 1.0f);
+      continue;
+    }
     for (int col = 0; col < width_px_; ++col) {
       for (int channel = 0; channel < 3; ++channel) {
         out[3 * col + channel] = static_cast<std::uint8_t>(sum[4 * col + channel]);

@@ -106,7 +106,8 @@ class TurnWarp {
   // cv::accumulate of the copies in float and convertTo(CV_8UC3, 1.0 / samples) give, in one pass
   // over the image: per row and copy the source positions are rounded to cv::remap's 1/32 pixel
   // (as FixedRemap), interpolated with its integer weights and summed in integers, and the sum
-  // goes through a table of convertTo's own rounding (a quarter of the cost at 2-5 copies).
+  // is scaled and rounded as convertTo does (its float product, four pixels at a time with AVX2;
+  // else through a table of that rounding).
   void apply(cv::Mat& image_bgr, const std::vector<double>& turn_rad, int samples);
 
   // With false, apply() keeps to SSE2 even where the CPU has AVX2 (for tests: both give the

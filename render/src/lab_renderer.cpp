@@ -307,6 +307,23 @@ std::vector<Eigen::Vector2d> convexHull(std::vector<Eigen::Vector2d> points) {
   return hull;
 }
 
+// Whether two cameras are the same, field for field (what the renderer builds from a camera
+// depends on nothing else).
+bool sameCamera(const robot::CameraParams& a, const robot::CameraParams& b) {
+  const robot::CameraIntrinsics& ai = a.intrinsics;
+  const robot::CameraIntrinsics& bi = b.intrinsics;
+  const robot::LensDistortion& ad = a.distortion;
+  const robot::LensDistortion& bd = b.distortion;
+  const robot::CameraMount& am = a.mount;
+  const robot::CameraMount& bm = b.mount;
+  return ai.width_px == bi.width_px && ai.height_px == bi.height_px && ai.fx_px == bi.fx_px &&
+         ai.fy_px == bi.fy_px && ai.cx_px == bi.cx_px && ai.cy_px == bi.cy_px && ad.k1 == bd.k1 &&
+         ad.k2 == bd.k2 && ad.p1 == bd.p1 && ad.p2 == bd.p2 && ad.k3 == bd.k3 &&
+         am.ahead_of_centre_mm == bm.ahead_of_centre_mm && am.lateral_mm == bm.lateral_mm &&
+         am.height_mm == bm.height_mm && am.tilt_down_deg == bm.tilt_down_deg &&
+         am.yaw_deg == bm.yaw_deg && am.roll_deg == bm.roll_deg;
+}
+
 }  // namespace
 
 struct LabRenderer::Impl {
@@ -315,10 +332,10 @@ struct LabRenderer::Impl {
   // What OpenGL renders (pinholeRendering); the same as `camera` without lens distortion.
   robot::CameraModel pinhole;
   // With lens distortion: for each image pixel, where in the pinhole frame its ray lies
-  // (cv::remap's maps: float for the ids' nearest pixel, fixed-point for the image's bilinear
-  // resampling, built once per camera); empty otherwise.
+  // (cv::remap's float maps, for the ids' nearest pixel, and the image's bilinear resampling
+  // through them, built once per camera); empty otherwise.
   cv::Mat lens_map_x, lens_map_y;
-  FixedPointMaps lens_maps_fixed;
+  std::optional<FixedRemap> lens_remap;
   int width_px = 0;
   int height_px = 0;
   OSMesaContext context = nullptr;
@@ -361,7 +378,6 @@ struct LabRenderer::Impl {
   cv::Mat pixel_area_mm2;  // CV_64FC1: the floor each image pixel covers
   double green_area_mm2 = 0.0;
   cv::Mat read_back_bgra;  // CV_8UC4, reused
-  cv::Mat pinhole_bgr;     // the frame before the lens, with distortion only
   cv::Mat ids, pinhole_ids;
   SensorNoise sensor_noise;
   float clip_from_world[16] = {};
@@ -679,21 +695,20 @@ struct LabRenderer::Impl {
     if (camera.distortion().isZero()) {
       lens_map_x.release();
       lens_map_y.release();
-      lens_maps_fixed = {};
+      lens_remap.reset();
       return;
     }
     lens_map_x.create(height_px, width_px, CV_32FC1);
     lens_map_y.create(height_px, width_px, CV_32FC1);
-    lens_maps_fixed.create(height_px, width_px);
     const robot::CameraIntrinsics& in = pinhole.intrinsics();
     for (int v = 0; v < height_px; ++v) {
       for (int u = 0; u < width_px; ++u) {
         const Eigen::Vector2d ideal = camera.normalisedFromPixel({u, v});
         lens_map_x.at<float>(v, u) = static_cast<float>(in.cx_px + in.fx_px * ideal.x());
         lens_map_y.at<float>(v, u) = static_cast<float>(in.cy_px + in.fy_px * ideal.y());
-        lens_maps_fixed.set(v, u, lens_map_x.at<float>(v, u), lens_map_y.at<float>(v, u));
       }
     }
+    lens_remap.emplace(lens_map_x, lens_map_y);
   }
 
   // clip = P * V * world, column-major for GL: V from the camera's pose on the robot at `pose`, P
@@ -975,9 +990,7 @@ struct LabRenderer::Impl {
       cv::cvtColor(read_back_bgra, image_bgr, cv::COLOR_BGRA2BGR);
       return;
     }
-    cv::cvtColor(read_back_bgra, pinhole_bgr, cv::COLOR_BGRA2BGR);
-    cv::remap(pinhole_bgr, image_bgr, lens_maps_fixed.xy, lens_maps_fixed.fraction,
-              cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    lens_remap->apply(read_back_bgra, image_bgr);
   }
 
   GroundTruth truthFromIds() {
@@ -1054,12 +1067,14 @@ LabRenderer::LabRenderer(const world::LabMap& map, const robot::CameraModel& cam
 }
 
 void LabRenderer::setCamera(const robot::CameraModel& camera) {
+  if (sameCamera(camera.params(), impl_->camera.params())) return;
   impl_->makeCurrent();
   impl_->applyCamera(camera);
 }
 
 void LabRenderer::setScene(const SceneRealism& realism) {
   validate(realism);
+  if (realism == impl_->realism) return;
   impl_->makeCurrent();
   impl_->realism = realism;
   impl_->uploadSceneMesh();

@@ -65,8 +65,10 @@ void addCommonOptions(CLI::App* command, BatchOptions& options) {
       ->add_option("--trial-deadline", options.trial_deadline_s,
                    fmt::format("Wall-clock seconds a trial may take before its worker is killed "
                                "and the trial recorded as ERROR (default: {:g} s + --max-time / "
-                               "{:g})",
-                               engine::kTrialDeadlineSlackS, engine::kMinSimSpeedup))
+                               "{:g}, the second term x{:g} with random lighting or randomized "
+                               "realism)",
+                               engine::kTrialDeadlineSlackS, engine::kMinSimSpeedup,
+                               engine::kRealisticFramesCostRatio))
       ->check(CLI::PositiveNumber);
   addConfigOption(command, options.config_path);
 }

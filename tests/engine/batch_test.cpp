@@ -228,6 +228,12 @@ TEST(Batch, AStoppedWorkerIsKilledAtTheDeadlineAndRetryErrorsRunsItsTrialAgain) 
 TEST(Batch, TheDefaultDeadlineFollowsTheTimeCap) {
   EXPECT_DOUBLE_EQ(trialDeadlineS({600.0, 60.0}), kTrialDeadlineSlackS + 600.0 / kMinSimSpeedup);
   EXPECT_LT(trialDeadlineS({20.0, 60.0}), trialDeadlineS({600.0, 60.0}));
+  // Costlier frames (random lighting, randomized realism): a slower healthy pace.
+  EXPECT_DOUBLE_EQ(trialDeadlineS({600.0, 60.0}, kRealisticFramesCostRatio),
+                   kTrialDeadlineSlackS + 600.0 * kRealisticFramesCostRatio / kMinSimSpeedup);
+  // A paced client: the slower of the computed and the paced speed.
+  EXPECT_DOUBLE_EQ(trialDeadlineS({600.0, 60.0}, 1.0, 1.0),
+                   kTrialDeadlineSlackS + 600.0 / kMinPacedShare);
 }
 
 TEST(Batch, IdentityHoldsTheMapContentAndVersionAndAChangedMapIsRefused) {

@@ -215,9 +215,11 @@ std::string fileContentHash(const std::filesystem::path& path) {
   return fmt::format("fnv1a64:{:016x}", hash);
 }
 
-double trialDeadlineS(const TrialLimits& limits, std::optional<double> client_speed) {
+double trialDeadlineS(const TrialLimits& limits, double frame_cost_ratio,
+                      std::optional<double> client_speed) {
+  const double computed_speedup = kMinSimSpeedup / frame_cost_ratio;
   const double slowest_speedup =
-      client_speed ? std::min(kMinSimSpeedup, *client_speed * kMinPacedShare) : kMinSimSpeedup;
+      client_speed ? std::min(computed_speedup, *client_speed * kMinPacedShare) : computed_speedup;
   return kTrialDeadlineSlackS + limits.max_time_s / slowest_speedup;
 }
 
@@ -341,12 +343,15 @@ BatchReport runBatch(const BatchConfig& config, const ProgressFn& progress) {
   pool.task_deadline_s =
       config.trial_deadline_s > 0.0
           ? config.trial_deadline_s
-          : trialDeadlineS(config.limits, !config.client ? std::nullopt
-                                          // In lockstep a client that never answers runs the
-                                          // robot at real time, the slowest pace there is.
-                                          : config.client->lockstep
-                                              ? std::optional(1.0)
-                                              : std::optional(config.client->speed));
+          : trialDeadlineS(config.limits,
+                           config.lighting == LightingMode::kNominal && config.realism.nominal()
+                               ? 1.0
+                               : kRealisticFramesCostRatio,
+                           !config.client ? std::nullopt
+                           // In lockstep a client that never answers runs the
+                           // robot at real time, the slowest pace there is.
+                           : config.client->lockstep ? std::optional(1.0)
+                                                     : std::optional(config.client->speed));
   const StopSignals stop_signals;
   pool.stop_requested = [] { return StopSignals::requested(); };
   const WorkerPoolReport pool_report =

@@ -56,13 +56,20 @@ struct BatchConfig {
 };
 
 // The deadline of a trial capped at limits.max_time_s of simulated time: the cap at the slowest
-// speed a healthy worker runs (kMinSimSpeedup x real time, on a loaded machine), plus start-up. A
-// client trial is paced at `client_speed` x real time: its cap at kMinPacedShare of that speed
-// (the emulator falling behind on a loaded machine), when that is slower.
+// speed a healthy worker runs a nominal trial (kMinSimSpeedup x real time, on a loaded machine),
+// slower by `frame_cost_ratio` for costlier frames, plus start-up. A client trial is paced at
+// `client_speed` x real time: its cap at kMinPacedShare of that speed (the emulator falling behind
+// on a loaded machine), when that is slower.
 inline constexpr double kMinSimSpeedup = 4.0;
 inline constexpr double kMinPacedShare = 0.5;
 inline constexpr double kTrialDeadlineSlackS = 30.0;
-double trialDeadlineS(const TrialLimits& limits, std::optional<double> client_speed = {});
+// A trial whose frames are drawn with random lighting or randomized realism takes about this many
+// times a nominal trial's wall time per simulated second: `speedy bench trial` on one worker gives
+// about 0.25 ms a nominal cycle and 2.5-3.2 ms a randomized one. Without it a randomized trial on a
+// loaded machine outran the nominal deadline and was recorded as ERROR.
+inline constexpr double kRealisticFramesCostRatio = 12.0;
+double trialDeadlineS(const TrialLimits& limits, double frame_cost_ratio = 1.0,
+                      std::optional<double> client_speed = {});
 // Where a client trial's whole output goes.
 std::filesystem::path clientLogPath(const std::filesystem::path& out_dir, std::uint64_t index);
 

@@ -313,6 +313,99 @@ TEST(MonteCarloLocalizer, StandingStillLeavesTheBeliefAlone) {
   EXPECT_FALSE(localizer.estimate().converged);
 }
 
+// A bare 6 m x 3 m room sounds the same turned by 180 deg about its centre: only the green
+// rectangle on the floor near its east wall tells the two halves apart.
+world::LabMap symmetricRoomWithGreen() {
+  world::LabMap map;
+  map.min_pos = {-3000, -1500};
+  map.max_pos = {3000, 1500};
+  const Point2 corners[] = {{-3000, -1500}, {3000, -1500}, {3000, 1500}, {-3000, 1500}};
+  for (int k = 0; k < 4; ++k) map.walls.push_back({corners[k], corners[(k + 1) % 4]});
+  world::GreenTape green;
+  green.area = box(2000, 0, 420, 300, 90);
+  map.green = green;
+  map.home = robot::Pose2D{0, 0, 0};
+  return map;
+}
+
+// What the camera shows from `truth`: the rectangle's centre where it is in view (the floor point
+// in the robot frame), nothing otherwise.
+GreenSighting sightingFrom(const MonteCarloLocalizer& localizer, const world::LabMap& map,
+                           const robot::Pose2D& truth) {
+  GreenSighting sighting;
+  sighting.usable = true;
+  if (localizer.greenInView(truth)) {
+    const double c = std::cos(truth.heading_deg * robot::kDegToRad);
+    const double s = std::sin(truth.heading_deg * robot::kDegToRad);
+    const double dx = map.green->area.center.x_mm - truth.x_mm;
+    const double dy = map.green->area.center.y_mm - truth.y_mm;
+    sighting.floor_mm = Eigen::Vector2d(c * dx + s * dy, -s * dx + c * dy);
+  }
+  return sighting;
+}
+
+TEST(MonteCarloLocalizer, TheGreenRectangleIsInViewOnlyAheadWithinRangeAndUnhidden) {
+  world::LabMap map = symmetricRoomWithGreen();
+  const MonteCarloLocalizer localizer(map, {}, 1);
+  EXPECT_TRUE(localizer.greenInView({1000, 0, 0}));     // 1 m before it, facing it
+  EXPECT_FALSE(localizer.greenInView({1000, 0, 180}));  // facing away
+  EXPECT_FALSE(localizer.greenInView({1000, 0, 60}));   // out of the image's side
+  EXPECT_FALSE(localizer.greenInView({1800, 0, 0}));    // under the camera's near edge
+  EXPECT_FALSE(localizer.greenInView({-500, 0, 0}));    // beyond the detector's range
+  world::BoxObstacle crate;
+  crate.footprint = box(1500, 0, 200, 600);
+  map.obstacles.push_back(crate);
+  EXPECT_FALSE(MonteCarloLocalizer(map, {}, 1).greenInView({1000, 0, 0}));  // hidden
+}
+
+// Global localization in a room that sounds the same both ways: with the camera, the belief
+// settles on the truth from ten starts and seeds, every time (without it, 5 of 10 settled on the
+// mirror image: the sonar cannot tell them apart).
+TEST(MonteCarloLocalizer, TheGreenRectangleTellsMirrorPlacesApart) {
+  const world::LabMap map = symmetricRoomWithGreen();
+  int settled_on_truth = 0, resets = 0;
+  std::string missed;
+  for (std::uint64_t k = 0; k < 10; ++k) {
+    // The wanderer circles (0.86 m radius) past the rectangle, facing it on the circle's south.
+    const double kd = static_cast<double>(k);
+    Drive drive(map, {900 + 30 * kd, -650 + 20 * kd, -10 + 2 * kd}, 300 + k);
+    MonteCarloLocalizer localizer(map, {}, 400 + k);
+    localizer.startGlobal(drive.status().odometry);
+    for (int cycle = 0; cycle < 600; ++cycle) {
+      drive.step();
+      localizer.update(drive.status(), sightingFrom(localizer, map, drive.truth()));
+      resets += localizer.lastResetFromCamera() ? 1 : 0;
+    }
+    const PoseEstimate estimate = localizer.estimate();
+    const bool near = estimate.converged && positionErrorMm(estimate.pose, drive.truth()) < 300.0;
+    settled_on_truth += near ? 1 : 0;
+    if (!near) missed += " " + std::to_string(k);
+  }
+  EXPECT_EQ(settled_on_truth, 10) << "settled elsewhere from starts" << missed;
+  // Some beliefs sat on the mirror image when the rectangle came into view: the sighting reset.
+  EXPECT_GT(resets, 0);
+}
+
+// The rectangle out of view and none seen says nothing; seen where the map has it, the camera
+// agrees; in view from the pose but not seen, it disagrees: the fit counts it.
+TEST(MonteCarloLocalizer, TheCameraCountsInTheFitOnlyWhenItIsInformative) {
+  const world::LabMap map = symmetricRoomWithGreen();
+  const MonteCarloLocalizer localizer(map, {}, 1);
+  Drive drive(map, {1000, 0, 0}, 3);
+  const robot::RobotStatus& status = drive.status();
+  const double sonar_only = localizer.agreement(status, drive.truth());
+  GreenSighting none;
+  none.usable = true;
+  const GreenSighting seen = sightingFrom(localizer, map, drive.truth());
+  ASSERT_TRUE(seen.floor_mm);
+  EXPECT_GT(localizer.agreement(status, drive.truth(), seen), sonar_only - 1e-9);
+  EXPECT_LT(localizer.agreement(status, drive.truth(), none), sonar_only);
+  // From the mirror place the same echoes, and the sighting lands far from the rectangle.
+  const robot::Pose2D mirror{-1000, 0, 180};
+  EXPECT_LT(localizer.agreement(status, mirror, seen), localizer.agreement(status, mirror));
+  EXPECT_DOUBLE_EQ(localizer.agreement(status, mirror, none), localizer.agreement(status, mirror));
+}
+
 TEST(MonteCarloLocalizer, RefusesAnUpdateBeforeItStarts) {
   MonteCarloLocalizer localizer(furnishedRoom(), {}, 1);
   EXPECT_THROW(localizer.update({}), std::logic_error);

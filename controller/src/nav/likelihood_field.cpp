@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 
@@ -34,6 +35,15 @@ std::vector<world::Segment> echoingSurfaces(const world::LabMap& map) {
 }
 
 }  // namespace
+
+double distanceToBoxMm(const world::OrientedBox& box, world::Point2 point) {
+  const double heading_rad = box.heading_deg * std::numbers::pi / 180.0;
+  const double dx = point.x_mm - box.center.x_mm, dy = point.y_mm - box.center.y_mm;
+  const double along = std::cos(heading_rad) * dx + std::sin(heading_rad) * dy;
+  const double across = -std::sin(heading_rad) * dx + std::cos(heading_rad) * dy;
+  return std::hypot(std::max(0.0, std::abs(along) - box.length_mm / 2),
+                    std::max(0.0, std::abs(across) - box.width_mm / 2));
+}
 
 LikelihoodField::LikelihoodField(const world::LabMap& map, double cell_mm, std::size_t max_cells)
     : origin_(map.min_pos), end_(map.max_pos), cell_mm_(cell_mm) {

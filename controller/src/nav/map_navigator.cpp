@@ -27,16 +27,6 @@ robot::Pose2D carried(const robot::Pose2D& estimate, const robot::Pose2D& at,
           robot::wrapDeg(estimate.heading_deg + now.heading_deg - at.heading_deg)};
 }
 
-// Distance (mm) from `point` to the box (0 inside).
-double distanceToBox(const world::OrientedBox& box, world::Point2 point) {
-  const double heading_rad = box.heading_deg * robot::kDegToRad;
-  const double dx = point.x_mm - box.center.x_mm, dy = point.y_mm - box.center.y_mm;
-  const double along = std::cos(heading_rad) * dx + std::sin(heading_rad) * dy;
-  const double across = -std::sin(heading_rad) * dx + std::cos(heading_rad) * dy;
-  return std::hypot(std::max(0.0, std::abs(along) - box.length_mm / 2),
-                    std::max(0.0, std::abs(across) - box.width_mm / 2));
-}
-
 double pathLengthMm(const std::vector<world::Point2>& path) {
   double length_mm = 0.0;
   for (std::size_t k = 1; k < path.size(); ++k) {
@@ -120,7 +110,7 @@ MapNavigator::MapNavigator(const world::LabMap& map, DockingBoard& board, Follow
       field_(map),
       planning_field_(planningMap(map)),
       planner_(planning_field_, params_.planner, map.forbidden_areas),
-      localizer_(map, params_.localizer, robot::deriveSeed(seed, "localizer"), robot),
+      localizer_(map, params_.localizer, robot::deriveSeed(seed, "localizer"), robot, board.camera),
       staging_(stagingPose(map, planner_, params_)) {
   follow_.setExpectedEcho(
       [this](world::Point2 echo) { return field_.distanceMm(echo) < params_.expected_echo_mm; });
@@ -135,8 +125,24 @@ bool MapNavigator::greenImplausible(const Observation& green) const {
   const std::optional<cv::Point2d> floor = greenFloorPointMm(green, map_pose_, board_.camera);
   if (!floor) return false;
   const double range_mm = std::hypot(floor->x - map_pose_.x_mm, floor->y - map_pose_.y_mm);
-  return distanceToBox(map_.green->area, {floor->x, floor->y}) >
+  return distanceToBoxMm(map_.green->area, {floor->x, floor->y}) >
          params_.green_plausible_mm + params_.green_plausible_per_range * range_mm;
+}
+
+GreenSighting MapNavigator::greenSighting(const CycleContext& context) const {
+  GreenSighting sighting;
+  // Only the landmark this cycle asks for is read: asking for the other would take another frame.
+  if (board_.request != Landmark::kGreen) return sighting;
+  const Observation green = context.observation(Landmark::kGreen);
+  if (!(context.nowS() - green.taken_at_s <= board_.settings.vision_freshness_limit_s)) {
+    return sighting;
+  }
+  sighting.usable = true;
+  if (green.seen()) {
+    sighting.floor_mm = board_.camera.floorPointWithin(
+        {static_cast<double>(green.x), static_cast<double>(green.y)}, 1e6);
+  }
+  return sighting;
 }
 
 void MapNavigator::beforeResolve(const CycleContext& context) {
@@ -155,9 +161,14 @@ void MapNavigator::beforeResolve(const CycleContext& context) {
     // Put down where it is known to be: nothing to wait for.
     if (known_start_) settled_since_s_ = now_s - kSettleS;
   } else {
-    updated = localizer_.update(status);
+    updated = localizer_.update(status, greenSighting(context));
   }
-  if (updated) {
+  // Particles just drawn from a sighting the estimate cannot explain spread the belief until the
+  // next frames and echoes decide between them and the rest: the estimate acted on stays the one
+  // before (carried by the odometry), so that a green thing where the map has none does not make
+  // the robot lose its place, nor approach the thing. When the drawn ones win, the estimate
+  // jumps to them at a later update.
+  if (updated && !localizer_.lastResetFromCamera()) {
     const PoseEstimate next = localizer_.estimate();
     // A tight belief that jumps was not the place: it must settle again before it is acted on.
     const bool jumped = estimate_.converged && next.converged &&

@@ -22,12 +22,15 @@ double wrapRad(double angle_rad) {
 }  // namespace
 
 MonteCarloLocalizer::MonteCarloLocalizer(const world::LabMap& map, LocalizerParams params,
-                                         std::uint64_t seed, const robot::Pioneer1Params& robot)
+                                         std::uint64_t seed, const robot::Pioneer1Params& robot,
+                                         const robot::CameraModel& camera)
     : params_(params),
       robot_(robot),
       min_pos_(map.min_pos),
       max_pos_(map.max_pos),
       field_(map),
+      camera_(camera),
+      green_(map.green ? std::optional<world::OrientedBox>(map.green->area) : std::nullopt),
       floor_(world::reachableFromHome(map)),
       random_(seed) {
   if (params_.min_particles == 0 || params_.max_particles < params_.min_particles) {
@@ -38,6 +41,15 @@ MonteCarloLocalizer::MonteCarloLocalizer(const world::LabMap& map, LocalizerPara
     throw std::invalid_argument(
         "localizer: need cone_rays >= 1, cone_deg >= 0 and positive hit_sigma_mm, "
         "max_usable_range_mm and likelihood_exponent");
+  }
+  if (!(params_.camera_sigma_mm > 0.0) || !(params_.camera_sigma_per_range >= 0.0) ||
+      !(params_.camera_false_weight > 0.0) || !(params_.camera_false_weight < 1.0) ||
+      !(params_.camera_miss_probability > 0.0) || !(params_.camera_miss_probability <= 1.0) ||
+      !(params_.camera_exponent >= 0.0) || !(params_.camera_fit_weight >= 0.0)) {
+    throw std::invalid_argument(
+        "localizer: need positive camera_sigma_mm, camera_sigma_per_range >= 0, "
+        "0 < camera_false_weight < 1, 0 < camera_miss_probability <= 1, camera_exponent >= 0 and "
+        "camera_fit_weight >= 0");
   }
   // Each transducer's rays, evenly from one edge of its cone to the other (robot frame).
   for (std::size_t i = 0; i < robot::kSonarCount; ++i) {
@@ -98,7 +110,7 @@ void MonteCarloLocalizer::startAt(const robot::Pose2D& pose, const robot::Pose2D
   started_ = true;
 }
 
-bool MonteCarloLocalizer::update(const robot::RobotStatus& status) {
+bool MonteCarloLocalizer::update(const robot::RobotStatus& status, const GreenSighting& sighting) {
   if (!started_) throw std::logic_error("localizer: update() before startGlobal() or startAt()");
   const robot::Pose2D& odometry = status.odometry;
   const double moved_mm =
@@ -108,7 +120,17 @@ bool MonteCarloLocalizer::update(const robot::RobotStatus& status) {
   if (moved_mm < params_.update_after_mm && turned_deg < params_.update_after_deg) return false;
   predict(last_odometry_, odometry);
   last_odometry_ = odometry;
-  const double likelihood = weigh(status);
+  // The sighting judged from the belief as it stood: one that lands off the rectangle resets.
+  reset_from_camera_ = false;
+  if (sighting.usable && sighting.floor_mm && green_ && params_.camera_reset_particles > 0) {
+    const PoseEstimate before = spread();
+    const Eigen::Vector3d at(before.pose.x_mm, before.pose.y_mm,
+                             before.pose.heading_deg * robot::kDegToRad);
+    reset_from_camera_ =
+        sightingOffRectangleMm(*sighting.floor_mm, at) >
+        params_.camera_agree_mm + params_.camera_sigma_per_range * sighting.floor_mm->norm();
+  }
+  const double likelihood = weigh(status, sighting);
   if (likelihood > 0.0) {
     // The first update sets both averages: there is nothing to compare with yet.
     const bool first = likelihood_slow_ == 0.0;
@@ -119,10 +141,10 @@ bool MonteCarloLocalizer::update(const robot::RobotStatus& status) {
   }
   injected_share_ =
       likelihood_slow_ > 0.0 ? std::max(0.0, 1.0 - likelihood_fast_ / likelihood_slow_) : 0.0;
-  resample(injected_share_);
+  resample(injected_share_, reset_from_camera_ ? sighting.floor_mm : std::nullopt);
   ++updates_;
   // From a global start the first update's agreement sets the fit: there is nothing before it.
-  const double agreeing = agreement(status, spread().pose);
+  const double agreeing = agreement(status, spread().pose, sighting);
   const bool first_global = updates_since_start_ == 0 && required_updates_ > 0;
   fit_ = first_global ? agreeing : fit_ + params_.fit_rate * (agreeing - fit_);
   ++updates_since_start_;
@@ -177,8 +199,54 @@ double MonteCarloLocalizer::expectedRangeMm(std::size_t i, const Eigen::Vector3d
   return nearest_mm;
 }
 
-double MonteCarloLocalizer::agreement(const robot::RobotStatus& status,
-                                      const robot::Pose2D& pose) const {
+bool MonteCarloLocalizer::greenInView(const robot::Pose2D& pose) const {
+  return greenInViewFrom(
+      Eigen::Vector3d(pose.x_mm, pose.y_mm, pose.heading_deg * robot::kDegToRad));
+}
+
+bool MonteCarloLocalizer::greenInViewFrom(const Eigen::Vector3d& pose) const {
+  if (!green_) return false;
+  const double dx = green_->center.x_mm - pose.x(), dy = green_->center.y_mm - pose.y();
+  const double range_mm = std::hypot(dx, dy);
+  if (range_mm > params_.camera_range_mm) return false;
+  const double c = std::cos(pose.z()), s = std::sin(pose.z());
+  const std::optional<Eigen::Vector2d> pixel =
+      camera_.pixelOfFloorPoint(Eigen::Vector2d(c * dx + s * dy, -s * dx + c * dy));
+  if (!pixel) return false;
+  const double margin_px = params_.camera_margin_px;
+  const robot::CameraIntrinsics& image = camera_.intrinsics();
+  if (pixel->x() < margin_px || pixel->x() > image.width_px - 1 - margin_px ||
+      pixel->y() < margin_px || pixel->y() > image.height_px - 1 - margin_px) {
+    return false;
+  }
+  // Nothing that echoes between: a desk or a box hides the tape.
+  return range_mm < 1.0 ||
+         field_.rayMm({pose.x(), pose.y()}, dx / range_mm, dy / range_mm, range_mm) >= range_mm;
+}
+
+double MonteCarloLocalizer::sightingOffRectangleMm(const Eigen::Vector2d& floor_mm,
+                                                   const Eigen::Vector3d& pose) const {
+  const double c = std::cos(pose.z()), s = std::sin(pose.z());
+  return distanceToBoxMm(*green_, {pose.x() + c * floor_mm.x() - s * floor_mm.y(),
+                                   pose.y() + s * floor_mm.x() + c * floor_mm.y()});
+}
+
+double MonteCarloLocalizer::cameraLogLikelihood(const GreenSighting& sighting,
+                                                const Eigen::Vector3d& pose) const {
+  if (!sighting.usable || !green_) return 0.0;
+  if (!sighting.floor_mm) {
+    return greenInViewFrom(pose) ? std::log(params_.camera_miss_probability) : 0.0;
+  }
+  const double sigma_mm =
+      params_.camera_sigma_mm + params_.camera_sigma_per_range * sighting.floor_mm->norm();
+  const double off_mm = sightingOffRectangleMm(*sighting.floor_mm, pose);
+  return std::log((1.0 - params_.camera_false_weight) *
+                      std::exp(-off_mm * off_mm / (2.0 * sigma_mm * sigma_mm)) +
+                  params_.camera_false_weight);
+}
+
+double MonteCarloLocalizer::agreement(const robot::RobotStatus& status, const robot::Pose2D& pose,
+                                      const GreenSighting& sighting) const {
   const Eigen::Vector3d at(pose.x_mm, pose.y_mm, pose.heading_deg * robot::kDegToRad);
   const double range_mm_max = params_.max_usable_range_mm;
   int agreeing = 0;
@@ -192,10 +260,22 @@ double MonteCarloLocalizer::agreement(const robot::RobotStatus& status,
         echo ? std::abs(range_mm - expected_mm) <= params_.agree_mm : expected_mm >= range_mm_max;
     if (agrees) ++agreeing;
   }
-  return static_cast<double>(agreeing) / static_cast<double>(robot::kSonarCount);
+  double agreed = agreeing, counted = robot::kSonarCount;
+  if (sighting.usable && green_) {
+    const bool in_view = greenInViewFrom(at);
+    if (sighting.floor_mm || in_view) {
+      const bool agrees =
+          sighting.floor_mm &&
+          sightingOffRectangleMm(*sighting.floor_mm, at) <=
+              params_.camera_agree_mm + params_.camera_sigma_per_range * sighting.floor_mm->norm();
+      counted += params_.camera_fit_weight;
+      if (agrees) agreed += params_.camera_fit_weight;
+    }
+  }
+  return agreed / counted;
 }
 
-double MonteCarloLocalizer::weigh(const robot::RobotStatus& status) {
+double MonteCarloLocalizer::weigh(const robot::RobotStatus& status, const GreenSighting& sighting) {
   // Every outcome as a probability: a finite reading's density over a bin of hit_sigma_mm.
   const double range_mm_max = params_.max_usable_range_mm;
   const double bin_mm = params_.hit_sigma_mm;
@@ -207,7 +287,10 @@ double MonteCarloLocalizer::weigh(const robot::RobotStatus& status) {
   // A reading this much beyond every ray's surface scores as unexplained whatever the rest.
   const double beyond_mm = 4.0 * params_.hit_sigma_mm;
   std::vector<double> log_weights(particles_.size());
+  std::vector<double> sonar_log_weights(particles_.size(),
+                                        -std::numeric_limits<double>::infinity());
   double best = -std::numeric_limits<double>::infinity();
+  double best_sonar = best;
   for (std::size_t k = 0; k < particles_.size(); ++k) {
     const Eigen::Vector3d& pose = particles_[k].pose;
     if (!onFloor(pose)) {
@@ -233,8 +316,11 @@ double MonteCarloLocalizer::weigh(const robot::RobotStatus& status) {
       }
       log_likelihood += std::log(probability);
     }
-    log_weights[k] = std::log(particles_[k].weight) + params_.likelihood_exponent * log_likelihood;
+    sonar_log_weights[k] = params_.likelihood_exponent * log_likelihood;
+    log_weights[k] = std::log(particles_[k].weight) + sonar_log_weights[k] +
+                     params_.camera_exponent * cameraLogLikelihood(sighting, pose);
     best = std::max(best, log_weights[k]);
+    best_sonar = std::max(best_sonar, sonar_log_weights[k]);
   }
   if (!std::isfinite(best)) {
     // Every particle left the floor: keep them, equally weighted, and let resampling go on.
@@ -244,11 +330,11 @@ double MonteCarloLocalizer::weigh(const robot::RobotStatus& status) {
   double sum = 0.0;
   for (std::size_t k = 0; k < particles_.size(); ++k) {
     particles_[k].weight = std::exp(log_weights[k] - best);
-    sum += particles_[k].weight;
+    sum += std::exp(sonar_log_weights[k] - best_sonar);
   }
-  // The mean likelihood, as the geometric mean per transducer (so that it compares across
-  // updates): log(mean) = best + log(sum / n), per reading, undoing the tempering.
-  return std::exp((best + std::log(sum / static_cast<double>(particles_.size()))) /
+  // The mean likelihood of the echoes, as the geometric mean per transducer (so that it compares
+  // across updates): log(mean) = best + log(sum / n), per reading, undoing the tempering.
+  return std::exp((best_sonar + std::log(sum / static_cast<double>(particles_.size()))) /
                   (params_.likelihood_exponent * static_cast<double>(robot::kSonarCount)));
 }
 
@@ -262,7 +348,24 @@ std::size_t MonteCarloLocalizer::kldParticleCount(std::size_t occupied_bins) con
                     params_.max_particles);
 }
 
-void MonteCarloLocalizer::resample(double injected_share) {
+std::optional<Eigen::Vector3d> MonteCarloLocalizer::poseSeeingGreenAt(
+    const Eigen::Vector2d& floor_mm) {
+  std::uniform_real_distribution<double> heading(-std::numbers::pi, std::numbers::pi);
+  std::normal_distribution<double> spread(0.0, params_.camera_reset_spread_mm);
+  for (int tries = 0; tries < 20; ++tries) {
+    const double qx = green_->center.x_mm + spread(random_);
+    const double qy = green_->center.y_mm + spread(random_);
+    const double theta = heading(random_);
+    const double c = std::cos(theta), s = std::sin(theta);
+    const Eigen::Vector3d pose(qx - c * floor_mm.x() + s * floor_mm.y(),
+                               qy - s * floor_mm.x() - c * floor_mm.y(), theta);
+    if (onFloor(pose)) return pose;
+  }
+  return std::nullopt;
+}
+
+void MonteCarloLocalizer::resample(double injected_share,
+                                   const std::optional<Eigen::Vector2d>& reset_from) {
   double total = 0.0;
   for (const Particle& particle : particles_) total += particle.weight;
   // The bins the current belief occupies set how many particles the next one needs.
@@ -288,6 +391,14 @@ void MonteCarloLocalizer::resample(double injected_share) {
     next.push_back(
         {injected_share > 0.0 && afresh(random_) ? randomFloorPose() : particles_[k].pose, 1.0});
     pointer += step;
+  }
+  if (reset_from) {
+    const std::size_t room = params_.max_particles - std::min(params_.max_particles, next.size());
+    for (std::size_t added = 0; added < std::min(room, params_.camera_reset_particles); ++added) {
+      if (const std::optional<Eigen::Vector3d> pose = poseSeeingGreenAt(*reset_from)) {
+        next.push_back({*pose, 1.0});
+      }
+    }
   }
   particles_ = std::move(next);
 }

@@ -12,6 +12,9 @@
 
 namespace speedy::controller::nav {
 
+// Distance (mm) from `point` to the box (0 inside).
+double distanceToBoxMm(const world::OrientedBox& box, world::Point2 point);
+
 class LikelihoodField {
  public:
   // Throws std::invalid_argument naming the map's bounds when they hold no floor, or when the grid

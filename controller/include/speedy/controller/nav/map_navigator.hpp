@@ -128,6 +128,9 @@ class MapNavigator {
 
  private:
   bool trusted() const;
+  // What the camera shows this cycle, for the localizer: the green observation when this cycle
+  // asks for it and it is fresh (ProfileSettings::vision_freshness_limit_s).
+  GreenSighting greenSighting(const CycleContext& context) const;
   void startFollowing(const CycleContext& context);
   bool planFrom(const robot::Pose2D& pose);
   void stopFollowing();

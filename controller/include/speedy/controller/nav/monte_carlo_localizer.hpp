@@ -15,16 +15,23 @@
 // wrong place is not passed off as known; MapNavigator drops one the sonar keeps contradicting.
 // Particles live only on the floor the robot can reach (world::ReachableFloor): a pose inside a
 // desk or outside the room's walls gets no weight.
+// The camera is a landmark sensor (GreenSighting): the green rectangle, whose pose the map holds,
+// seen at a floor point places the robot where that point lands on the rectangle; not seen, it
+// contradicts every particle from which the rectangle would be in clear view within the detector's
+// range. Both enter the particles' weights and the estimate's fit: a belief in a place that looks
+// the same to the sonar both ways (a closed corridor) is told apart by where the rectangle is.
 
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <random>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "speedy/controller/nav/likelihood_field.hpp"
+#include "speedy/robot/camera_model.hpp"
 #include "speedy/robot/pioneer1.hpp"
 #include "speedy/robot/robot_status.hpp"
 #include "speedy/world/lab_map.hpp"
@@ -93,6 +100,44 @@ struct LocalizerParams {
   double fit_rate = 0.2;
   double converged_min_fit = 0.75;
   std::size_t min_updates = 10;
+  // The camera (GreenSighting). Seen: the sighting's floor point, carried into the map from a
+  // particle, scores by a Gaussian in its distance from the green rectangle (camera_sigma_mm plus
+  // camera_sigma_per_range of the point's range: far pixels project poorly), plus a uniform share
+  // camera_false_weight for green things that are not the rectangle (a binder box, a sticker).
+  // Not seen: a particle from which the rectangle's centre lies in the image (camera_margin_px in
+  // from its border), within camera_range_mm of the robot's centre and with no echoing surface
+  // between, expected to see it: its weight is scaled by camera_miss_probability. Each update's
+  // camera log-likelihood is tempered by camera_exponent (successive frames are far from
+  // independent). In the fit, the camera counts as camera_fit_weight readings when it is
+  // informative (green seen, or the rectangle in view from the estimate): it agrees when the
+  // sighting lands within camera_agree_mm (plus camera_sigma_per_range of its range) of the
+  // rectangle, or when the rectangle is out of view and none is seen.
+  double camera_sigma_mm = 250.0;
+  double camera_sigma_per_range = 0.15;
+  double camera_false_weight = 0.2;
+  double camera_miss_probability = 0.25;
+  double camera_margin_px = 20.0;
+  double camera_range_mm = 1300.0;
+  double camera_exponent = 1.0;
+  double camera_agree_mm = 500.0;
+  double camera_fit_weight = 2.0;
+  // Sensor resetting (Lenser and Veloso): a sighting that lands farther than camera_agree_mm
+  // (plus its range share) from the rectangle seen from the estimate adds camera_reset_particles
+  // particles (within max_particles) at the poses that see the rectangle's centre there, any
+  // heading, camera_reset_spread_mm about it, so that a belief collapsed on a place that sounds
+  // like the true one (the mirror image of a symmetric room) is offered the truth; the sonar and
+  // the next frames decide.
+  std::size_t camera_reset_particles = 500;
+  double camera_reset_spread_mm = 50.0;
+};
+
+// What the camera told the localizer at one update. `usable` is false when there was no fresh
+// observation of the green landmark (stale vision, or the other landmark asked for): the camera
+// then counts for nothing.
+struct GreenSighting {
+  bool usable = false;
+  // The floor point (robot frame, mm) at the green observation's centroid; empty when not seen.
+  std::optional<Eigen::Vector2d> floor_mm;
 };
 
 struct Particle {
@@ -114,8 +159,11 @@ struct PoseEstimate {
 class MonteCarloLocalizer {
  public:
   // Throws std::invalid_argument when the map has no reachable floor (see ReachableFloor).
+  // `camera`: the one the green sightings come from; a map without the green rectangle leaves the
+  // camera out.
   MonteCarloLocalizer(const world::LabMap& map, LocalizerParams params, std::uint64_t seed,
-                      const robot::Pioneer1Params& robot = robot::pioneer1());
+                      const robot::Pioneer1Params& robot = robot::pioneer1(),
+                      const robot::CameraModel& camera = {});
 
   // Global localization: max_particles poses drawn uniformly over the reachable floor, any heading.
   void startGlobal(const robot::Pose2D& odometry);
@@ -124,17 +172,24 @@ class MonteCarloLocalizer {
   void startAt(const robot::Pose2D& pose, const robot::Pose2D& odometry, double spread_mm,
                double spread_deg);
 
-  // One status cycle. Returns true when the filter updated (the odometry moved far enough since
-  // the last update), false when it kept its belief.
-  bool update(const robot::RobotStatus& status);
+  // One status cycle, with what the camera saw in it. Returns true when the filter updated (the
+  // odometry moved far enough since the last update), false when it kept its belief.
+  bool update(const robot::RobotStatus& status, const GreenSighting& sighting = {});
 
   PoseEstimate estimate() const;
   const std::vector<Particle>& particles() const { return particles_; }
   std::size_t updates() const { return updates_; }
-  // The share of `status`'s readings that agree with the map seen from `pose` (the fit's term).
-  double agreement(const robot::RobotStatus& status, const robot::Pose2D& pose) const;
+  // The share of `status`'s readings that agree with the map seen from `pose` (the fit's term),
+  // the camera's counted as LocalizerParams::camera_fit_weight readings when it is informative.
+  double agreement(const robot::RobotStatus& status, const robot::Pose2D& pose,
+                   const GreenSighting& sighting = {}) const;
+  // True when the green rectangle would be in clear view of the camera from `pose` (map frame),
+  // as the not-seen term has it; false on a map without the rectangle.
+  bool greenInView(const robot::Pose2D& pose) const;
   // Particles drawn afresh at the last update, a share of all (recovery).
   double lastInjectedShare() const { return injected_share_; }
+  // True when the last update drew particles from the camera's sighting (sensor resetting).
+  bool lastResetFromCamera() const { return reset_from_camera_; }
 
  private:
   void predict(const robot::Pose2D& from, const robot::Pose2D& to);
@@ -145,10 +200,21 @@ class MonteCarloLocalizer {
                          bool any) const;
   // The mean's pose, spreads and tightness of the particles (the fit left out).
   PoseEstimate spread() const;
-  // Returns the particles' mean likelihood of the readings (per transducer, geometric mean).
-  double weigh(const robot::RobotStatus& status);
-  void resample(double injected_share);
+  // Returns the particles' mean likelihood of the readings (per transducer, geometric mean; the
+  // camera's term left out of it, so that it compares across updates with and without a frame).
+  double weigh(const robot::RobotStatus& status, const GreenSighting& sighting);
+  // The camera's log-likelihood of `sighting` from a robot at `pose` (untempered).
+  double cameraLogLikelihood(const GreenSighting& sighting, const Eigen::Vector3d& pose) const;
+  bool greenInViewFrom(const Eigen::Vector3d& pose) const;
+  // Distance (mm) from the sighting's floor point, seen from `pose`, to the green rectangle.
+  double sightingOffRectangleMm(const Eigen::Vector2d& floor_mm, const Eigen::Vector3d& pose) const;
+  // `injected_share` of the particles drawn afresh over the floor; with `reset_from` (a
+  // sighting's floor point), camera_reset_particles more from it (poseSeeingGreenAt).
+  void resample(double injected_share, const std::optional<Eigen::Vector2d>& reset_from);
   Eigen::Vector3d randomFloorPose();
+  // A pose on the reachable floor from which the green rectangle is seen at `floor_mm` (robot
+  // frame); empty when none was found in a few tries.
+  std::optional<Eigen::Vector3d> poseSeeingGreenAt(const Eigen::Vector2d& floor_mm);
   std::size_t kldParticleCount(std::size_t occupied_bins) const;
   bool onFloor(const Eigen::Vector3d& pose) const;
 
@@ -156,6 +222,8 @@ class MonteCarloLocalizer {
   robot::Pioneer1Params robot_;
   world::Point2 min_pos_, max_pos_;
   LikelihoodField field_;
+  robot::CameraModel camera_;
+  std::optional<world::OrientedBox> green_;  // the map's green rectangle
   std::array<std::vector<Eigen::Vector2d>, robot::kSonarCount> cone_rays_;  // unit, robot frame
   world::ReachableFloor floor_;
   std::mt19937_64 random_;
@@ -168,6 +236,7 @@ class MonteCarloLocalizer {
   double fit_ = 0.0;
   double likelihood_slow_ = 0.0, likelihood_fast_ = 0.0;
   double injected_share_ = 0.0;
+  bool reset_from_camera_ = false;
 };
 
 }  // namespace speedy::controller::nav

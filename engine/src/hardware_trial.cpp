@@ -1,9 +1,11 @@
 #include "speedy/engine/hardware_trial.hpp"
 
+#include <functional>
 #include <memory>
 #include <stdexcept>
 
 #include "speedy/controller/vision/camera_vision.hpp"
+#include "speedy/engine/recording_camera.hpp"
 #include "speedy/hw/capture_camera.hpp"
 #include "speedy/hw/host_clock.hpp"
 #include "speedy/hw/robot_link.hpp"
@@ -24,18 +26,33 @@ class RobotBackend : public TrialBackend {
   RobotBackend(const BackendSpec& spec, const TrialSetup& setup) {
     // Ctrl-C or a kill then stops the robot, disables the motors and closes the connection.
     hw::installShutdownHandlers();
-    robot_ = hw::connectPioneer(spec.robot.text, pioneerClientConfig(setup.config));
+    const hw::PioneerClientConfig link = pioneerClientConfig(setup.config);
+    robot_ = hw::connectPioneer(spec.robot.text, link);
+    // The vision's replies are stamped on the clock the statuses are on, so that their age is true.
+    std::function<double()> clock = &hw::hostClockS;
+    if (link.status_clock == hw::StatusClock::kRobotTimer) {
+      clock = [robot = robot_.get()] { return robot->statusClockS(); };
+    }
     if (spec.vision.kind == VisionSpec::Kind::kInProcess) {
       camera_ = hw::openCamera(spec.camera.text);
+      if (setup.video_path || setup.on_frame) {
+        recording_camera_ =
+            std::make_unique<RecordingCamera>(*camera_, setup.video_path, setup.on_frame);
+      }
       vision_ = std::make_unique<controller::vision::CameraVision>(
-          *camera_,
+          recording_camera_ ? *recording_camera_ : *camera_,
           makeDetector(setup.config, setup.detector, setup.map ? *setup.map : world::LabMap{}),
-          &hw::hostClockS);
+          clock);
     } else {
+      if (setup.video_path) {
+        throw std::invalid_argument(
+            "--video needs the camera in this process (--vision inproc): a vision server keeps its "
+            "frames");
+      }
       hw::VisionClientConfig client = setup.config.link.vision;
       client.host = spec.vision.host;
       client.port = spec.vision.port;
-      client.clock = &hw::hostClockS;
+      client.clock = clock;
       vision_ = std::make_unique<hw::VisionClient>(client);
     }
     // Only a simulator answers SIM_STAT; a real Pioneer ignores it.
@@ -64,6 +81,7 @@ class RobotBackend : public TrialBackend {
  private:
   std::unique_ptr<hw::PioneerClient> robot_;
   std::unique_ptr<robot::Camera> camera_;
+  std::unique_ptr<RecordingCamera> recording_camera_;
   std::unique_ptr<controller::VisionSource> vision_;
   bool emulated_ = false;
   const world::DockStation* dock_ = nullptr;

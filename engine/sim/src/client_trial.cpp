@@ -3,6 +3,8 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 
@@ -35,7 +37,7 @@ ClientExit endClient(ClientProcess& process, double grace_s) {
 
 TrialResult runClientTrial(const world::LabMap& map, const SimTrialConfig& trial,
                            const ClientTrialConfig& client) {
-  if (!(client.speed > 0.0)) {
+  if (!client.lockstep && !(client.speed > 0.0)) {
     throw std::invalid_argument("a client trial needs a speed > 0 (the client runs in real time)");
   }
   if (!map.dock) throw std::invalid_argument(map.source + ": the map has no docking station");
@@ -44,6 +46,12 @@ TrialResult runClientTrial(const world::LabMap& map, const SimTrialConfig& trial
   }
   const auto wall_start = std::chrono::steady_clock::now();
   std::atomic<bool> declared_docked{false};
+  // Where the robot was when the claim came (the vision server's thread): the robot is judged
+  // there, as the in-process trial judges it in the cycle its controller declares, not after the
+  // client has stopped pushing and let go of the end stops.
+  std::atomic<const EmulatedPioneer*> claimed_robot{nullptr};
+  std::mutex claim_mutex;
+  std::optional<TruthSample> truth_at_claim;
   EmulatorSessionConfig session_config;
   session_config.start = trial.start.value_or(map.home.value_or(robot::Pose2D{}));
   session_config.seed = trial.seed;
@@ -53,19 +61,28 @@ TrialResult runClientTrial(const world::LabMap& map, const SimTrialConfig& trial
   session_config.realism = trial.realism;
   session_config.config = trial.config;
   session_config.detector = trial.detector;
-  session_config.speed = client.speed;
+  // In lockstep the vision server renders every request afresh (no pace to sample at).
+  session_config.speed = client.lockstep ? 0.0 : client.speed;
+  session_config.lockstep = client.lockstep;
   session_config.robot_port = 0;
   session_config.vision_port = 0;
   session_config.max_clients = 1;
-  session_config.on_finish = [&declared_docked] { declared_docked = true; };
+  session_config.on_finish = [&] {
+    if (const EmulatedPioneer* robot = claimed_robot.load()) {
+      std::lock_guard<std::mutex> lock(claim_mutex);
+      if (!truth_at_claim) truth_at_claim = truthOf(*robot);
+    }
+    declared_docked = true;
+  };
   EmulatorSession session(map, session_config);
+  claimed_robot = &session.robot();
 
   ClientLaunch launch;
   launch.arguments = clientArguments(client.command, session.robotPort(), session.visionPort());
   launch.robot_port = session.robotPort();
   launch.vision_port = session.visionPort();
-  launch.clock = client.clock;
-  launch.speed = client.speed;
+  launch.clock = client.lockstep ? ClientClock::kHost : client.clock;
+  launch.speed = client.lockstep ? 1.0 : client.speed;
   launch.log_path = client.log_path;
   ClientProcess process(launch);
 
@@ -124,6 +141,10 @@ TrialResult runClientTrial(const world::LabMap& map, const SimTrialConfig& trial
     }
   }
   if (judged_by_claim) {
+    {
+      std::lock_guard<std::mutex> lock(claim_mutex);
+      if (truth_at_claim) truth = *truth_at_claim;
+    }
     result.controller_declared_docked = true;
     result.outcome = isDocked(*map.dock, truth) ? Outcome::kDocked : Outcome::kFalseDock;
     result.detail = result.outcome == Outcome::kDocked

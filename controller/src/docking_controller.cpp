@@ -128,6 +128,8 @@ CycleRecord DockingController::step(const robot::RobotStatus& status, VisionSour
       record.estimate = navigator_->mapPose();
       record.estimate_std_mm = navigator_->estimate().position_std_mm;
       record.estimate_converged = navigator_->estimate().converged;
+      record.particles = navigator_->particleSample(CycleRecord::kMaxParticles);
+      record.path = navigator_->path();
     }
   };
   if (finished()) {

@@ -7,6 +7,7 @@
 
 #include "speedy/controller/nav/map_navigator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -36,7 +37,7 @@ world::OrientedBox box(double x_mm, double y_mm, double length_mm, double width_
 // A 7 m x 5 m room, furniture placed so that no two places sound alike, the green rectangle at
 // (2300, 0) and the strip from it to the east wall: the staging pose is west of the rectangle,
 // facing east.
-world::LabMap room() {
+world::LabMap room(const std::vector<world::OrientedBox>& more_furniture = {}) {
   world::LabMap map;
   map.source = "test room";
   map.min_pos = {-3500, -2500};
@@ -46,6 +47,11 @@ world::LabMap room() {
   for (const world::OrientedBox& footprint :
        {box(2300, 1700, 1600, 800), box(-2600, -1700, 700, 1400, 0), box(-800, 1900, 600, 600),
         box(1200, -1600, 500, 900, 30)}) {
+    world::BoxObstacle obstacle;
+    obstacle.footprint = footprint;
+    map.obstacles.push_back(obstacle);
+  }
+  for (const world::OrientedBox& footprint : more_furniture) {
     world::BoxObstacle obstacle;
     obstacle.footprint = footprint;
     map.obstacles.push_back(obstacle);
@@ -90,9 +96,11 @@ double castRay(const std::vector<world::Segment>& surfaces, Point2 from, double 
 
 struct NavHarness {
   // `true_start`: where the robot is; `told_start`: what the controller is told (empty: nothing).
+  // `mapped`: furniture the map holds besides room()'s; `unmapped`: what it does not hold.
   NavHarness(robot::Pose2D true_start, std::optional<robot::Pose2D> told_start,
-             std::vector<world::OrientedBox> unmapped = {})
-      : map(room()),
+             std::vector<world::OrientedBox> unmapped = {},
+             const std::vector<world::OrientedBox>& mapped = {})
+      : map(room(mapped)),
         surfaces(surfacesOf(map, unmapped)),
         robot(true_start),
         controller(makeConfig(map, told_start)) {}
@@ -218,6 +226,23 @@ TEST(MapNavigator, GreenWhereTheMapHasNoRectangleIsIgnoredGreenWhereItHasOneIsAp
   EXPECT_EQ(h.navigator().phase(), NavigatorPhase::kHandedOver);
 }
 
+TEST(MapNavigator, GreenSeenFromTheStationsSideIsNotApproachedTheWayGoesRoundToTheStaging) {
+  // Between the rectangle and the station, facing the rectangle: approached from here, the robot
+  // would cross it away from the station and find the strip behind it.
+  NavHarness h({2800, 300, 180}, robot::Pose2D{2800, 300, 180});
+  h.cycle();
+  h.vision.see(Landmark::kGreen, 160, 200);
+  for (int k = 0; k < 5; ++k) {
+    const CycleRecord& record = h.cycle();
+    EXPECT_EQ(record.state, DockingState::kNavigate);
+    EXPECT_FALSE(hasEvent(record, DockingEvent::kGreenFound));
+  }
+  // The path goes on over the rectangle to the staging pose in front of it.
+  h.vision.hide(Landmark::kGreen);
+  ASSERT_TRUE(h.runUntil(staged, 900));
+  EXPECT_LT(h.distanceTo(h.navigator().staging()), 250.0);
+}
+
 TEST(MapNavigator, ReplansAroundAnObstacleTheMapDoesNotHold) {
   // A box on the straight way from the start to the staging pose.
   NavHarness h({-2000, 0, 0}, robot::Pose2D{-2000, 0, 0}, {box(-500, 0, 500, 500)});
@@ -227,6 +252,37 @@ TEST(MapNavigator, ReplansAroundAnObstacleTheMapDoesNotHold) {
   EXPECT_GE(replans, 1);
   EXPECT_EQ(h.navigator().stats().replans, replans);
   EXPECT_LT(h.distanceTo(h.navigator().staging()), 250.0);
+}
+
+TEST(MapNavigator, ThreadsAMappedGapNarrowerThanAvoidFrontsReachOnBothSides) {
+  // A wall across the room at x -500 with an 800 mm gap on the way to the staging pose: its sides
+  // are within AvoidFront's reach (radius + obstacle distance, 620 mm) of a robot in the middle,
+  // and mapped, so that AvoidFront stays off while the robot threads it (left on, it turns the
+  // robot away from the sides and the path turns it back: no progress).
+  NavHarness h({-2000, 0, 0}, robot::Pose2D{-2000, 0, 0}, {},
+               {box(-500, 1450, 500, 2100), box(-500, -1450, 500, 2100)});
+  ASSERT_TRUE(h.runUntil(staged, 900));
+  for (const CycleRecord& record : h.records) {
+    EXPECT_FALSE(hasEvent(record, DockingEvent::kNoProgress)) << "at " << record.time_s << " s";
+  }
+  EXPECT_EQ(h.navigator().stats().plans, 1);
+  EXPECT_LT(h.distanceTo(h.navigator().staging()), 250.0);
+}
+
+TEST(MapNavigator, AvoidFrontStillGuardsAgainstWhatTheMapDoesNotHold) {
+  // Following past mapped furniture only, AvoidFront is off; a box the map does not hold on the
+  // way switches it on once an echo from it is within AvoidFront's reach.
+  const auto avoid_front_on = [](const CycleRecord& record) {
+    return record.state == DockingState::kNavigate &&
+           std::find(record.active_actions.begin(), record.active_actions.end(), "AvoidFront") !=
+               record.active_actions.end();
+  };
+  NavHarness clear({-2000, 0, 0}, robot::Pose2D{-2000, 0, 0});
+  ASSERT_TRUE(clear.runUntil(staged, 900));
+  EXPECT_TRUE(std::none_of(clear.records.begin(), clear.records.end(), avoid_front_on));
+  NavHarness boxed({-2000, 0, 0}, robot::Pose2D{-2000, 0, 0}, {box(-500, 0, 500, 500)});
+  ASSERT_TRUE(boxed.runUntil(staged, 1200));
+  EXPECT_TRUE(std::any_of(boxed.records.begin(), boxed.records.end(), avoid_front_on));
 }
 
 TEST(MapNavigator, AnEstimateTheSonarContradictsIsDropped) {

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "speedy/controller/avoid_front.hpp"
 #include "speedy/robot/random_stream.hpp"
 #include "speedy/robot/units.hpp"
 
@@ -35,6 +36,36 @@ double pathLengthMm(const std::vector<world::Point2>& path) {
   return length_mm;
 }
 
+// The way into the station: the green rectangle's centre and the unit direction from it along the
+// strip (to the strip's end, else to the station's contacts); throws naming the map without them.
+struct ApproachAxis {
+  world::Point2 green;
+  double ux = 0.0, uy = 0.0;
+};
+
+ApproachAxis approachAxis(const world::LabMap& map) {
+  if (!map.green) {
+    throw std::invalid_argument(map.source + ": the navigate profile needs the green rectangle");
+  }
+  const world::Point2 green = map.green->area.center;
+  std::optional<world::Point2> inwards;
+  if (map.yellow) {
+    inwards = map.yellow->end;
+  } else if (map.dock) {
+    inwards = world::Point2{map.dock->contact_pose.x_mm, map.dock->contact_pose.y_mm};
+  }
+  if (!inwards) {
+    throw std::invalid_argument(map.source +
+                                ": the navigate profile needs the yellow strip or the station");
+  }
+  const double ux = inwards->x_mm - green.x_mm, uy = inwards->y_mm - green.y_mm;
+  const double length = std::hypot(ux, uy);
+  if (length < 1.0) {
+    throw std::invalid_argument(map.source + ": the strip's end is at the green rectangle");
+  }
+  return {green, ux / length, uy / length};
+}
+
 }  // namespace
 
 std::string toString(NavigatorPhase phase) {
@@ -48,28 +79,7 @@ std::string toString(NavigatorPhase phase) {
 
 robot::Pose2D stagingPose(const world::LabMap& map, const PathPlanner& planner,
                           const NavigatorParams& params) {
-  if (!map.green) {
-    throw std::invalid_argument(map.source + ": the navigate profile needs the green rectangle");
-  }
-  const world::Point2 green = map.green->area.center;
-  // The way into the station: from the green rectangle along the strip, or to the station.
-  std::optional<world::Point2> inwards;
-  if (map.yellow) {
-    inwards = map.yellow->end;
-  } else if (map.dock) {
-    inwards = world::Point2{map.dock->contact_pose.x_mm, map.dock->contact_pose.y_mm};
-  }
-  if (!inwards) {
-    throw std::invalid_argument(map.source +
-                                ": the navigate profile needs the yellow strip or the station");
-  }
-  double ux = inwards->x_mm - green.x_mm, uy = inwards->y_mm - green.y_mm;
-  const double length = std::hypot(ux, uy);
-  if (length < 1.0) {
-    throw std::invalid_argument(map.source + ": the strip's end is at the green rectangle");
-  }
-  ux /= length;
-  uy /= length;
+  const auto [green, ux, uy] = approachAxis(map);
   std::optional<robot::Pose2D> best;
   double best_cost = 0.0;
   for (double distance_mm = params.staging_min_distance_mm;
@@ -112,8 +122,23 @@ MapNavigator::MapNavigator(const world::LabMap& map, DockingBoard& board, Follow
       planner_(planning_field_, params_.planner, map.forbidden_areas),
       localizer_(map, params_.localizer, robot::deriveSeed(seed, "localizer"), robot, board.camera),
       staging_(stagingPose(map, planner_, params_)) {
-  follow_.setExpectedEcho(
-      [this](world::Point2 echo) { return field_.distanceMm(echo) < params_.expected_echo_mm; });
+  follow_.setExpectedEcho([this](world::Point2 echo) { return mapExplains(echo); });
+}
+
+std::vector<robot::Pose2D> MapNavigator::particleSample(std::size_t at_most) const {
+  const std::vector<Particle>& particles = localizer_.particles();
+  const std::size_t count = std::min(at_most, particles.size());
+  std::vector<robot::Pose2D> sample;
+  sample.reserve(count);
+  for (std::size_t k = 0; k < count; ++k) {
+    const Eigen::Vector3d& pose = particles[k * particles.size() / count].pose;
+    sample.push_back({pose.x(), pose.y(), robot::wrapDeg(pose.z() * robot::kRadToDeg)});
+  }
+  return sample;
+}
+
+bool MapNavigator::mapExplains(world::Point2 echo) const {
+  return field_.distanceMm(echo) < params_.expected_echo_mm;
 }
 
 bool MapNavigator::trusted() const {
@@ -245,10 +270,18 @@ void MapNavigator::beforeResolve(const CycleContext& context) {
     return;
   }
   const Observation green = context.observation(Landmark::kGreen);
-  if ((green.x != kNotSeen || green.y != kNotSeen) && !greenImplausible(green)) {
+  // The approach crosses the rectangle towards the station: seen from the station's side of it
+  // (past its centre along the strip), it would cross outwards and leave the strip following too
+  // little of the strip to reach the centre line; the path goes round to the staging pose.
+  const auto [green_centre, ux, uy] = approachAxis(map_);
+  const bool station_side =
+      trusted() &&
+      (map_pose_.x_mm - green_centre.x_mm) * ux + (map_pose_.y_mm - green_centre.y_mm) * uy > 0.0;
+  if ((green.x != kNotSeen || green.y != kNotSeen) && !greenImplausible(green) && !station_side) {
     handOverToApproach();
     return;
   }
+  guardAgainstUnmapped(status);
   if (follow_.blocked()) {
     if (++replans_ > params_.max_replans) {
       fail(now_s);
@@ -307,7 +340,7 @@ void MapNavigator::startFollowing(const CycleContext& context) {
   if (!board_.search_since_s) board_.search_since_s = context.nowS();
   board_.wander->deactivate();
   if (!board_.stall_recover->isActive()) board_.stall_recover->activate();
-  if (!board_.avoid_front->isActive()) board_.avoid_front->activate();
+  guardAgainstUnmapped(context.status);
   board_.request = Landmark::kGreen;
   follow_.activate();
   progress_anchor_ = context.status.odometry;
@@ -319,6 +352,37 @@ void MapNavigator::startFollowing(const CycleContext& context) {
 void MapNavigator::stopFollowing() {
   follow_.clearPath();
   follow_.deactivate();
+  if (!board_.avoid_front->isActive()) board_.avoid_front->activate();
+}
+
+bool MapNavigator::unmappedEchoWithin(const robot::RobotStatus& status, double reach_mm) const {
+  const double heading_rad = map_pose_.heading_deg * robot::kDegToRad;
+  for (std::size_t i = 0; i < robot::kSonarCount; ++i) {
+    const double range_mm = status.sonar_range_mm[i];
+    if (!std::isfinite(range_mm) || range_mm < 0.0 || range_mm >= robot_.sonar_max_range_mm) {
+      continue;
+    }
+    const robot::SonarMount& mount = robot_.sonars[i];
+    const double beam_rad = mount.heading_deg * robot::kDegToRad;
+    const double x_mm = mount.x_mm + range_mm * std::cos(beam_rad);
+    const double y_mm = mount.y_mm + range_mm * std::sin(beam_rad);
+    if (std::hypot(x_mm, y_mm) > reach_mm) continue;
+    const world::Point2 echo{
+        map_pose_.x_mm + std::cos(heading_rad) * x_mm - std::sin(heading_rad) * y_mm,
+        map_pose_.y_mm + std::sin(heading_rad) * x_mm + std::cos(heading_rad) * y_mm};
+    if (!mapExplains(echo)) return true;
+  }
+  return false;
+}
+
+void MapNavigator::guardAgainstUnmapped(const robot::RobotStatus& status) {
+  const auto* avoid = dynamic_cast<const AvoidFront*>(board_.avoid_front);
+  // Another avoidance than ARIA's AvoidFront: nothing known about its reach, it stays on.
+  if (avoid == nullptr) return;
+  const bool needed =
+      unmappedEchoWithin(status, robot_.radius_mm + avoid->params().obstacle_distance_mm);
+  if (needed && !board_.avoid_front->isActive()) board_.avoid_front->activate();
+  if (!needed && board_.avoid_front->isActive()) board_.avoid_front->deactivate();
 }
 
 void MapNavigator::fail(double now_s) {

@@ -120,6 +120,12 @@ struct CycleRecord {
   std::optional<robot::Pose2D> estimate;
   double estimate_std_mm = 0.0;
   bool estimate_converged = false;
+  // Navigate, for the live viewer: an even sample of at most kMaxParticles of the localizer's
+  // particles (map frame, as at its last update) and the waypoints (map frame) of the path being
+  // followed, empty when none is; both empty for the other profiles.
+  static constexpr std::size_t kMaxParticles = 200;
+  std::vector<robot::Pose2D> particles;
+  std::vector<world::Point2> path;
   bool docked_declared = false;  // this cycle declared the docking
   bool gave_up = false;          // this cycle gave up
   bool vision_finish = false;    // send the vision program "2" (finish) now

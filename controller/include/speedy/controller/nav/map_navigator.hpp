@@ -8,7 +8,14 @@
 //             staging pose is planned and followed.
 //   follow    FollowPath drives the path, the search off; AvoidFront and StallRecover stay above it.
 //             The sonar hearing the way blocked adds the echo to the planner as an obstacle and
-//             replans (at most max_replans times). Green seen where the map has the rectangle hands
+//             replans (at most max_replans times). AvoidFront reacts only to what the map does
+//             not hold: while every echo within its reach (the robot's radius plus its obstacle
+//             distance, 620 mm with ARIA's defaults) lies on a mapped surface, it is off, since the
+//             path already keeps the body's turning circle and the localization's margin from
+//             those (PlannerParams::clearance_mm). Left on, it turns the robot away from the
+//             sides of every gap narrower than twice its reach (1.24 m) that the path threads,
+//             and the path turns it back: no progress (cluttered.map's 800 mm gap between the
+//             shelf and the waste bin). Green seen where the map has the rectangle hands
 //             over to GoToGreenLandmark, as the search would. Bounded: path length at
 //             bound_speed_mm_s plus slack; a failure (no path, too many replans, too slow, no
 //             progress) explores for explore_after_failure_s before planning again.
@@ -123,17 +130,28 @@ class MapNavigator {
   const robot::Pose2D& staging() const { return staging_; }
   const LocalizationStats& stats() const { return stats_; }
   const MonteCarloLocalizer& localizer() const { return localizer_; }
+  // An even sample of at most `at_most` of the localizer's particles (map frame, heading in deg).
+  std::vector<robot::Pose2D> particleSample(std::size_t at_most) const;
+  // The waypoints of the path being followed (map frame); empty when none is.
+  const std::vector<world::Point2>& path() const { return follow_.waypoints(); }
   // True when the estimate is trusted and `green` seen from it is not the map's rectangle.
   bool greenImplausible(const Observation& green) const;
 
  private:
   bool trusted() const;
+  // An echo ending at `echo` (map frame) is a mapped surface's (expected_echo_mm).
+  bool mapExplains(world::Point2 echo) const;
   // What the camera shows this cycle, for the localizer: the green observation when this cycle
   // asks for it and it is fresh (ProfileSettings::vision_freshness_limit_s).
   GreenSighting greenSighting(const CycleContext& context) const;
   void startFollowing(const CycleContext& context);
   bool planFrom(const robot::Pose2D& pose);
   void stopFollowing();
+  // True when a sonar reading ends within `reach_mm` of the robot's centre at a point the map does
+  // not explain from the estimate (mapExplains).
+  bool unmappedEchoWithin(const robot::RobotStatus& status, double reach_mm) const;
+  // While following: AvoidFront on only while an echo within its reach is not the map's own.
+  void guardAgainstUnmapped(const robot::RobotStatus& status);
   void fail(double now_s);
   void noProgress(const robot::RobotStatus& status);
   void dropLocalization(const robot::RobotStatus& status);

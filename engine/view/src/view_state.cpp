@@ -166,6 +166,17 @@ nlohmann::json cycleJson(int trial, const controller::CycleRecord& record, const
     estimate["converged"] = row.estimate_converged;
   }
   json["est"] = estimate;
+  nlohmann::json particles = nlohmann::json::array();
+  for (const robot::Pose2D& particle : record.particles) {
+    particles.push_back(
+        {std::round(particle.x_mm), std::round(particle.y_mm), std::round(particle.heading_deg)});
+  }
+  json["particles"] = particles;
+  nlohmann::json path = nlohmann::json::array();
+  for (const world::Point2& point : record.path) {
+    path.push_back({std::round(point.x_mm), std::round(point.y_mm)});
+  }
+  json["path"] = path;
   json["landmark"] = row.landmark;
   const controller::Observation& observation = record.observation;
   json["obs"] = {{"x", observation.x},
@@ -216,6 +227,8 @@ nlohmann::json emulatorCycleJson(const robot::Pose2D& true_pose, const robot::Ro
     json[known_to_a_controller] = nullptr;
   }
   addRobotJson(json, status);
+  json["particles"] = nlohmann::json::array();
+  json["path"] = nlohmann::json::array();
   json["actions"] = nlohmann::json::array();
   json["firings"] = nlohmann::json::array();
   json["events"] = nlohmann::json::array();

@@ -34,7 +34,9 @@ nlohmann::json viewScene(ViewMode mode, const std::string& title, const world::L
                          const Config& config, const nlohmann::json& settings);
 
 // One cycle as the "cycle" event: {"trial", "t", "state", "true" (null without truth), "odom",
-// "est" (null but in the navigate profile), "landmark", "obs", "strip_x", "cmd_vel", "cmd_heading",
+// "est" (null but in the navigate profile), "particles" ([x, y, heading] each, a sample of the
+// localizer's) and "path" ([x, y] waypoints of the path followed; both empty but in the navigate
+// profile), "landmark", "obs", "strip_x", "cmd_vel", "cmd_heading",
 // "vel", "rot_vel", "heading_error", "stall", "battery_v", "sonar" (null: no echo), "actions",
 // "firings", "resolved", "events", "commands"}.
 nlohmann::json cycleJson(int trial, const controller::CycleRecord& record, const TraceRow& row,
@@ -43,7 +45,8 @@ nlohmann::json cycleJson(int trial, const controller::CycleRecord& record, const
 // One status cycle of `speedy emulate` as the "cycle" event: the fields of cycleJson that the robot
 // itself knows ("t", "true", "odom", "vel", "rot_vel", "stall", "battery_v", "sonar", "commands":
 // what the clients sent during the cycle), null where only a controller would know ("state", "obs",
-// "cmd_vel", "resolved"...), and "clients": the open Pioneer sessions.
+// "cmd_vel", "resolved"...), empty "particles" and "path", and "clients": the open Pioneer
+// sessions.
 nlohmann::json emulatorCycleJson(const robot::Pose2D& true_pose, const robot::RobotStatus& status,
                                  const std::vector<robot::MotionCommand>& commands, int clients);
 

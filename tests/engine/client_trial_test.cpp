@@ -248,8 +248,17 @@ TEST_F(ClientTrialTest, EachMisbehavingClientGetsItsOwnOutcome) {
   const TrialResult hang =
       runClientTrial(*map_, shortTrial(kMiddleOfTheRoom), client("sleep 300", dir / "hang.log"));
   EXPECT_EQ(hang.outcome, Outcome::kStuck) << hang.detail;
-  EXPECT_NE(hang.detail.find("never opened a connection"), std::string::npos) << hang.detail;
+  EXPECT_NE(hang.detail.find("never opened the robot"), std::string::npos) << hang.detail;
   EXPECT_NEAR(hang.sim_time_s, 15.0, 0.5);
+
+  // A client that connects and then hangs before the handshake: the robot is never driven.
+  const TrialResult silent =
+      runClientTrial(*map_, shortTrial(kMiddleOfTheRoom),
+                     client("bash -c 'exec 3<>/dev/tcp/127.0.0.1/$SPEEDY_ROBOT_PORT; sleep 300'",
+                            dir / "silent.log"));
+  EXPECT_EQ(silent.outcome, Outcome::kStuck) << silent.detail;
+  EXPECT_NE(silent.detail.find("never opened the robot"), std::string::npos) << silent.detail;
+  EXPECT_NEAR(silent.sim_time_s, 15.0, 0.5);
 
   // "2" to the vision server from the middle of the room.
   const TrialResult liar = runClientTrial(

@@ -127,7 +127,8 @@ TrialResult runClientTrial(const world::LabMap& map, const SimTrialConfig& trial
       break;
     }
     const bool never_connected = session.server().stats().sessions_opened == 0;
-    const std::string connection = never_connected ? " (the client never opened a connection)" : "";
+    const std::string connection =
+        never_connected ? " (the client never opened the robot: no SYNC and OPEN handshake)" : "";
     if (result.sim_time_s >= trial.limits.max_time_s) {
       result.outcome = Outcome::kTimeout;
       result.detail = "no docking within the time cap" + connection;

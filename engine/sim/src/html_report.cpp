@@ -445,16 +445,32 @@ Series seriesOf(const ReportBatch& batch) {
   return series;
 }
 
+// The batch plan's realism factors, comma-separated, as --realism-factors takes them.
+std::string planFactorsText(const nlohmann::json& realism) {
+  std::string factors;
+  for (const auto& factor : realism.value("factors", nlohmann::json::array())) {
+    factors += (factors.empty() ? "" : ",") + factor.get<std::string>();
+  }
+  return factors;
+}
+
+// `command` (speedy dock, speedy batch) has only the default stuck limit: a batch run with another
+// cannot be replayed by it.
+void refuseOtherStuckLimit(const nlohmann::json& identity, const std::string& command) {
+  if (identity["stuck_after_s"].get<double>() != TrialLimits{}.stuck_after_s) {
+    throw std::runtime_error(
+        fmt::format("the batch ran with a stuck limit of {:g} s; `{}` has only its default {:g} s",
+                    identity["stuck_after_s"].get<double>(), command, TrialLimits{}.stuck_after_s));
+  }
+}
+
 std::string identityTable(const ReportBatch& batch) {
   const nlohmann::json& identity = batch.folder->identity;
   const nlohmann::json& realism = identity["realism"];
   std::string realism_text = realism.value("mode", "nominal");
   if (realism_text != "nominal") {
-    std::string factors;
-    for (const auto& factor : realism.value("factors", nlohmann::json::array())) {
-      factors += (factors.empty() ? "" : ",") + factor.get<std::string>();
-    }
-    realism_text += " (" + factors + (realism.value("ablation", false) ? "; ablation" : "") + ")";
+    realism_text += " (" + planFactorsText(realism) +
+                    (realism.value("ablation", false) ? "; ablation" : "") + ")";
   }
   std::string rows;
   auto row = [&](const std::string& name, const std::string& value) {
@@ -937,11 +953,7 @@ DockReplay dockReplayOf(const BatchFolder& batch, const TrialRecord& record,
     throw std::runtime_error(fmt::format("trial {} did not run to a verdict", record.index));
   }
   const nlohmann::json& identity = batch.identity;
-  if (identity["stuck_after_s"].get<double>() != TrialLimits{}.stuck_after_s) {
-    throw std::runtime_error(fmt::format(
-        "the batch ran with a stuck limit of {:g} s; `speedy dock` has only its default {:g} s",
-        identity["stuck_after_s"].get<double>(), TrialLimits{}.stuck_after_s));
-  }
+  refuseOtherStuckLimit(identity, "speedy dock");
   DockReplay replay;
   replay.index = record.index;
   replay.map_path = map_path;
@@ -959,10 +971,7 @@ DockReplay dockReplayOf(const BatchFolder& batch, const TrialRecord& record,
     if (record.realism && record.realism->group != "all") {
       replay.realism_factors = record.realism->group;
     } else {
-      for (const auto& factor : realism.value("factors", nlohmann::json::array())) {
-        replay.realism_factors +=
-            (replay.realism_factors.empty() ? "" : ",") + factor.get<std::string>();
-      }
+      replay.realism_factors = planFactorsText(realism);
     }
   }
   replay.max_time_s = identity["max_time_s"].get<double>();
@@ -991,11 +1000,7 @@ std::string dockCommand(const DockReplay& replay) {
 std::string clientReplayCommand(const BatchFolder& batch, const TrialRecord& record,
                                 const std::string& map_path, const std::string& config_path) {
   const nlohmann::json& identity = batch.identity;
-  if (identity["stuck_after_s"].get<double>() != TrialLimits{}.stuck_after_s) {
-    throw std::runtime_error(fmt::format(
-        "the batch ran with a stuck limit of {:g} s; `speedy batch` has only its default {:g} s",
-        identity["stuck_after_s"].get<double>(), TrialLimits{}.stuck_after_s));
-  }
+  refuseOtherStuckLimit(identity, "speedy batch");
   const std::uint64_t trials = identity["trials"].get<std::uint64_t>();
   std::string command = "speedy batch --map " + shellWord(map_path);
   command += fmt::format(" --trials {} --seed {} --shard {}/{}", trials,
@@ -1004,12 +1009,8 @@ std::string clientReplayCommand(const BatchFolder& batch, const TrialRecord& rec
   command += " --lighting " + shellWord(identity["lighting"].get<std::string>());
   const nlohmann::json& realism = identity["realism"];
   if (realism.value("mode", "nominal") != "nominal") {
-    std::string factors;
-    for (const auto& factor : realism.value("factors", nlohmann::json::array())) {
-      factors += (factors.empty() ? "" : ",") + factor.get<std::string>();
-    }
     command += " --realism " + shellWord(realism["mode"].get<std::string>()) +
-               " --realism-factors " + shellWord(factors);
+               " --realism-factors " + shellWord(planFactorsText(realism));
     if (realism.value("ablation", false)) command += " --ablation";
   }
   command += fmt::format(" --max-time {}", identity["max_time_s"].get<double>());

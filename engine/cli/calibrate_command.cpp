@@ -224,7 +224,7 @@ int runTapeCalibration(const TapeCalibrationCommand& command) {
     // The file's other settings are kept; a file that does not exist yet starts from --config.
     engine::writeFileAtomically(command.write_config, engine::toToml(written));
     std::printf(
-        "wrote [detector] floor_*_level, green_tape_*_level, yellow_tape_*_level and "
+        "wrote [detector] floor_colour, green_tape_colour, yellow_tape_colour and "
         "tape_hue_uncertainty_deg = %.2f to %s (configuration hash %s)\n",
         written.detector.tape_hue_uncertainty_deg, command.write_config.c_str(),
         engine::configHash(written).c_str());

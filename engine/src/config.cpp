@@ -10,6 +10,7 @@
 #include <toml++/toml.h>
 
 #include "speedy/engine/config_schema.hpp"
+#include "speedy/world/color_text.hpp"
 
 namespace speedy::engine {
 
@@ -48,6 +49,8 @@ const char* kindName(ConfigValueKind kind) {
     case ConfigValueKind::kReal: return "a number";
     case ConfigValueKind::kInteger: return "an integer";
     case ConfigValueKind::kBoolean: return "true or false";
+    case ConfigValueKind::kColour: return "a colour \"0xRRGGBB\"";
+    case ConfigValueKind::kColourOrMap: return "a colour \"0xRRGGBB\" or \"map\"";
   }
   return "?";
 }
@@ -188,6 +191,29 @@ class Reader {
         if (boolean == nullptr) wrongType(field, node, key);
         return boolean->get();
       }
+      case ConfigValueKind::kColour:
+      case ConfigValueKind::kColourOrMap: {
+        const auto* text = node.as_string();
+        if (text == nullptr) wrongType(field, node, key);
+        const std::string& value = text->get();
+        if (field.kind == ConfigValueKind::kColourOrMap && value == kMapColourText) {
+          return ConfigColour{};
+        }
+        const std::optional<world::RgbColor> color = world::map_text::parseColor(value);
+        if (!color) {
+          fail(line, key, fmt::format("expected {}, got \"{}\"", kindName(field.kind), value));
+        }
+        for (const auto& [channel, level] :
+             {std::pair{"red", int{color->r}}, std::pair{"green", int{color->g}},
+              std::pair{"blue", int{color->b}}}) {
+          if (level < field.range.min_value || level > field.range.max_value) {
+            fail(line, key,
+                 fmt::format("{}'s {} level {} is outside the range {}..{}", value, channel, level,
+                             boundText(field.range.min_value), boundText(field.range.max_value)));
+          }
+        }
+        return ConfigColour{color};
+      }
     }
     wrongType(field, node, key);
   }
@@ -239,9 +265,13 @@ std::string commentLines(const std::string& text) {
 std::string fieldComment(const ConfigField& field) {
   std::string text = field.doc;
   if (!field.unit.empty()) text += (text.empty() ? "" : " ") + ("Unit: " + field.unit + ".");
-  if (field.kind != ConfigValueKind::kBoolean) {
+  if (field.kind == ConfigValueKind::kReal || field.kind == ConfigValueKind::kInteger) {
     text += fmt::format("{}Range: {}..{}.", text.empty() ? "" : " ",
                         boundText(field.range.min_value), boundText(field.range.max_value));
+  } else if (field.kind != ConfigValueKind::kBoolean) {
+    text += fmt::format("{}Form: \"0xRRGGBB\", each channel {}..{}{}.", text.empty() ? "" : " ",
+                        boundText(field.range.min_value), boundText(field.range.max_value),
+                        field.kind == ConfigValueKind::kColourOrMap ? ", or \"map\"" : "");
   }
   return commentLines(text);
 }
@@ -259,6 +289,10 @@ constexpr const char* kFileHeader =
 std::string configValueText(const ConfigValue& value) {
   if (const auto* real = std::get_if<double>(&value)) return realText(*real);
   if (const auto* integer = std::get_if<std::int64_t>(&value)) return std::to_string(*integer);
+  if (const auto* colour = std::get_if<ConfigColour>(&value)) {
+    return fmt::format("\"{}\"", colour->color ? world::map_text::formatColor(*colour->color)
+                                               : std::string(kMapColourText));
+  }
   return std::get<bool>(value) ? "true" : "false";
 }
 
@@ -359,16 +393,8 @@ robot::CameraModel cameraModel(const Config& config) { return robot::CameraModel
 controller::vision::DetectorParams detectorParams(const Config& config, const world::LabMap& map) {
   controller::vision::DetectorParams detector =
       controller::vision::useMapLandmarks(config.detector, map);
-  const DetectorTapeColours& tapes = config.detector_tapes;
-  const auto replace = [](std::uint8_t& channel, const std::optional<int>& level) {
-    if (level) channel = static_cast<std::uint8_t>(*level);
-  };
-  replace(detector.green_tape_color.r, tapes.green_red_level);
-  replace(detector.green_tape_color.g, tapes.green_green_level);
-  replace(detector.green_tape_color.b, tapes.green_blue_level);
-  replace(detector.yellow_tape_color.r, tapes.yellow_red_level);
-  replace(detector.yellow_tape_color.g, tapes.yellow_green_level);
-  replace(detector.yellow_tape_color.b, tapes.yellow_blue_level);
+  detector.green_tape_color = config.detector_tapes.green.value_or(detector.green_tape_color);
+  detector.yellow_tape_color = config.detector_tapes.yellow.value_or(detector.yellow_tape_color);
   detector.camera = cameraModel(config);
   return detector;
 }

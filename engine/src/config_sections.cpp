@@ -50,12 +50,9 @@ const ConfigKey<Robot> kRobotKeys[] = {
 
 using Detector = controller::vision::DetectorParams;
 const ConfigKey<Detector> kDetectorKeys[] = {
-    {"floor_red_level", &Detector::floor_red_level, {1, 255}, "8-bit level",
-     "The floor's red in the light the tape colours (the map's, or *_tape_*_level) are given for."},
-    {"floor_green_level", &Detector::floor_green_level, {1, 255}, "8-bit level",
-     "The floor's green, likewise."},
-    {"floor_blue_level", &Detector::floor_blue_level, {1, 255}, "8-bit level",
-     "The floor's blue, likewise."},
+    {"floor_colour", &Detector::floor_color, {1, 255}, "8-bit levels",
+     "The floor's colour in the light the tape colours (the map's, or *_tape_colour) are given "
+     "for."},
     {"min_saturation_share", &Detector::min_saturation_share, {0, 1}, "",
      "A tape pixel keeps at least this share of its tape's expected saturation (glare, blur)."},
     {"green_min_level_fraction", &Detector::green_min_level_fraction, {0, 1}, "",
@@ -121,19 +118,11 @@ const ConfigKey<Detector> kDetectorKeys[] = {
 // the map gives them).
 using Tapes = DetectorTapeColours;
 const ConfigKey<Tapes> kDetectorTapeKeys[] = {
-    {"green_tape_red_level", &Tapes::green_red_level, {-1, 255}, "8-bit level",
-     "The green tape's red in the light of floor_*_level (`speedy calibrate tape`); -1: the "
-     "map's Color=."},
-    {"green_tape_green_level", &Tapes::green_green_level, {-1, 255}, "8-bit level",
-     "The green tape's green, likewise."},
-    {"green_tape_blue_level", &Tapes::green_blue_level, {-1, 255}, "8-bit level",
-     "The green tape's blue, likewise."},
-    {"yellow_tape_red_level", &Tapes::yellow_red_level, {-1, 255}, "8-bit level",
-     "The yellow tape's red, likewise."},
-    {"yellow_tape_green_level", &Tapes::yellow_green_level, {-1, 255}, "8-bit level",
-     "The yellow tape's green, likewise."},
-    {"yellow_tape_blue_level", &Tapes::yellow_blue_level, {-1, 255}, "8-bit level",
-     "The yellow tape's blue, likewise."},
+    {"green_tape_colour", &Tapes::green, {0, 255}, "8-bit levels",
+     "The green tape's colour in the light of floor_colour (`speedy calibrate tape`); \"map\": the "
+     "map's SpeedyGreenTape Color=."},
+    {"yellow_tape_colour", &Tapes::yellow, {0, 255}, "8-bit levels",
+     "The yellow tape's colour likewise; \"map\": the map's SpeedyYellowTape Color=."},
 };
 
 // The seed detector's RGB boxes: inclusive, in 8-bit levels of the raw image.

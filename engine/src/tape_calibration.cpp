@@ -478,16 +478,10 @@ TapeCalibration calibrateTape(const std::vector<std::filesystem::path>& images,
 }
 
 void applyTapeCalibration(const TapeCalibration& calibration, Config& config) {
-  config.detector.floor_red_level = calibration.floor.r;
-  config.detector.floor_green_level = calibration.floor.g;
-  config.detector.floor_blue_level = calibration.floor.b;
+  config.detector.floor_color = calibration.floor;
   DetectorTapeColours& tapes = config.detector_tapes;
-  tapes.green_red_level = calibration.green.colour.r;
-  tapes.green_green_level = calibration.green.colour.g;
-  tapes.green_blue_level = calibration.green.colour.b;
-  tapes.yellow_red_level = calibration.yellow.colour.r;
-  tapes.yellow_green_level = calibration.yellow.colour.g;
-  tapes.yellow_blue_level = calibration.yellow.colour.b;
+  tapes.green = calibration.green.colour;
+  tapes.yellow = calibration.yellow.colour;
   config.detector.tape_hue_uncertainty_deg = calibratedHueUncertaintyDeg(calibration.green);
 }
 

@@ -67,7 +67,7 @@ TEST(ColourGates, FollowTheTapeColour) {
   // The expected hue is the tape's own once the floor is balanced to grey: on a grey floor, the
   // map colour's hue.
   DetectorParams grey_floor = tealParams();
-  grey_floor.floor_red_level = grey_floor.floor_green_level = grey_floor.floor_blue_level = 120;
+  grey_floor.floor_color = {120, 120, 120};
   EXPECT_NEAR(colourGates(grey_floor).green_expected_hue, (0x51 - 0x00) / (0xa6 - 0.0), 1e-12);
 }
 
@@ -168,7 +168,7 @@ TEST(ColourGates, RefuseColoursThatAreNotTheirTapes) {
   blue_yellow.yellow_tape_color = {200, 200, 220};
   EXPECT_THROW(colourGates(blue_yellow), std::invalid_argument);
   DetectorParams black_floor;
-  black_floor.floor_blue_level = 0;
+  black_floor.floor_color.b = 0;
   EXPECT_THROW(colourGates(black_floor), std::invalid_argument);
 }
 

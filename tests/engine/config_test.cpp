@@ -32,8 +32,11 @@ bool isLowerOfAnOrder(const ConfigSection& section, const std::string& key) {
   return false;
 }
 
+// Of a number or a switch (orders hold only numbers).
 double numberOf(const ConfigValue& value) {
-  return std::visit([](auto number) { return static_cast<double>(number); }, value);
+  if (const auto* integer = std::get_if<std::int64_t>(&value)) return static_cast<double>(*integer);
+  if (const auto* boolean = std::get_if<bool>(&value)) return *boolean ? 1.0 : 0.0;
+  return std::get<double>(value);
 }
 
 // The field's range, narrowed for a key of an order by its partner's default: a min may rise no
@@ -81,6 +84,21 @@ ConfigValue otherValue(const ConfigSection& section, const ConfigField& field,
       }
       return std::isinf(range.max_value) ? value + 1.0 : (value + range.max_value) / 2.0;
     }
+    case ConfigValueKind::kColour:
+    case ConfigValueKind::kColourOrMap: {
+      // Each channel one level away from the default's (towards the range's middle); "map"
+      // becomes the range's lowest grey.
+      const auto& color = std::get<ConfigColour>(default_value).color;
+      const auto min = static_cast<int>(range.min_value);
+      if (!color) {
+        const auto level = static_cast<std::uint8_t>(min);
+        return ConfigColour{world::RgbColor{level, level, level}};
+      }
+      const auto away = [&](std::uint8_t level) {
+        return static_cast<std::uint8_t>(level == range.max_value ? level - 1 : level + 1);
+      };
+      return ConfigColour{world::RgbColor{away(color->r), away(color->g), away(color->b)}};
+    }
   }
   return default_value;
 }
@@ -118,7 +136,15 @@ TEST(Config, EveryDefaultLiesInItsRangeAndEveryKeyHasAUniqueName) {
       double number = 0.0;
       if (const auto* real = std::get_if<double>(&value)) number = *real;
       if (const auto* integer = std::get_if<std::int64_t>(&value)) number = *integer;
-      if (field.kind != ConfigValueKind::kBoolean) {
+      if (const auto* colour = std::get_if<ConfigColour>(&value)) {
+        EXPECT_EQ(colour->color.has_value(), field.kind == ConfigValueKind::kColour) << name;
+        if (colour->color) {
+          for (const int level : {colour->color->r, colour->color->g, colour->color->b}) {
+            EXPECT_GE(level, field.range.min_value) << name;
+            EXPECT_LE(level, field.range.max_value) << name;
+          }
+        }
+      } else if (field.kind != ConfigValueKind::kBoolean) {
         EXPECT_GE(number, field.range.min_value) << name;
         EXPECT_LE(number, field.range.max_value) << name;
       }
@@ -163,6 +189,14 @@ ConfigValue distinctValue(const ConfigField& field, int index) {
         return std::max(range.min_value, 0.0) + 1.0 + index;
       }
       return range.min_value + (range.max_value - range.min_value) * (index + 1) / 1000.0;
+    case ConfigValueKind::kColour:
+    case ConfigValueKind::kColourOrMap: {
+      const auto span = static_cast<int>(range.max_value - range.min_value) + 1;
+      const auto level = [&](int digit) {
+        return static_cast<std::uint8_t>(range.min_value + digit % span);
+      };
+      return ConfigColour{world::RgbColor{level(index), level(index / span), level(7)}};
+    }
   }
   return false;
 }
@@ -247,9 +281,8 @@ TEST(Config, TheCameraReachesTheDetectorAndTheController) {
   EXPECT_EQ(cameraModel(Config{}).mount().tilt_down_deg, robot::CameraParams{}.mount.tilt_down_deg);
 }
 
-// [detector]'s tape colour channels replace the map's Color= channel by channel; unset, the map's
-// colour stands.
-TEST(Config, TheDetectorsTapeColoursReplaceTheMapsChannelByChannel) {
+// [detector]'s tape colours replace the map's Color=; "map", the map's colour stands.
+TEST(Config, TheDetectorsTapeColoursReplaceTheMaps) {
   world::LabMap map;
   map.green = world::GreenTape{};
   map.green->color = {0x1e, 0xa0, 0x3c};
@@ -259,17 +292,24 @@ TEST(Config, TheDetectorsTapeColoursReplaceTheMapsChannelByChannel) {
   EXPECT_EQ(as_mapped.green_tape_color.g, 0xa0);
   EXPECT_EQ(as_mapped.yellow_tape_color.b, 0x1e);
   const Config config = parseConfig(
-      "[detector]\ngreen_tape_red_level = 0\ngreen_tape_green_level = 166\n"
-      "green_tape_blue_level = 81\nyellow_tape_blue_level = 40\n",
+      "[detector]\ngreen_tape_colour = \"0x00a651\"\nyellow_tape_colour = \"map\"\n"
+      "floor_colour = \"0X808070\"\n",
       "tapes.toml");
   const controller::vision::DetectorParams told = detectorParams(config, map);
   EXPECT_EQ(told.green_tape_color.r, 0);
-  EXPECT_EQ(told.green_tape_color.g, 166);
-  EXPECT_EQ(told.green_tape_color.b, 81);
+  EXPECT_EQ(told.green_tape_color.g, 0xa6);
+  EXPECT_EQ(told.green_tape_color.b, 0x51);
   EXPECT_EQ(told.yellow_tape_color.r, 0xe6);
   EXPECT_EQ(told.yellow_tape_color.g, 0xc8);
-  EXPECT_EQ(told.yellow_tape_color.b, 40);
-  EXPECT_FALSE(Config{}.detector_tapes.green_red_level.has_value());
+  EXPECT_EQ(told.yellow_tape_color.b, 0x1e);
+  EXPECT_EQ(told.floor_color.r, 0x80);
+  EXPECT_EQ(told.floor_color.b, 0x70);
+  EXPECT_FALSE(Config{}.detector_tapes.green.has_value());
+  // Printed as written: the map's form, and "map" for an unset colour.
+  const std::string printed = toToml(config);
+  EXPECT_NE(printed.find("green_tape_colour = \"0x00a651\"\n"), std::string::npos);
+  EXPECT_NE(printed.find("yellow_tape_colour = \"map\"\n"), std::string::npos);
+  EXPECT_NE(printed.find("floor_colour = \"0x808070\"\n"), std::string::npos);
 }
 
 TEST(Config, TheLightingRangesReachRandomLighting) {
@@ -345,6 +385,14 @@ TEST(Config, ABadFileIsAnErrorNamingFileLineAndKey) {
        "must not exceed"},
       // Each camera key in range, but together no camera: the model's check, at the table.
       {"[camera.distortion]\nk1 = -2.0\n", 1, "camera.distortion", "folds the image over"},
+      {"[detector]\ngreen_tape_colour = 0x00a651\n", 2, "detector.green_tape_colour",
+       "expected a colour \"0xRRGGBB\" or \"map\", got an integer"},
+      {"[detector]\ngreen_tape_colour = \"#00a651\"\n", 2, "detector.green_tape_colour",
+       "got \"#00a651\""},
+      {"[detector]\nfloor_colour = \"map\"\n", 2, "detector.floor_colour",
+       "expected a colour \"0xRRGGBB\", got \"map\""},
+      {"[detector]\nfloor_colour = \"0x7e007e\"\n", 2, "detector.floor_colour",
+       "0x7e007e's green level 0 is outside the range 1..255"},
       {"[robot]\nradius_mm = = 3\n", 2, "", ""},  // TOML syntax: toml++'s message, no key
   };
   for (const BadFile& bad : cases) {

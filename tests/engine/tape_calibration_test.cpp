@@ -133,7 +133,8 @@ TEST_F(TapeCalibrationTest, CalibratedColoursLetTheDetectorFindAnotherGreen) {
 
   Config calibrated;
   applyTapeCalibration(found, calibrated);
-  EXPECT_EQ(calibrated.detector_tapes.green_red_level, found.green.colour.r);
+  ASSERT_TRUE(calibrated.detector_tapes.green);
+  EXPECT_EQ(calibrated.detector_tapes.green->r, found.green.colour.r);
   LandmarkDetector tuned(detectorParams(calibrated, world::LabMap{}));
   LandmarkDetector untuned(detectorParams(Config{}, world::LabMap{}));
   int tuned_seen = 0, untuned_seen = 0;
@@ -251,9 +252,9 @@ TEST_F(TapeCalibrationTest, TheCommandWritesTheColoursKeepingTheFilesOtherSettin
   const Config written = loadConfig(written_path.string());
   EXPECT_EQ(written.camera.mount.tilt_down_deg, 35.0);
   EXPECT_EQ(written.sim.battery_v, 12.25);
-  ASSERT_TRUE(written.detector_tapes.green_green_level);
-  EXPECT_GT(*written.detector_tapes.green_green_level, *written.detector_tapes.green_red_level);
-  EXPECT_NE(written.detector.floor_red_level, Config{}.detector.floor_red_level);
+  ASSERT_TRUE(written.detector_tapes.green);
+  EXPECT_GT(written.detector_tapes.green->g, written.detector_tapes.green->r);
+  EXPECT_NE(written.detector.floor_color.r, Config{}.detector.floor_color.r);
 
   std::filesystem::create_directories(folder_ / "empty");
   const auto [empty_status, empty_output] = run("--images " + (folder_ / "empty").string());

@@ -193,6 +193,10 @@ std::string colourText(const world::RgbColor& color) {
   return text;
 }
 
+cv::Vec3d floorBgr(const DetectorParams& params) {
+  return {double{params.floor_color.b}, double{params.floor_color.g}, double{params.floor_color.r}};
+}
+
 // (b, g, r) of `color` as the white balance leaves it: the floor's channels brought to their mean.
 cv::Vec3d balancedBgr(const world::RgbColor& color, const cv::Vec3d& floor_bgr) {
   const double floor_level = (floor_bgr[0] + floor_bgr[1] + floor_bgr[2]) / 3.0;
@@ -204,9 +208,7 @@ cv::Vec3d balancedBgr(const world::RgbColor& color, const cv::Vec3d& floor_bgr) 
 // pixel tests and the blob hue test of `gates`.
 bool passesGreenTests(const ColourGates& gates, const DetectorParams& params,
                       const world::RgbColor& color) {
-  const cv::Vec3d bgr = balancedBgr(color, {static_cast<double>(params.floor_blue_level),
-                                            static_cast<double>(params.floor_green_level),
-                                            static_cast<double>(params.floor_red_level)});
+  const cv::Vec3d bgr = balancedBgr(color, floorBgr(params));
   if (bgr[1] <= bgr[2] || std::max(bgr[0], bgr[2]) > gates.green_max_other_to_green * bgr[1]) {
     return false;
   }
@@ -217,13 +219,12 @@ bool passesGreenTests(const ColourGates& gates, const DetectorParams& params,
 }  // namespace
 
 ColourGates colourGates(const DetectorParams& params) {
-  const cv::Vec3d floor_bgr(params.floor_blue_level, params.floor_green_level,
-                            params.floor_red_level);
+  const cv::Vec3d floor_bgr = floorBgr(params);
   if (floor_bgr[0] <= 0.0 || floor_bgr[1] <= 0.0 || floor_bgr[2] <= 0.0) {
+    const world::RgbColor& floor = params.floor_color;
     throw std::invalid_argument("the floor colour needs every channel above 0, got red " +
-                                std::to_string(params.floor_red_level) + ", green " +
-                                std::to_string(params.floor_green_level) + ", blue " +
-                                std::to_string(params.floor_blue_level));
+                                std::to_string(floor.r) + ", green " + std::to_string(floor.g) +
+                                ", blue " + std::to_string(floor.b));
   }
   ColourGates gates;
   gates.green_expected_bgr = balancedBgr(params.green_tape_color, floor_bgr);

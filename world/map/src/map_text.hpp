@@ -5,6 +5,7 @@
 #include <string>
 #include <string_view>
 
+#include "speedy/world/color_text.hpp"
 #include "speedy/world/lab_map.hpp"
 
 namespace speedy::world::map_text {
@@ -36,9 +37,5 @@ const SpeedyType& speedyType(SpeedyKind kind);
 
 // Shortest text that reads back to exactly `value` ("700", "0.5", "-12.25").
 std::string formatNumber(double value);
-
-// "0xRRGGBB".
-std::string formatColor(RgbColor color);
-std::optional<RgbColor> parseColor(std::string_view text);
 
 }  // namespace speedy::world::map_text

@@ -66,16 +66,12 @@ struct LinkSection {
 };
 
 // The tapes' colours as the webcam sees them in the light in which the floor has [detector]'s
-// floor_*_level (`speedy calibrate tape` measures all three in the same frames). A channel that is
-// set replaces that channel of the map's Color= (SpeedyGreenTape / SpeedyYellowTape); unset (-1 in
-// the file), the map's is kept.
+// floor_colour (`speedy calibrate tape` measures all three in the same frames). A colour that is
+// set replaces the map's Color= (SpeedyGreenTape / SpeedyYellowTape); unset ("map" in the file),
+// the map's is kept.
 struct DetectorTapeColours {
-  std::optional<int> green_red_level;
-  std::optional<int> green_green_level;
-  std::optional<int> green_blue_level;
-  std::optional<int> yellow_red_level;
-  std::optional<int> yellow_green_level;
-  std::optional<int> yellow_blue_level;
+  std::optional<world::RgbColor> green;
+  std::optional<world::RgbColor> yellow;
 };
 
 struct Config {

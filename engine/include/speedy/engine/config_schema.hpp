@@ -29,10 +29,26 @@ namespace speedy::engine {
 
 inline constexpr double kConfigInfinity = std::numeric_limits<double>::infinity();
 
-enum class ConfigValueKind { kReal, kInteger, kBoolean };
-using ConfigValue = std::variant<double, std::int64_t, bool>;
+// kColour: a colour as a map's Color= writes it, the TOML string "0xRRGGBB"; kColourOrMap: that or
+// "map" (unset: the map's own colour is kept).
+enum class ConfigValueKind { kReal, kInteger, kBoolean, kColour, kColourOrMap };
 
-// Inclusive bounds. Integers are compared as doubles; booleans have none.
+inline constexpr std::string_view kMapColourText = "map";
+
+struct ConfigColour {
+  std::optional<world::RgbColor> color;  // empty: "map"
+
+  friend bool operator==(const ConfigColour& a, const ConfigColour& b) {
+    if (a.color.has_value() != b.color.has_value()) return false;
+    return !a.color ||
+           (a.color->r == b.color->r && a.color->g == b.color->g && a.color->b == b.color->b);
+  }
+};
+
+using ConfigValue = std::variant<double, std::int64_t, bool, ConfigColour>;
+
+// Inclusive bounds. Integers are compared as doubles; a colour's bounds hold for each of its
+// channels; booleans have none.
 struct ConfigRange {
   double min_value = -kConfigInfinity;
   double max_value = kConfigInfinity;
@@ -69,7 +85,8 @@ struct ConfigSection {
 const std::vector<ConfigSection>& configSections();
 
 // A value as the file writes it: reals in the shortest form that reads back exactly, always with a
-// point or an exponent (220.0, 0.0033333333333333335, inf), integers, true / false.
+// point or an exponent (220.0, 0.0033333333333333335, inf), integers, true / false, colours
+// "0x7e7a72" or "map".
 std::string configValueText(const ConfigValue& value);
 
 // --- Declaring a section ---
@@ -82,7 +99,9 @@ using OptionalIntMember = std::optional<int> Params::*;
 template <class Params>
 struct ConfigKey {
   std::string_view key;
-  std::variant<double Params::*, int Params::*, bool Params::*, OptionalIntMember<Params>> member;
+  std::variant<double Params::*, int Params::*, bool Params::*, OptionalIntMember<Params>,
+               world::RgbColor Params::*, std::optional<world::RgbColor> Params::*>
+      member;
   ConfigRange range;
   std::string_view unit;
   std::string_view doc;
@@ -127,6 +146,22 @@ ConfigSection makeSection(std::string name, std::string doc, const ConfigKey<Par
             };
             field.set = [part, member](Config& config, const ConfigValue& value) {
               part(config).*member = std::get<bool>(value);
+            };
+          } else if constexpr (std::is_same_v<Member, world::RgbColor Params::*>) {
+            field.kind = ConfigValueKind::kColour;
+            field.get = [part, member](const Config& config) -> ConfigValue {
+              return ConfigColour{part(config).*member};
+            };
+            field.set = [part, member](Config& config, const ConfigValue& value) {
+              part(config).*member = *std::get<ConfigColour>(value).color;
+            };
+          } else if constexpr (std::is_same_v<Member, std::optional<world::RgbColor> Params::*>) {
+            field.kind = ConfigValueKind::kColourOrMap;
+            field.get = [part, member](const Config& config) -> ConfigValue {
+              return ConfigColour{part(config).*member};
+            };
+            field.set = [part, member](Config& config, const ConfigValue& value) {
+              part(config).*member = std::get<ConfigColour>(value).color;
             };
           } else {
             field.kind = ConfigValueKind::kInteger;

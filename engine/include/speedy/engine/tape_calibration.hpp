@@ -18,7 +18,7 @@
 // left out (a green box taken for the tape); the floor the median of the frames' floors.
 //
 // The detector then expects each tape at its measured colour relative to the measured floor
-// (controller::vision::colourGates): what calibration writes are [detector]'s floor_*_level and
+// (controller::vision::colourGates): what calibration writes are [detector]'s floor_colour and
 // tape colour keys (DetectorTapeColours), which replace the map's Color=.
 
 #include <cstddef>
@@ -94,7 +94,7 @@ TapeFrame measureTapeFrame(const cv::Mat& image_bgr);
 TapeCalibration calibrateTape(const std::vector<std::filesystem::path>& images,
                               const TapeCalibrationOptions& options);
 
-// The found colours into `config`: [detector] floor_*_level, the tape colours' channels, and
+// The found colours into `config`: [detector] floor_colour, the two tape colours, and
 // tape_hue_uncertainty_deg (calibratedHueUncertaintyDeg): the tape measured, its hue is no longer
 // uncertain by a batch's or the webcam's difference, only by the calibration's own error.
 void applyTapeCalibration(const TapeCalibration& calibration, Config& config);

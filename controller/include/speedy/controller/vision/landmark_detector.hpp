@@ -69,9 +69,7 @@ struct DetectorParams {
   // The floor's colour in the same light (the map has none; the default is the simulated lab's
   // grey-beige linoleum, render::scene_style::kFloorColor). The white balance makes the floor grey,
   // so a tape is expected at its colour relative to the floor's.
-  int floor_red_level = 126;
-  int floor_green_level = 122;
-  int floor_blue_level = 114;
+  world::RgbColor floor_color{126, 122, 114};
 
   // --- Colour tolerances, on white-balanced channels (all ratios: brightness-invariant) ---
   // A tape pixel keeps at least this share of its expected saturation (green: 1 - max(r, b) / g,

@@ -1,3 +1,4 @@
+#include <cmath>
 #include <cstdlib>
 
 #include "speedy/controller/docking_actions.hpp"
@@ -27,6 +28,12 @@ bool KeepYellowLandmark::dockEvidence() const {
   return last_centred_cycle_ &&
          board_.cycle - *last_centred_cycle_ <=
              static_cast<std::uint64_t>(board_.settings.dock_evidence_cycles);
+}
+
+bool KeepYellowLandmark::bridgingGap(const CycleContext& context) const {
+  const robot::Pose2D& here = context.status.odometry;
+  return std::hypot(here.x_mm - lost_at_.x_mm, here.y_mm - lost_at_.y_mm) <
+         board_.settings.strip_gap_bridge_mm;
 }
 
 std::optional<DesiredMotion> KeepYellowLandmark::fire(const DesiredMotion&,
@@ -70,11 +77,18 @@ std::optional<DesiredMotion> KeepYellowLandmark::fire(const DesiredMotion&,
       } else {
         flag_ = Flag::kLostTemp;
         board_.note(DockingEvent::kYellowLost);
-        desired.setVel(lostSpeed(--lost_counter_, kYellowLost, kKeepVelocity));
+        lost_at_ = context.status.odometry;
+        desired.setVel(bridgingGap(context)
+                           ? kKeepVelocity
+                           : lostSpeed(--lost_counter_, kYellowLost, kKeepVelocity));
       }
       break;
     case Flag::kLostTemp:
       if (!seen) {
+        if (bridgingGap(context)) {
+          desired.setVel(kKeepVelocity);
+          break;
+        }
         if (--lost_counter_ == 0) {
           lost_counter_ = kYellowLost;
           flag_ = Flag::kGo;

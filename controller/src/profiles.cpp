@@ -34,6 +34,9 @@ ProfileSettings settingsFor(Profile profile) {
   settings.reset_on_activation = true;
   settings.shared_vision_buffer = false;
   settings.literal_arithmetic = false;
+  // Square to the strip within about 2 deg while following, 300 mm driven blind drift about 10 mm
+  // sideways: the strip beyond the gap corrects that, and the dock's guides take it at the end.
+  settings.strip_gap_bridge_mm = 300.0;
   settings.search_timeout_s = kImprovedSearchTimeoutS;
   settings.approach_timeout_s = 60.0;
   settings.follow_timeout_s = 60.0;

@@ -188,6 +188,9 @@ const ConfigKey<Settings> kControllerKeys[] = {
      "Reaching the green this long: back to the search (inf: unbounded)."},
     {"follow_timeout_s", &Settings::follow_timeout_s, {0.1, kInf}, "s",
      "Following the strip this long: a failed attempt (inf: unbounded)."},
+    {"strip_gap_bridge_mm", &Settings::strip_gap_bridge_mm, {0, 5000}, "mm",
+     "The strip out of view while following: keep speed and heading this far (odometry) before "
+     "slowing to a stop, to cross a gap in the tape (0: slow at once, as the listing)."},
     {"max_retries", &Settings::max_retries, {-1, 1e6}, "",
      "Failed attempts before giving up (-1: unbounded)."},
     {"approach_failure_is_retry", &Settings::approach_failure_is_retry, {}, "",

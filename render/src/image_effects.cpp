@@ -458,6 +458,36 @@ bool hasAvx2() {
   return has;
 }
 
+// The warp of rows of `source` (`pixel_bytes` 3: BGR with a row to spare, 4: BGRA) into `sum`;
+// the caller sets the positions (and TurnWarp the row's fit).
+RowWarp rowWarpOf(const std::uint8_t* source, int source_step, int source_pixel_bytes, int width,
+                  int height, std::int32_t* sum) {
+  RowWarp warp{};
+  warp.width = width;
+  warp.height = height;
+  warp.source = source;
+  warp.source_step = source_step;
+  warp.source_pixel_bytes = source_pixel_bytes;
+  warp.sum = sum;
+  return warp;
+}
+
+// A row's sums as BGR bytes: the mean of `samples` (mean_table) or, of one, the sum itself;
+// packRowAvx2 with `avx2` (the same bytes).
+void packRow(const std::int32_t* sum, std::uint8_t* out, int width, int samples,
+             const std::uint8_t* mean_table, float mean_scale, bool avx2) {
+  if (avx2) {
+    packRowAvx2(sum, out, width, mean_scale);
+    return;
+  }
+  for (int col = 0; col < width; ++col) {
+    for (int channel = 0; channel < 3; ++channel) {
+      const std::int32_t value = sum[4 * col + channel];
+      out[3 * col + channel] = samples == 1 ? static_cast<std::uint8_t>(value) : mean_table[value];
+    }
+  }
+}
+
 }  // namespace
 
 void TurnWarp::sampleMaps(const std::vector<double>& turn_rad, int sample, cv::Mat& map_x,
@@ -505,15 +535,10 @@ void TurnWarp::apply(cv::Mat& image_bgr, const std::vector<double>& turn_rad, in
   fixed_x_.resize(static_cast<std::size_t>(width));
   fixed_y_.resize(static_cast<std::size_t>(width));
   row_sum_.resize(static_cast<std::size_t>(width) * 4);
-  RowWarp warp{};
+  RowWarp warp =
+      rowWarpOf(padded_.data, static_cast<int>(padded_.step), 3, width, height, row_sum_.data());
   warp.fixed_x = fixed_x_.data();
   warp.fixed_y = fixed_y_.data();
-  warp.width = width;
-  warp.height = height;
-  warp.source = padded_.data;
-  warp.source_step = static_cast<int>(padded_.step);
-  warp.source_pixel_bytes = 3;
-  warp.sum = row_sum_.data();
   const bool avx2 = wide_vectors_ && hasAvx2();
   for (int row = 0; row < height; ++row) {
     warp.first_x = first_x_.ptr<float>(row);
@@ -532,24 +557,8 @@ void TurnWarp::apply(cv::Mat& image_bgr, const std::vector<double>& turn_rad, in
         warpColumns(warp, 0);
       }
     }
-    std::uint8_t* const out = image_bgr.ptr<std::uint8_t>(row);
-    const std::int32_t* const sum = row_sum_.data();
-    if (avx2) {
-      packRowAvx2(sum, out, width, mean_scale);
-    } else if (samples == 1) {
-      for (int col = 0; col < width; ++col) {
-        for (int channel = 0; channel < 3; ++channel) {
-          out[3 * col + channel] = static_cast<std::uint8_t>(sum[4 * col + channel]);
-        }
-      }
-    } else {
-      const std::uint8_t* const mean = mean_table_.data();
-      for (int col = 0; col < width; ++col) {
-        for (int channel = 0; channel < 3; ++channel) {
-          out[3 * col + channel] = mean[sum[4 * col + channel]];
-        }
-      }
-    }
+    packRow(row_sum_.data(), image_bgr.ptr<std::uint8_t>(row), width, samples, mean_table_.data(),
+            mean_scale, avx2);
   }
 }
 
@@ -582,13 +591,8 @@ void FixedRemap::apply(const cv::Mat& source_bgra, cv::Mat& image_bgr) {
     throw std::invalid_argument("FixedRemap: the source is not 8-bit BGRA of the maps' size");
   }
   image_bgr.create(height_px_, width_px_, CV_8UC3);
-  RowWarp remap{};
-  remap.width = width_px_;
-  remap.height = height_px_;
-  remap.source = source_bgra.data;
-  remap.source_step = static_cast<int>(source_bgra.step);
-  remap.source_pixel_bytes = 4;
-  remap.sum = row_sum_.data();
+  RowWarp remap = rowWarpOf(source_bgra.data, static_cast<int>(source_bgra.step), 4, width_px_,
+                            height_px_, row_sum_.data());
   const bool avx2 = wide_vectors_ && hasAvx2();
   for (int row = 0; row < height_px_; ++row) {
     remap.fixed_x = fixed_x_.data() + static_cast<std::size_t>(row) * width_px_;
@@ -599,17 +603,7 @@ void FixedRemap::apply(const cv::Mat& source_bgra, cv::Mat& image_bgr) {
     } else {
       warpColumns(remap, 0);
     }
-    std::uint8_t* const out = image_bgr.ptr<std::uint8_t>(row);
-    const std::int32_t* const sum = row_sum_.data();
-    if (avx2) {
-      packRowAvx2(sum, out, width_px_, 1.0f);
-      continue;
-    }
-    for (int col = 0; col < width_px_; ++col) {
-      for (int channel = 0; channel < 3; ++channel) {
-        out[3 * col + channel] = static_cast<std::uint8_t>(sum[4 * col + channel]);
-      }
-    }
+    packRow(row_sum_.data(), image_bgr.ptr<std::uint8_t>(row), width_px_, 1, nullptr, 1.0f, avx2);
   }
 }
 

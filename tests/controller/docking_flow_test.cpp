@@ -19,7 +19,15 @@ using testing::hasEvent;
 
 class DockingFlowTest : public ::testing::TestWithParam<Profile> {
  protected:
-  DockingFlowTest() : h(GetParam()) {}
+  // The flow as the listing's counters run it: a lost strip starts its 20 lost cycles at once
+  // (the improved profile's gap bridge before them is improved_bounds_test's).
+  DockingFlowTest() : h(GetParam(), withoutGapBridge(GetParam())) {}
+
+  static ProfileSettings withoutGapBridge(Profile profile) {
+    ProfileSettings settings = settingsFor(profile);
+    settings.strip_gap_bridge_mm = 0.0;
+    return settings;
+  }
 
   bool seed() const { return GetParam() == Profile::kSeed; }
 

@@ -7,6 +7,7 @@
 
 #include "controller_test_support.hpp"
 #include "speedy/controller/docking_constants.hpp"
+#include "speedy/robot/pioneer1.hpp"
 
 namespace speedy::controller {
 namespace {
@@ -150,6 +151,47 @@ TEST(ImprovedBoundsTest, StallLongAfterTheStripWasLastCentredIsNotTheDock) {
   EXPECT_TRUE(hasEvent(stalled, DockingEvent::kStallNotDocked));
 }
 
+// Cycles to drive strip_gap_bridge_mm at the follower's speed, and a few for the firmware's ramp.
+int bridgeCycles(const Harness& h) {
+  const double cycle_s = robot::pioneer1().status_cycle_s;
+  return static_cast<int>(
+             std::ceil(h.controller.settings().strip_gap_bridge_mm / kKeepVelocity / cycle_s)) +
+         5;
+}
+
+// The strip lost while following: the improved profile crosses a gap of strip_gap_bridge_mm at the
+// follower's speed and heading, then slows to a stop as the listing; the seed profile slows at once.
+TEST(ImprovedBoundsTest, AGapInTheStripIsCrossedAtTheFollowersSpeed) {
+  for (const Profile profile : {Profile::kSeed, Profile::kImproved}) {
+    SCOPED_TRACE(toString(profile));
+    Harness h(profile);
+    reachKeepYellow(h);
+    h.run(10);
+    const double heading_deg = h.robot.pose().heading_deg;
+    const robot::Pose2D lost_at = h.robot.pose();
+    h.vision.hide(Landmark::kYellow);
+    const double bridge_mm = h.controller.settings().strip_gap_bridge_mm;
+    EXPECT_EQ(bridge_mm > 0.0, profile == Profile::kImproved);
+    const double cycle_mm = kKeepVelocity * robot::pioneer1().status_cycle_s;
+    double blind_mm = 0.0;
+    for (int cycle = 0; cycle <= bridgeCycles(h); ++cycle) {
+      const CycleRecord& record = h.cycle();
+      ASSERT_EQ(record.state, DockingState::kYellowLost);
+      if (vel(record) != kKeepVelocity) {
+        // Past the bridge (at once for the seed profile): the listing's slowing down to a stop.
+        EXPECT_LT(vel(record).value(), kKeepVelocity);
+        break;
+      }
+      blind_mm = std::hypot(h.robot.pose().x_mm - lost_at.x_mm, h.robot.pose().y_mm - lost_at.y_mm);
+    }
+    EXPECT_NEAR(blind_mm, bridge_mm, 2 * cycle_mm);
+    EXPECT_NEAR(h.robot.pose().heading_deg, heading_deg, 0.5);
+    EXPECT_TRUE(h.runUntil(
+        [](const CycleRecord& r) { return hasEvent(r, DockingEvent::kYellowLostForGood); },
+        kYellowLost + 1));
+  }
+}
+
 // One docking attempt that fails: reach the rectangle, align, follow, lose the strip for good.
 void failOneAttempt(Harness& h) {
   h.vision.hide(Landmark::kYellow);
@@ -161,7 +203,7 @@ void failOneAttempt(Harness& h) {
   h.vision.hide(Landmark::kGreen);
   ASSERT_TRUE(
       h.runUntil([](const CycleRecord& r) { return hasEvent(r, DockingEvent::kYellowLostForGood); },
-                 kYellowLost + 1));
+                 kYellowLost + 1 + bridgeCycles(h)));
 }
 
 TEST(ImprovedBoundsTest, GivesUpAfterTheMaximumNumberOfFailedAttempts) {

@@ -59,7 +59,10 @@ TEST(ProfileQuirksTest, LostGreenSpeedDropsToZeroAtOnceInSeedGraduallyInImproved
 
 TEST(ProfileQuirksTest, LostYellowSpeedDropsToZeroAtOnceInSeedGraduallyInImproved) {
   Harness seed(Profile::kSeed);
-  Harness improved(Profile::kImproved);
+  // The slowing down from the first lost cycle on (the gap bridge is improved_bounds_test's).
+  ProfileSettings no_gap_bridge = settingsFor(Profile::kImproved);
+  no_gap_bridge.strip_gap_bridge_mm = 0.0;
+  Harness improved(Profile::kImproved, no_gap_bridge);
   reachKeepYellow(seed);
   reachKeepYellow(improved);
   seed.vision.hide(Landmark::kYellow);
@@ -172,8 +175,10 @@ TEST(ProfileQuirksTest, SecondAlignmentSkipsTheRotationOnlyInSeed) {
     // Lose the strip for good, pan, find the green again and come back to the alignment.
     h.vision.hide(Landmark::kYellow);
     h.vision.hide(Landmark::kGreen);
-    h.run(kYellowLost + 3);
-    ASSERT_EQ(h.last().state, DockingState::kPanRotation);
+    // The improved profile first crosses what might be a gap in the strip (80 mm/s for 300 mm).
+    ASSERT_TRUE(
+        h.runUntil([](const CycleRecord& r) { return r.state == DockingState::kPanRotation; },
+                   kYellowLost + 3 + 50));
     h.vision.see(Landmark::kGreen, 160, 230);
     ASSERT_TRUE(h.runUntil(
         [](const CycleRecord& r) {

@@ -287,9 +287,12 @@ class KeepYellowLandmark : public DockingAction {
   double steering(int yellow_x) const;
   // Improved: the strip was seen centred within the evidence window.
   bool dockEvidence() const;
+  // The strip out of view, the robot is still within strip_gap_bridge_mm of where it lost it.
+  bool bridgingGap(const CycleContext& context) const;
 
   Flag flag_ = Flag::kGo;
   int lost_counter_;
+  robot::Pose2D lost_at_;  // odometry
   std::optional<std::uint64_t> last_centred_cycle_;
 };
 

@@ -128,6 +128,10 @@ struct ProfileSettings {
   // 15. Navigate on the lab map (ControllerConfig::map): Monte Carlo localization, a planned path
   //     to a staging pose in front of the green rectangle, the search only while not localized.
   bool map_navigation = false;
+  // 16. Following: the strip out of view, the robot keeps the follower's speed and its heading
+  //     for this far (odometry) before the listing's slowing down (0: at once, as the listing), so
+  //     that a gap in the tape (a worn or torn-off piece) is crossed.
+  double strip_gap_bridge_mm = 0.0;
   // The absolute maximum rotational velocity (the report's setAbsoluteMaxRotVel(20)).
   double max_rot_vel_deg_s = 20.0;
 };

@@ -304,22 +304,32 @@ TEST_F(ClientTrialTest, UnderFaketimeTheClientsClockAndSleepsKeepSimulatedTime) 
   EXPECT_LT(wall_s, 12.0) << "the sleep took real time, not simulated time";
 }
 
+// `trials` trials of the lab from seed 5 (20 s each), each run by the client `command` at 10x on
+// the host clock, into a fresh folder `name`.
+BatchConfig shellClientBatch(const std::string& name, std::uint64_t trials, int jobs,
+                             const std::string& command) {
+  BatchConfig config;
+  config.map_path = kLabMap;
+  config.trials = trials;
+  config.seed = 5;
+  config.jobs = jobs;
+  config.out_dir = freshPath(name);
+  config.limits.max_time_s = 20.0;
+  ClientTrialConfig client;
+  client.command = command;
+  client.speed = 10.0;
+  client.clock = ClientClock::kHost;
+  config.client = client;
+  return config;
+}
+
 // A batch whose trials are run by client programs: every trial gets its own session and log, in
 // two workers, and a client that fails is a CLIENT_FAILED record, not a failed batch. The client's
 // command is part of the batch's identity.
 TEST(ClientBatch, EachTrialRunsItsClientAndKeepsItsLog) {
-  BatchConfig config;
-  config.map_path = kLabMap;
-  config.trials = 4;
-  config.seed = 5;
-  config.jobs = 2;
-  config.out_dir = freshPath("client_batch");
-  config.limits.max_time_s = 20.0;
-  ClientTrialConfig client;
-  client.command = "sh -c 'echo robot $SPEEDY_ROBOT_PORT vision $SPEEDY_VISION_PORT; exit 5'";
-  client.speed = 10.0;
-  client.clock = ClientClock::kHost;
-  config.client = client;
+  const BatchConfig config =
+      shellClientBatch("client_batch", 4, 2,
+                       "sh -c 'echo robot $SPEEDY_ROBOT_PORT vision $SPEEDY_VISION_PORT; exit 5'");
   const BatchReport report = runBatch(config);
   EXPECT_EQ(report.ran_now, 4u);
   EXPECT_EQ(report.summary["outcomes"]["CLIENT_FAILED"], 4) << report.summary.dump();
@@ -385,18 +395,8 @@ TEST(ClientBatch, TheDockAsALockstepClientDocksInTheInProcessShare) {
 // The report's command for a client batch's trial serves that trial again (same start, same seed)
 // and starts the same client on it.
 TEST(ClientBatch, TheReportsReplayCommandRunsTheSameTrialThroughTheClient) {
-  BatchConfig config;
-  config.map_path = kLabMap;
-  config.trials = 3;
-  config.seed = 5;
-  config.jobs = 1;
-  config.out_dir = freshPath("client_replay_batch");
-  config.limits.max_time_s = 20.0;
-  ClientTrialConfig client;
-  client.command = "sh -c 'echo on $SPEEDY_ROBOT_PORT; exit 3'";
-  client.speed = 10.0;
-  client.clock = ClientClock::kHost;
-  config.client = client;
+  const BatchConfig config =
+      shellClientBatch("client_replay_batch", 3, 1, "sh -c 'echo on $SPEEDY_ROBOT_PORT; exit 3'");
   runBatch(config);
   const BatchFolder folder = readBatchFolder(config.out_dir);
   const TrialRecord& recorded = folder.records.at(2);
@@ -433,27 +433,17 @@ TEST(ClientBatch, TheCommandLineRefusesWhatItCannotRun) {
     return test::shell(kSpeedy + " batch --trials 1 --max-time 5 --out " + out + " " + args +
                        " 2>&1");
   };
-  const test::CommandRun pipe = batch("--client 'robotica | tee log'");
-  EXPECT_NE(pipe.status, 0);
-  EXPECT_NE(pipe.output.find("a pipe, redirection"), std::string::npos) << pipe.output;
-  const test::CommandRun lockstep_alone = batch("--lockstep");
-  EXPECT_NE(lockstep_alone.status, 0);
-  EXPECT_NE(lockstep_alone.output.find("--lockstep requires --client"), std::string::npos)
-      << lockstep_alone.output;
-  const test::CommandRun lockstep_paced = batch("--client true --lockstep --speed 4");
-  EXPECT_NE(lockstep_paced.status, 0);
-  EXPECT_NE(lockstep_paced.output.find("excludes"), std::string::npos) << lockstep_paced.output;
-  const test::CommandRun speed_alone = batch("--speed 4");
-  EXPECT_NE(speed_alone.status, 0);
-  EXPECT_NE(speed_alone.output.find("--speed requires --client"), std::string::npos)
-      << speed_alone.output;
-  const test::CommandRun profile = batch("--client true --profile seed");
-  EXPECT_NE(profile.status, 0);
-  EXPECT_NE(profile.output.find("excludes"), std::string::npos) << profile.output;
-  const test::CommandRun missing = batch("--client no-such-robot-program --speed 4");
-  EXPECT_NE(missing.status, 0);
-  EXPECT_NE(missing.output.find("'no-such-robot-program' was not found"), std::string::npos)
-      << missing.output;
+  const auto refuses = [&](const std::string& args, const std::string& why) {
+    const test::CommandRun run = batch(args);
+    EXPECT_NE(run.status, 0) << args;
+    EXPECT_NE(run.output.find(why), std::string::npos) << args << ": " << run.output;
+  };
+  refuses("--client 'robotica | tee log'", "a pipe, redirection");
+  refuses("--lockstep", "--lockstep requires --client");
+  refuses("--client true --lockstep --speed 4", "excludes");
+  refuses("--speed 4", "--speed requires --client");
+  refuses("--client true --profile seed", "excludes");
+  refuses("--client no-such-robot-program --speed 4", "'no-such-robot-program' was not found");
   EXPECT_FALSE(std::filesystem::exists(out + "/trials.jsonl")) << "refused before any trial";
 }
 

@@ -261,6 +261,23 @@ nlohmann::json expectReplayReproduces(const std::string& command, const TrialRec
   return result;
 }
 
+// A batch that cannot be replayed here (run under another configuration) says why once, above the
+// gallery, and each card still gives its command.
+TEST(HtmlReport, WhyTheTrialsAreNotReplayedIsSaidOnce) {
+  const auto dir = writeSmallBatch("not_replayable");
+  nlohmann::json batch = nlohmann::json::parse(readFile(dir / "batch.json"));
+  batch["identity"]["config_hash"] = "0123456789abcdef";
+  writeFile(dir / "batch.json", batch.dump(2));
+  const CommandRun report = shell(kSpeedy + " report " + dir.string());
+  ASSERT_EQ(report.status, 0) << report.output;
+  const std::string page = readFile(dir / "report.html");
+  const std::string why = "pass --config with the batch&#39;s configuration file";
+  std::size_t said = 0;
+  for (auto at = page.find(why); at != std::string::npos; at = page.find(why, at + 1)) ++said;
+  EXPECT_EQ(said, 1u) << page;
+  EXPECT_TRUE(contains(page, "<code>speedy dock ")) << page;
+}
+
 TEST(HtmlReport, ReplayCommandsDrawTheTrialsRealismAndLightingAsTheBatchDid) {
   // An ablation (trial i draws "all" or one factor alone) under random lighting, capped so short
   // that every trial fails.

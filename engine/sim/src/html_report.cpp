@@ -629,10 +629,8 @@ std::string commandBlock(const ReportBatch& batch, const ReplayEntry& entry,
   if (entry.command.empty()) {
     return "<p class=\"warn\">no replay command: " + escape(entry.why_not) + "</p>";
   }
-  if (!batch.why_not_replayable.empty()) {
-    return "<p class=\"warn\">" + escape(batch.why_not_replayable) + "</p><code>" +
-           escape(entry.command) + "</code>";
-  }
+  // Why such a command need not reproduce its record is said once, above the gallery.
+  if (!batch.why_not_replayable.empty()) return "<code>" + escape(entry.command) + "</code>";
   return fmt::format(
       R"(<div class="cmd"><code class="replay" data-index="{}" data-outcome="{}" data-sim-time-s="{}">{}</code><button class="copy" type="button">copy</button></div>)",
       record.index, toString(record.result.outcome),

@@ -267,6 +267,10 @@ TrialResult runDockingLoop(robot::RobotBase& base, controller::VisionSource& vis
     row.estimate_std_mm =
         record.estimate ? record.estimate_std_mm : std::numeric_limits<double>::quiet_NaN();
     row.estimate_converged = record.estimate_converged;
+    if (options.keep_trace || options.on_cycle) {  // up to 200 poses: copied only when used
+      row.particles = record.particles;
+      row.path = record.path;
+    }
     row.events = record.events;
     if (record.estimate && now_truth) {
       if (!localization) localization.emplace();

@@ -96,6 +96,59 @@ nlohmann::json cycleOf(const Row& row) {
   return json;
 }
 
+// One nav.jsonl line (trace_csv.hpp): the cycle time and what changed there.
+struct NavLine {
+  double t = 0.0;
+  nlohmann::json particles;  // null: unchanged
+  nlohmann::json path;       // null: unchanged
+};
+
+std::vector<NavLine> readNavJsonl(const std::filesystem::path& path) {
+  std::vector<NavLine> lines;
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path.string() + ": cannot read it");
+  int line_number = 0;
+  for (std::string text; std::getline(in, text);) {
+    ++line_number;
+    if (text.empty()) continue;
+    const std::string where = path.string() + ":" + std::to_string(line_number);
+    const nlohmann::json json = nlohmann::json::parse(text, nullptr, false);
+    if (json.is_discarded() || !json.is_object()) {
+      throw std::runtime_error(where + ": not a JSON object");
+    }
+    if (!json.contains("t") || !json["t"].is_number()) {
+      throw std::runtime_error(where + ": no number 't' (the cycle's time_s)");
+    }
+    NavLine line;
+    line.t = json["t"].get<double>();
+    if (!lines.empty() && line.t < lines.back().t) {
+      throw std::runtime_error(where + ": t " + std::to_string(line.t) +
+                               " s is before the line above");
+    }
+    for (const auto& [key, target] :
+         {std::pair{"particles", &line.particles}, std::pair{"path", &line.path}}) {
+      if (!json.contains(key)) continue;
+      if (!json[key].is_array()) throw std::runtime_error(where + ": '" + key + "' is not a list");
+      *target = json[key];
+    }
+    lines.push_back(std::move(line));
+  }
+  return lines;
+}
+
+// Puts each line's particles and path on the cycle whose time it names (the trace's 0.01 s
+// precision), or the next one; the page holds them on the cycles after (see replay.hpp).
+void addNav(nlohmann::json& cycles, const std::vector<NavLine>& lines) {
+  constexpr double kTimeSlackS = 0.005;
+  std::size_t next = 0;
+  for (nlohmann::json& cycle : cycles) {
+    for (; next < lines.size() && lines[next].t <= cycle["t"].get<double>() + kTimeSlackS; ++next) {
+      if (!lines[next].particles.is_null()) cycle["particles"] = lines[next].particles;
+      if (!lines[next].path.is_null()) cycle["path"] = lines[next].path;
+    }
+  }
+}
+
 }  // namespace
 
 ReplayFolder readReplayFolder(const std::filesystem::path& dir) {
@@ -138,6 +191,9 @@ ReplayFolder readReplayFolder(const std::filesystem::path& dir) {
     folder.cycles.push_back(cycleOf(Row(columns, std::move(fields), where)));
   }
   if (folder.cycles.empty()) throw std::runtime_error(trace_path.string() + ": no rows");
+  const std::filesystem::path nav_path = dir / kNavJsonlName;
+  addNav(folder.cycles,
+         std::filesystem::exists(nav_path) ? readNavJsonl(nav_path) : std::vector<NavLine>{});
   if (std::filesystem::exists(dir / "camera.avi")) folder.video = dir / "camera.avi";
   return folder;
 }

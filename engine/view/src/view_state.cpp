@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "speedy/controller/vision_types.hpp"
+#include "speedy/engine/trace_csv.hpp"
 #include "speedy/robot/units.hpp"
 
 namespace speedy::engine {
@@ -166,17 +167,8 @@ nlohmann::json cycleJson(int trial, const controller::CycleRecord& record, const
     estimate["converged"] = row.estimate_converged;
   }
   json["est"] = estimate;
-  nlohmann::json particles = nlohmann::json::array();
-  for (const robot::Pose2D& particle : record.particles) {
-    particles.push_back(
-        {std::round(particle.x_mm), std::round(particle.y_mm), std::round(particle.heading_deg)});
-  }
-  json["particles"] = particles;
-  nlohmann::json path = nlohmann::json::array();
-  for (const world::Point2& point : record.path) {
-    path.push_back({std::round(point.x_mm), std::round(point.y_mm)});
-  }
-  json["path"] = path;
+  json["particles"] = particlesJson(record.particles);
+  json["path"] = pathJson(record.path);
   json["landmark"] = row.landmark;
   const controller::Observation& observation = record.observation;
   json["obs"] = {{"x", observation.x},

@@ -89,6 +89,11 @@ struct TraceRow {
   robot::Pose2D estimate;
   double estimate_std_mm = 0.0;
   bool estimate_converged = false;
+  // Navigate profile: the controller's particle sample and planned path of the cycle (map frame;
+  // CycleRecord::particles and ::path), empty for the other profiles. trace.csv does not hold
+  // them; writeTraceCsv() puts them in nav.jsonl beside it.
+  std::vector<robot::Pose2D> particles;
+  std::vector<world::Point2> path;
   std::vector<controller::DockingEvent> events;
 };
 

@@ -60,7 +60,8 @@ add_test(NAME format.clang_format_check COMMAND ${PROJECT_SOURCE_DIR}/scripts/fo
 # no console message. Skipped (77) only when chromium is not installed.
 add_executable(report_in_browser_test browser/report_in_browser_test.cpp)
 target_include_directories(report_in_browser_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(report_in_browser_test PRIVATE nlohmann_json::nlohmann_json fmt::fmt)
+target_link_libraries(report_in_browser_test PRIVATE nlohmann_json::nlohmann_json fmt::fmt
+                      opencv_imgcodecs)
 add_dependencies(report_in_browser_test speedy)
 add_test(NAME engine.report_in_browser
          COMMAND report_in_browser_test $<TARGET_FILE:speedy> ${PROJECT_SOURCE_DIR})
@@ -78,3 +79,16 @@ add_dependencies(view_in_browser_test speedy)
 add_test(NAME engine.view_in_browser
          COMMAND view_in_browser_test $<TARGET_FILE:speedy> ${PROJECT_SOURCE_DIR})
 set_tests_properties(engine.view_in_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS cli)
+
+# The navigate profile's particles and planned path in chromium, by pixel probes: live (spread at
+# the first cycle, then along the path it follows) and in a replay of a navigate --out folder.
+# Skipped (77) only when chromium is not installed.
+add_executable(navigate_in_browser_test browser/navigate_in_browser_test.cpp)
+target_include_directories(navigate_in_browser_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(navigate_in_browser_test PRIVATE nlohmann_json::nlohmann_json fmt::fmt
+                      opencv_imgcodecs)
+add_dependencies(navigate_in_browser_test speedy)
+add_test(NAME engine.navigate_in_browser
+         COMMAND navigate_in_browser_test $<TARGET_FILE:speedy> ${PROJECT_SOURCE_DIR})
+set_tests_properties(engine.navigate_in_browser
+                     PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS cli)

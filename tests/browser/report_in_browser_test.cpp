@@ -23,37 +23,18 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "browser/browser_session.hpp"
 #include "support/test_files.hpp"
 
-namespace {
-
+using namespace speedy::browser_test;
 using speedy::test::readFile;
 
-constexpr int kSkipped = 77;
-int failures = 0;
-
-void check(bool ok, const std::string& what) {
-  if (!ok) {
-    ++failures;
-    std::cerr << "FAILED: " << what << "\n";
-  }
-}
+namespace {
 
 int run(const std::string& command) {
   std::cerr << "+ " << command << "\n";
   const int status = std::system(command.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string onPath(const std::string& name) {
-  const char* path = std::getenv("PATH");
-  std::stringstream dirs(path ? path : "");
-  std::string dir;
-  while (std::getline(dirs, dir, ':')) {
-    const std::filesystem::path candidate = std::filesystem::path(dir) / name;
-    if (!dir.empty() && ::access(candidate.c_str(), X_OK) == 0) return candidate.string();
-  }
-  return "";
 }
 
 // summary.json's value at "a.b" (an outcome not in the summary counts 0).
@@ -86,12 +67,8 @@ int main(int argc, char** argv) {
   }
   const std::string speedy = argv[1];
   const std::filesystem::path source = argv[2];
-  const std::string chromium = onPath("chromium");
-  if (chromium.empty()) {
-    std::cout << "SKIP: chromium is not installed (Debian's chromium package; "
-                 "scripts/install-deps.sh installs it)\n";
-    return kSkipped;
-  }
+  const std::string chromium = findChromium();
+  if (chromium.empty()) return kSkipped;
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / ("speedy_browser_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
@@ -108,9 +85,8 @@ int main(int argc, char** argv) {
     std::cerr << readFile(dir / "batch.log") << readFile(dir / "report.log");
     return 1;
   }
-  // A root user (CI containers) needs --no-sandbox; virtual time lets the page's script finish.
-  const std::string browser = chromium + " --headless --disable-gpu" +
-                              (::geteuid() == 0 ? " --no-sandbox" : "") +
+  // Virtual time lets the page's script finish.
+  const std::string browser = fmt::format("{} {}", chromium, fmt::join(headlessFlags(), " ")) +
                               " --enable-logging=stderr --v=0 --virtual-time-budget=5000";
   const std::string url = "file://" + std::filesystem::absolute(page).string();
   run(fmt::format("{} --dump-dom {} >{}/dom.html 2>{}/chromium.log", browser, url, dir.string(),

@@ -139,8 +139,8 @@ TEST(ReplayFolderTest, RefusesABadNavJsonlNamingTheLine) {
 TEST(ReplayFolderTest, ANavigateDocksFolderReplaysWithItsParticlesAndPath) {
   const std::filesystem::path navigate = test::freshPath("dock_navigate_out");
   const std::filesystem::path improved = test::freshPath("dock_improved_out");
-  const std::string dock = test::kSpeedyBinary + " dock --map " + kLabMap +
-                           " --seed 3 --max-time 30 2>&1 --out ";
+  const std::string dock =
+      test::kSpeedyBinary + " dock --map " + kLabMap + " --seed 3 --max-time 30 2>&1 --out ";
   const test::CommandRun ran = test::shell(dock + navigate.string() + " --profile navigate");
   ASSERT_TRUE(ran.status == 0 || ran.status == 2) << ran.output;
   const test::CommandRun ran_improved = test::shell(dock + improved.string());
@@ -164,8 +164,8 @@ TEST(ReplayFolderTest, ANavigateDocksFolderReplaysWithItsParticlesAndPath) {
 
   test::ChildProcess replay({"view", "--replay", navigate.string(), "--listen", "0"},
                             test::freshPath("view_replay_nav.log"));
-  const std::string port = replay.waitForOutput(
-      std::regex(R"(serving http://127\.0\.0\.1:(\d+)/)"), std::chrono::seconds(30));
+  const std::string port = replay.waitForOutput(std::regex(R"(serving http://127\.0\.0\.1:(\d+)/)"),
+                                                std::chrono::seconds(30));
   ASSERT_FALSE(port.empty()) << replay.output();
   const nlohmann::json scene =
       nlohmann::json::parse(test::httpGet(std::stoi(port), "/scene.json").body);
@@ -175,7 +175,8 @@ TEST(ReplayFolderTest, ANavigateDocksFolderReplaysWithItsParticlesAndPath) {
     if (!cycle.contains("particles") && !cycle.contains("path")) continue;
     ASSERT_LT(next, lines.size()) << "more cycles with particles or a path than nav.jsonl lines";
     EXPECT_NEAR(cycle["t"].get<double>(), lines[next]["t"].get<double>(), 0.005);
-    EXPECT_EQ(cycle.value("particles", nlohmann::json()), lines[next].value("particles", nlohmann::json()));
+    EXPECT_EQ(cycle.value("particles", nlohmann::json()),
+              lines[next].value("particles", nlohmann::json()));
     EXPECT_EQ(cycle.value("path", nlohmann::json()), lines[next].value("path", nlohmann::json()));
     ++next;
   }

@@ -151,8 +151,8 @@ class Browser {
     }
     std::vector<std::string> args = {chromium};
     for (const std::string& flag : headlessFlags()) args.push_back(flag);
-    for (const char* flag :
-         {"--remote-debugging-pipe", "--window-size=1280,1000", "--hide-scrollbars", "about:blank"}) {
+    for (const char* flag : {"--remote-debugging-pipe", "--window-size=1280,1000",
+                             "--hide-scrollbars", "about:blank"}) {
       args.push_back(flag);
     }
     // The child reads commands from fd 3 and writes to fd 4; the parent keeps the other ends.
@@ -218,7 +218,9 @@ class Browser {
     return {};
   }
 
-  void open(int port) { call("Page.navigate", {{"url", fmt::format("http://127.0.0.1:{}/", port)}}); }
+  void open(int port) {
+    call("Page.navigate", {{"url", fmt::format("http://127.0.0.1:{}/", port)}});
+  }
 
   // A page expression's value (awaiting a promise); null when it threw or no answer came.
   nlohmann::json evaluate(const std::string& expression) {
@@ -297,8 +299,8 @@ inline nlohmann::json serverState(int port) {
 
 // The page positions (CSS pixels, {x, y}) of map points [[x_mm, y_mm, ...], ...].
 inline nlohmann::json pagePoints(Browser& browser, const nlohmann::json& points_mm) {
-  return browser.evaluateJson(fmt::format("{}.map((p) => speedyView.pagePoint(p[0], p[1]))",
-                                          points_mm.dump()));
+  return browser.evaluateJson(
+      fmt::format("{}.map((p) => speedyView.pagePoint(p[0], p[1]))", points_mm.dump()));
 }
 
 // The screenshot's pixel (BGR) holding a page point, or nothing off the picture.

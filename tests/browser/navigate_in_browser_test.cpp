@@ -8,8 +8,9 @@
 //   on cycles that hold the particles and the path of an earlier nav.jsonl line.
 // And no console message.
 //
-//   navigate_in_browser_test SPEEDY_BINARY SOURCE_DIR [SCREENSHOT_PNG]
-// SCREENSHOT_PNG: where to keep the live page's screenshot with its path (docs/viewer-navigate.png).
+//   navigate_in_browser_test SPEEDY_BINARY SOURCE_DIR [SCREENSHOT_PREFIX]
+// SCREENSHOT_PREFIX: keep the live page's screenshots as PREFIX-start.png (the first cycle) and
+// PREFIX-path.png (following the path), e.g. docs/viewer-navigate.
 // Exit status 0: passed; 1: failed (each failure printed); 77: skipped, chromium is not installed.
 
 #include <cmath>
@@ -120,7 +121,8 @@ void checkPath(Browser& browser, const cv::Mat& image, const nlohmann::json& pat
   check(found.candidates >= 50,
         fmt::format("{}: {} path points clear of the robots (want >= 50 to probe)", where,
                     found.candidates));
-  probed.push_back(fmt::format("{}: {}/{} path points orange", where, found.hits, found.candidates));
+  probed.push_back(
+      fmt::format("{}: {}/{} path points orange", where, found.hits, found.candidates));
   check(found.hits >= 0.35 * found.candidates,
         fmt::format("{}: {} of {} points along the path drawn orange", where, found.hits,
                     found.candidates));
@@ -150,7 +152,7 @@ std::vector<std::string> csvFields(const std::string& line) {
 
 int main(int argc, char** argv) {
   if (argc != 3 && argc != 4) {
-    std::cerr << "usage: navigate_in_browser_test SPEEDY_BINARY SOURCE_DIR [SCREENSHOT_PNG]\n";
+    std::cerr << "usage: navigate_in_browser_test SPEEDY_BINARY SOURCE_DIR [SCREENSHOT_PREFIX]\n";
     return 2;
   }
   const std::string speedy = argv[1];
@@ -158,11 +160,10 @@ int main(int argc, char** argv) {
   const std::string chromium = findChromium();
   if (chromium.empty()) return kSkipped;
   const std::filesystem::path dir = speedy::test::freshDir("navigate_in_browser");
-  const std::filesystem::path screenshot =
-      argc == 4 ? std::filesystem::path(argv[3]) : dir / "navigate.png";
+  const std::string screenshots = argc == 4 ? argv[3] : (dir / "navigate").string();
 
   const pid_t server = spawn({speedy, "view", "--map", map, "--seed", "3", "--profile", "navigate",
-                              "--listen", "0", "--paused", "--speed", "8", "--max-time", "300"},
+                              "--listen", "0", "--paused", "--speed", "10", "--max-time", "300"},
                              dir / "view.log");
   const int port = servingPort(dir / "view.log");
   if (server < 0 || port == 0) {
@@ -185,8 +186,8 @@ int main(int argc, char** argv) {
   const nlohmann::json first = pageShowsServersCycle(browser, port);
   check(first.is_object(), "the page did not show the first cycle");
   if (first.is_object()) {
-    checkParticles(browser, browser.screenshot(), first["particles"], robotsOf(first),
-                   "live, first cycle");
+    checkParticles(browser, browser.screenshot(screenshots + "-start.png"), first["particles"],
+                   robotsOf(first), "live, first cycle");
   }
 
   // Live, following a path: run until the server's cycle has one, and pause there.
@@ -204,8 +205,8 @@ int main(int argc, char** argv) {
   }
   check(following.is_object(), "the live navigate trial never followed a path");
   if (following.is_object()) {
-    checkPath(browser, browser.screenshot(screenshot), following["path"], robotsOf(following),
-              fmt::format("live, t {} s", following.value("t", 0.0)));
+    checkPath(browser, browser.screenshot(screenshots + "-path.png"), following["path"],
+              robotsOf(following), fmt::format("live, t {} s", following.value("t", 0.0)));
   }
 
   // Replay of a recorded navigate trial: the particles and the path of nav.jsonl's lines, on the
@@ -225,14 +226,12 @@ int main(int argc, char** argv) {
       const std::vector<std::string> field = csvFields(line);
       if (field.size() < 17) continue;
       const auto pose = [&](int x) {
-        return field[x] == "nan" ? nlohmann::json()
-                                 : nlohmann::json{{"x", std::stod(field[x])},
-                                                  {"y", std::stod(field[x + 1])}};
+        return field[x] == "nan"
+                   ? nlohmann::json()
+                   : nlohmann::json{{"x", std::stod(field[x])}, {"y", std::stod(field[x + 1])}};
       };
-      rows.push_back({{"t", std::stod(field[0])},
-                      {"true", pose(2)},
-                      {"odom", pose(5)},
-                      {"est", pose(15)}});
+      rows.push_back(
+          {{"t", std::stod(field[0])}, {"true", pose(2)}, {"odom", pose(5)}, {"est", pose(15)}});
     }
   }
   std::vector<nlohmann::json> nav;
@@ -290,8 +289,9 @@ int main(int argc, char** argv) {
       check(pageStatus(browser).value("index", "") == std::to_string(row),
             fmt::format("the scrubber at {} shows another row", row));
       const cv::Mat image = browser.screenshot(dir / fmt::format("replay_{}.png", key));
-      const std::string where = fmt::format("replay row {} (t {} s, {} of t {} s)", row,
-                                            rows[row]["t"].get<double>(), key, line["t"].get<double>());
+      const std::string where =
+          fmt::format("replay row {} (t {} s, {} of t {} s)", row, rows[row]["t"].get<double>(),
+                      key, line["t"].get<double>());
       if (std::string(key) == "particles") {
         checkParticles(browser, image, line[key], robotsOf(rows[row]), where);
       } else {

@@ -32,7 +32,8 @@ done
 wanted() { [[ " ${shots[*]} " == *" $1 "* ]]; }
 speedy=$build/speedy
 docs=$root/docs
-for needed in "$speedy" "$build/tests/view_in_browser_test" "$build/tests/navigate_in_browser_test"; do
+for needed in "$speedy" "$build/tests/view_in_browser_test" "$build/tests/navigate_in_browser_test" \
+  "$build/tests/page_screenshot"; do
   [[ -x $needed ]] || { echo "docs-screenshots: $needed is not built" >&2; exit 1; }
 done
 command -v chromium >/dev/null || { echo "docs-screenshots: chromium is not installed" >&2; exit 1; }
@@ -46,12 +47,11 @@ cleanup() {
 }
 trap cleanup EXIT
 
-chromium_flags=(--headless --disable-gpu --hide-scrollbars)
+chromium_flags=(--headless --disable-gpu --hide-scrollbars)  # the report's shot
 [[ $(id -u) == 0 ]] && chromium_flags+=(--no-sandbox)
-# shoot URL PNG [WIDTH,HEIGHT]: the page after 4 s of loading (its live state arriving meanwhile).
-shoot() {
-  chromium "${chromium_flags[@]}" --window-size="${3:-1280,1000}" --timeout=4000 \
-    --screenshot="$2" "$1" >"$work/chromium.log" 2>&1 || { cat "$work/chromium.log" >&2; exit 1; }
+# shoot_live URL PNG: the live page once it has shown a few cycles (tests/browser/page_screenshot).
+shoot_live() {
+  "$build/tests/page_screenshot" "$1" "$2" 10
   echo "wrote $2 ($(stat -c %s "$2") bytes)"
 }
 free_port() { python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
@@ -90,13 +90,15 @@ wait_for_url "http://127.0.0.1:$emulator_view/scene.json"
 pids+=($!)
 wait_for_url "http://127.0.0.1:$dock_view/scene.json"
 sleep 8
-shoot "http://127.0.0.1:$dock_view/" "$docs/viewer-robot.png"
-shoot "http://127.0.0.1:$emulator_view/" "$docs/viewer-emulator.png"
+shoot_live "http://127.0.0.1:$dock_view/" "$docs/viewer-robot.png"
+shoot_live "http://127.0.0.1:$emulator_view/" "$docs/viewer-emulator.png"
 fi
 
 if wanted report; then
   nice -n 5 "$speedy" batch --map maps/lab.map --trials 40 --jobs 2 --seed 1 --max-time 150 \
     --out "$work/b40" >"$work/batch.log" 2>&1
   "$speedy" report "$work/b40" --out "$work/report.html" >"$work/report.log" 2>&1
-  shoot "file://$work/report.html" "$docs/report.png" 1200,3400
+  chromium "${chromium_flags[@]}" --window-size=1200,3400 --screenshot="$docs/report.png" \
+    "file://$work/report.html" >"$work/chromium.log" 2>&1 || { cat "$work/chromium.log" >&2; exit 1; }
+  echo "wrote $docs/report.png ($(stat -c %s "$docs/report.png") bytes)"
 fi

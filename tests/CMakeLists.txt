@@ -92,3 +92,8 @@ add_test(NAME engine.navigate_in_browser
          COMMAND navigate_in_browser_test $<TARGET_FILE:speedy> ${PROJECT_SOURCE_DIR})
 set_tests_properties(engine.navigate_in_browser
                      PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS cli)
+
+# The screenshot tool of scripts/docs-screenshots.sh (no test of its own).
+add_executable(page_screenshot browser/page_screenshot.cpp)
+target_include_directories(page_screenshot PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(page_screenshot PRIVATE nlohmann_json::nlohmann_json fmt::fmt opencv_imgcodecs)

@@ -28,6 +28,7 @@ class TrialView::StoppableBackend : public TrialBackend {
   // Thread-safe: the page's server thread asks, the trial loop acts on it.
   void requestStop() { stop_requested_ = true; }
   robot::RobotStatus lastStatus() const { return observed_.lastStatus(); }
+  nlohmann::json linkJson() const { return observed_.linkJson(); }
 
  private:
   class Base : public robot::RobotBase {
@@ -116,7 +117,9 @@ TrialBackend& TrialView::observe(TrialBackend& inner) {
 }
 
 void TrialView::afterCycle(const controller::CycleRecord& record, const TraceRow& row) {
-  server_->publish("cycle", cycleJson(1, record, row, backend_->lastStatus()));
+  nlohmann::json cycle = cycleJson(1, record, row, backend_->lastStatus());
+  if (kind_ == Kind::kRobot) cycle["link"] = backend_->linkJson();
+  server_->publish("cycle", cycle);
   if (kind_ == Kind::kSimulated) pace_.afterCycle(row.time_s, [] { return false; });
 }
 

@@ -1,5 +1,6 @@
 #include "speedy/engine/view_state.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "speedy/controller/vision_types.hpp"
@@ -243,11 +244,39 @@ robot::RobotStatus ObservedBackend::lastStatus() const {
   return last_status_;
 }
 
+nlohmann::json ObservedBackend::linkJson() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const WallClock::time_point now = WallClock::now();
+  std::size_t in_window = 0;
+  double longest_gap_s = 0.0;
+  for (const auto& [arrival, gap_s] : recent_) {
+    if (std::chrono::duration<double>(now - arrival).count() > kLinkWindowS) continue;
+    ++in_window;
+    longest_gap_s = std::max(longest_gap_s, gap_s);
+  }
+  return {{"statuses", statuses_},
+          {"status_hz", in_window / kLinkWindowS},
+          {"longest_gap_ms", std::round(1000.0 * longest_gap_s)},
+          {"late", late_}};
+}
+
 robot::StatusUpdate ObservedBackend::ObservedBase::nextStatus() {
   robot::StatusUpdate update = owner_.inner_.base().nextStatus();
   if (update.ok) {
+    const WallClock::time_point now = WallClock::now();
     std::lock_guard<std::mutex> lock(owner_.mutex_);
     owner_.last_status_ = update.status;
+    const double gap_s =
+        owner_.recent_.empty()
+            ? 0.0
+            : std::chrono::duration<double>(now - owner_.recent_.back().first).count();
+    ++owner_.statuses_;
+    if (gap_s > kLateStatusS) ++owner_.late_;
+    owner_.recent_.emplace_back(now, gap_s);
+    while (std::chrono::duration<double>(now - owner_.recent_.front().first).count() >
+           kLinkWindowS) {
+      owner_.recent_.pop_front();
+    }
   }
   return update;
 }

@@ -4,6 +4,8 @@
 // (poses, the detection and reply, the state, actions and resolver's choice, stall bits, battery,
 // sonar ranges, speeds). A TrialBackend wrapper keeps the robot's last status for the latter.
 
+#include <chrono>
+#include <deque>
 #include <functional>
 #include <mutex>
 #include <optional>
@@ -68,6 +70,11 @@ class ObservedBackend : public TrialBackend {
 
   // The last status the base returned (the default before the first).
   robot::RobotStatus lastStatus() const;
+  // The link's health as the page shows it on a robot: {"statuses": received so far,
+  // "status_hz": received in the last kLinkWindowS of wall time per second, "longest_gap_ms": the
+  // longest wait between two statuses in that window, "late": the statuses that came more than
+  // kLateStatusS after the one before, over the run}.
+  nlohmann::json linkJson() const;
 
  private:
   class ObservedBase : public robot::RobotBase {
@@ -81,11 +88,21 @@ class ObservedBackend : public TrialBackend {
     ObservedBackend& owner_;
   };
 
+  using WallClock = std::chrono::steady_clock;
+
   TrialBackend& inner_;
   std::function<bool()> stop_requested_;
   ObservedBase base_;
   mutable std::mutex mutex_;
   robot::RobotStatus last_status_;
+  std::size_t statuses_ = 0;
+  std::size_t late_ = 0;
+  std::deque<std::pair<WallClock::time_point, double>> recent_;  // arrival, gap before it (s)
 };
+
+// linkJson()'s window, and the wait after which a status counts as late (a Pioneer sends one every
+// 100 ms: 2.5 periods).
+inline constexpr double kLinkWindowS = 2.0;
+inline constexpr double kLateStatusS = 0.25;
 
 }  // namespace speedy::engine

@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::filesystem::remove(log);
-  for (const std::string& complaint : browser.complaints()) std::cerr << "browser: " << complaint << "\n";
+  for (const std::string& complaint : browser.complaints())
+    std::cerr << "browser: " << complaint << "\n";
   return 0;
 }

@@ -1,8 +1,10 @@
 #include "speedy/engine/view_state.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "speedy/controller/vision_types.hpp"
+#include "speedy/engine/trace_csv.hpp"
 #include "speedy/robot/units.hpp"
 
 namespace speedy::engine {
@@ -166,17 +168,8 @@ nlohmann::json cycleJson(int trial, const controller::CycleRecord& record, const
     estimate["converged"] = row.estimate_converged;
   }
   json["est"] = estimate;
-  nlohmann::json particles = nlohmann::json::array();
-  for (const robot::Pose2D& particle : record.particles) {
-    particles.push_back(
-        {std::round(particle.x_mm), std::round(particle.y_mm), std::round(particle.heading_deg)});
-  }
-  json["particles"] = particles;
-  nlohmann::json path = nlohmann::json::array();
-  for (const world::Point2& point : record.path) {
-    path.push_back({std::round(point.x_mm), std::round(point.y_mm)});
-  }
-  json["path"] = path;
+  json["particles"] = particlesJson(record.particles);
+  json["path"] = pathJson(record.path);
   json["landmark"] = row.landmark;
   const controller::Observation& observation = record.observation;
   json["obs"] = {{"x", observation.x},
@@ -251,11 +244,39 @@ robot::RobotStatus ObservedBackend::lastStatus() const {
   return last_status_;
 }
 
+nlohmann::json ObservedBackend::linkJson() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const WallClock::time_point now = WallClock::now();
+  std::size_t in_window = 0;
+  double longest_gap_s = 0.0;
+  for (const auto& [arrival, gap_s] : recent_) {
+    if (std::chrono::duration<double>(now - arrival).count() > kLinkWindowS) continue;
+    ++in_window;
+    longest_gap_s = std::max(longest_gap_s, gap_s);
+  }
+  return {{"statuses", statuses_},
+          {"status_hz", in_window / kLinkWindowS},
+          {"longest_gap_ms", std::round(1000.0 * longest_gap_s)},
+          {"late", late_}};
+}
+
 robot::StatusUpdate ObservedBackend::ObservedBase::nextStatus() {
   robot::StatusUpdate update = owner_.inner_.base().nextStatus();
   if (update.ok) {
+    const WallClock::time_point now = WallClock::now();
     std::lock_guard<std::mutex> lock(owner_.mutex_);
     owner_.last_status_ = update.status;
+    const double gap_s =
+        owner_.recent_.empty()
+            ? 0.0
+            : std::chrono::duration<double>(now - owner_.recent_.back().first).count();
+    ++owner_.statuses_;
+    if (gap_s > kLateStatusS) ++owner_.late_;
+    owner_.recent_.emplace_back(now, gap_s);
+    while (std::chrono::duration<double>(now - owner_.recent_.front().first).count() >
+           kLinkWindowS) {
+      owner_.recent_.pop_front();
+    }
   }
   return update;
 }

@@ -126,7 +126,8 @@ const CommandRegistration kRegistration{
                           "ARIA .map file (default: maps/lab.map; with --replay the folder's)");
       command->add_option("--replay", options->replay_dir,
                           "Replay this `speedy dock --out` folder (trace.csv, result.json, "
-                          "camera.avi) with a timeline scrubber");
+                          "camera.avi, and nav.jsonl for the navigate profile) with a timeline "
+                          "scrubber");
       command->add_option("--start", options->start,
                           "Start pose X_MM,Y_MM,TH_DEG (default: the map's RobotHome)");
       command->add_option("--seed", options->seed, "Seed of the first trial")

@@ -84,7 +84,7 @@ TEST(ViewServerTest, ServesThePageTheSceneAndTheNewestFrame) {
   EXPECT_EQ(page.find("https://"), std::string::npos);
   EXPECT_EQ(nlohmann::json::parse(bodyOf(get(server.port(), "/scene.json"))), scene);
 
-  EXPECT_EQ(statusOf(get(server.port(), "/frame.jpg")), 404);
+  EXPECT_EQ(statusOf(get(server.port(), "/frame.jpg")), 204) << "no image yet: nothing to show";
   server.publishFrame(cv::Mat(240, 320, CV_8UC3, cv::Scalar(0, 200, 0)));
   const std::string frame = get(server.port(), "/frame.jpg");
   EXPECT_EQ(statusOf(frame), 200);

@@ -44,6 +44,8 @@ inline bool isWholeReply(const std::string& text) {
   if (head_end == std::string::npos) return false;
   std::smatch match;
   const std::string head = text.substr(0, head_end);
+  // A 204 (No Content) has no body, whatever its head says.
+  if (head.starts_with("HTTP/1.1 204")) return true;
   if (!std::regex_search(head, match,
                          std::regex(R"(\r\ncontent-length: *(\d+))", std::regex::icase))) {
     return false;

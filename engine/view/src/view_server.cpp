@@ -134,8 +134,10 @@ struct ViewServer::Impl {
       image = frame;
       seq = frame_seq;
     }
+    // No camera image (yet, or ever: a robot run whose vision is a TCP server) is nothing to
+    // show, not a failed request: a 404 would be an error in the page's console every cycle.
     if (image.empty()) {
-      replyJson(response, 404, {{"error", "no camera image yet"}});
+      response.status = 204;
       return;
     }
     std::vector<unsigned char> jpeg;

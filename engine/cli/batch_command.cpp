@@ -1,5 +1,6 @@
 // `speedy batch`, `speedy merge` and `speedy compare`: Monte Carlo docking statistics.
 
+#include <algorithm>
 #include <iostream>
 #include <set>
 #include <thread>
@@ -36,6 +37,8 @@ struct BatchOptions {
   std::string client_clock;  // empty: faketime unless the speed is 1
   bool client_lockstep = false;
   std::string keep_traces = "none";
+  PerturbationOptions perturbations;
+  std::string profiles = "seed,improved";  // compare only
 };
 
 void addCommonOptions(CLI::App* command, BatchOptions& options) {
@@ -70,6 +73,7 @@ void addCommonOptions(CLI::App* command, BatchOptions& options) {
                                engine::kTrialDeadlineSlackS, engine::kMinSimSpeedup,
                                engine::kRealisticFramesCostRatio))
       ->check(CLI::PositiveNumber);
+  addPerturbationOptions(command, options.perturbations);
   addConfigOption(command, options.config_path);
 }
 
@@ -106,6 +110,10 @@ engine::BatchConfig toConfig(const BatchOptions& options, const std::string& pro
     config.client = client;
   }
   config.keep_failure_traces = options.keep_traces == "failures";
+  if (options.perturbations.kidnap_at_s > 0.0) {
+    config.perturbations.kidnap_at_s = options.perturbations.kidnap_at_s;
+  }
+  config.perturbations.map_mismatch = options.perturbations.map_mismatch;
   return config;
 }
 
@@ -143,9 +151,32 @@ int runBatchCommand(const BatchOptions& options) {
   return 0;
 }
 
+// The profiles of `speedy compare --profiles` (comma-separated, two or more, each once).
+std::vector<std::string> compareProfiles(const std::string& text) {
+  std::vector<std::string> profiles;
+  std::string rest = text;
+  while (true) {
+    const std::size_t comma = rest.find(',');
+    const std::string name = rest.substr(0, comma);
+    controller::parseProfile(name);  // throws naming an unknown profile
+    if (std::find(profiles.begin(), profiles.end(), name) != profiles.end()) {
+      throw std::invalid_argument("--profiles names " + name + " twice");
+    }
+    profiles.push_back(name);
+    if (comma == std::string::npos) break;
+    rest = rest.substr(comma + 1);
+  }
+  if (profiles.size() < 2) {
+    throw std::invalid_argument("--profiles needs two or more profiles to compare, got '" + text +
+                                "'");
+  }
+  return profiles;
+}
+
 int runCompareCommand(const BatchOptions& options) {
+  const std::vector<std::string> profiles = compareProfiles(options.profiles);
   std::vector<nlohmann::json> summaries;
-  for (const std::string profile : {"seed", "improved"}) {
+  for (const std::string& profile : profiles) {
     engine::BatchConfig config = toConfig(options, profile, options.out_dir + "/" + profile);
     const engine::BatchReport report = runWithProgress(config, profile);
     if (report.interrupted) {
@@ -158,32 +189,44 @@ int runCompareCommand(const BatchOptions& options) {
     return value.is_number() ? fmt::format(fmt::runtime(format), value.get<double>())
                              : std::string("-");
   };
-  std::cout << fmt::format("{:<24}{:>16}{:>16}\n", "same start poses", "seed", "improved");
-  std::cout << fmt::format("{:<24}{:>16}{:>16}\n", "trials", summaries[0]["trials"].get<int>(),
-                           summaries[1]["trials"].get<int>());
-  std::cout << fmt::format("{:<24}{:>16}{:>16}\n", "success rate",
-                           cell(summaries[0]["success_rate"], "{:.3f}"),
-                           cell(summaries[1]["success_rate"], "{:.3f}"));
-  std::cout << fmt::format("{:<24}{:>16}{:>16}\n", "95 % Wilson interval",
-                           cell(summaries[0]["wilson_low"], "{:.3f}") + ".." +
-                               cell(summaries[0]["wilson_high"], "{:.3f}"),
-                           cell(summaries[1]["wilson_low"], "{:.3f}") + ".." +
-                               cell(summaries[1]["wilson_high"], "{:.3f}"));
+  // One row: its label, then one cell per profile.
+  auto row = [&](const std::string& label, const auto& cell_of) {
+    std::string line = fmt::format("{:<24}", label);
+    for (const nlohmann::json& summary : summaries) line += fmt::format("{:>16}", cell_of(summary));
+    std::cout << line << "\n";
+  };
+  std::string header = fmt::format("{:<24}", "same start poses");
+  for (const std::string& profile : profiles) header += fmt::format("{:>16}", profile);
+  std::cout << header << "\n";
+  row("trials",
+      [](const nlohmann::json& summary) { return std::to_string(summary["trials"].get<int>()); });
+  row("success rate",
+      [&](const nlohmann::json& summary) { return cell(summary["success_rate"], "{:.3f}"); });
+  row("95 % Wilson interval", [&](const nlohmann::json& summary) {
+    return cell(summary["wilson_low"], "{:.3f}") + ".." + cell(summary["wilson_high"], "{:.3f}");
+  });
   for (const char* key : {"p50", "p90", "max"}) {
-    std::cout << fmt::format("{:<24}{:>16}{:>16}\n", std::string("time to dock ") + key,
-                             cell(summaries[0]["time_to_dock_s"][key], "{:.1f} s"),
-                             cell(summaries[1]["time_to_dock_s"][key], "{:.1f} s"));
+    row(std::string("time to dock ") + key, [&](const nlohmann::json& summary) {
+      return cell(summary["time_to_dock_s"][key], "{:.1f} s");
+    });
   }
   std::set<std::string> outcomes;
   for (const auto& summary : summaries) {
     for (const auto& [outcome, count] : summary["outcomes"].items()) outcomes.insert(outcome);
   }
   for (const std::string& outcome : outcomes) {
-    std::cout << fmt::format("{:<24}{:>16}{:>16}\n", outcome,
-                             summaries[0]["outcomes"].value(outcome, 0),
-                             summaries[1]["outcomes"].value(outcome, 0));
+    row(outcome, [&](const nlohmann::json& summary) {
+      return std::to_string(summary["outcomes"].value(outcome, 0));
+    });
   }
-  std::cout << fmt::format("wrote {0}/seed and {0}/improved\n", options.out_dir);
+  std::string folders;
+  for (std::size_t i = 0; i < profiles.size(); ++i) {
+    folders += (i == 0                     ? ""
+                : i + 1 == profiles.size() ? " and "
+                                           : ", ") +
+               options.out_dir + "/" + profiles[i];
+  }
+  std::cout << "wrote " << folders << "\n";
   return 0;
 }
 
@@ -235,7 +278,10 @@ const CommandRegistration kBatch{
           ->needs(client)
           ->excludes("--speed")
           ->excludes("--client-clock");
-      client->excludes("--profile")->excludes("--start-known");
+      client->excludes("--profile")
+          ->excludes("--start-known")
+          ->excludes("--kidnap-at")
+          ->excludes("--map-mismatch");
       command
           ->add_option(
               "--keep-traces", options->keep_traces,
@@ -253,12 +299,18 @@ const CommandRegistration kCompare{
       auto options = std::make_shared<BatchOptions>();
       options->map_path = defaultMapPath().string();
       options->out_dir = "out/compare";
-      CLI::App* command = parent.add_subcommand("compare",
-                                                "Run the seed and improved profiles from the same "
-                                                "start poses and print them side by side");
+      CLI::App* command = parent.add_subcommand(
+          "compare",
+          "Run two or more profiles (default seed and improved) from the same start poses and "
+          "print them side by side");
       addCommonOptions(command, *options);
+      command
+          ->add_option("--profiles", options->profiles,
+                       "Comma-separated profiles to compare (two or more of seed, improved, "
+                       "navigate); each one's batch goes to OUT/PROFILE")
+          ->capture_default_str();
       command->add_flag("--resume", options->resume,
-                        "Continue both batches, skipping recorded trials");
+                        "Continue the batches, skipping recorded trials");
       command->callback([options, &exit_code] { exit_code = runCompareCommand(*options); });
     }};
 

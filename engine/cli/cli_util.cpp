@@ -70,6 +70,22 @@ void addRealismOptions(CLI::App* command, RealismOptions& options) {
       ->capture_default_str();
 }
 
+void addPerturbationOptions(CLI::App* command, PerturbationOptions& options) {
+  command
+      ->add_option("--kidnap-at", options.kidnap_at_s,
+                   "Simulated robot only: at S seconds of simulated time pick the robot up and put "
+                   "it down at a random free pose and heading (drawn from the trial's seed, as a "
+                   "start pose), its odometry unaware; the record says when and where")
+      ->check(CLI::PositiveNumber);
+  command->add_flag("--map-mismatch", options.map_mismatch,
+                    "Simulated robot only: the lab is not the map. The simulated world is a copy "
+                    "of the map, drawn per trial from its seed and recorded, with every piece of "
+                    "furniture (obstacle or solid distractor box) moved up to 300 mm, 3 unmapped "
+                    "boxes on open floor 1 m or more from the tape, and the map's door (a gap of "
+                    "0.5-1 m between two collinear wall segments) closed; the controller keeps "
+                    "the map as it is");
+}
+
 engine::RealismPlan realismPlan(const RealismOptions& options, bool ablation) {
   engine::RealismPlan plan;
   plan.mode = engine::parseRealismMode(options.mode);

@@ -40,6 +40,14 @@ void addRealismOptions(CLI::App* command, RealismOptions& options);
 // given with a nominal mode.
 engine::RealismPlan realismPlan(const RealismOptions& options, bool ablation = false);
 
+// `--kidnap-at S` and `--map-mismatch` (issue 14: the kidnapped robot, the lab that is not the map),
+// for `speedy batch`, `compare` and `dock`. kidnap_at_s 0: no kidnapping.
+struct PerturbationOptions {
+  double kidnap_at_s = 0.0;
+  bool map_mismatch = false;
+};
+void addPerturbationOptions(CLI::App* command, PerturbationOptions& options);
+
 // maps/lab.map relative to the working directory, else the one in the source tree speedy was built
 // from, so `speedy dock` works from anywhere.
 std::filesystem::path defaultMapPath();

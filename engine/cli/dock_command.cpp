@@ -16,8 +16,11 @@
 #include "speedy/engine/report_plots.hpp"
 #include "speedy/engine/trace_csv.hpp"
 #include "speedy/engine/trial_backend.hpp"
+#include "speedy/engine/trial_record.hpp"
 #include "speedy/engine/trial_view.hpp"
+#include "speedy/world/kidnap.hpp"
 #include "speedy/world/map_loader.hpp"
+#include "speedy/world/map_mismatch.hpp"
 #include "speedy/world/reachable_floor.hpp"
 
 namespace speedy::cli {
@@ -33,6 +36,7 @@ struct DockOptions {
   double max_time_s = 600.0;
   std::string lighting = "nominal";
   RealismOptions realism;
+  PerturbationOptions perturbations;
   std::string out_dir;
   bool json = false;
   bool video = false;
@@ -73,9 +77,16 @@ std::string humanSummary(const DockOptions& options, const engine::TrialResult& 
   return text;
 }
 
+// What the simulated trial drew beyond realism, for result.json.
+struct Perturbations {
+  std::optional<world::KidnapEvent> kidnap;
+  std::optional<world::MapMismatch> map_mismatch;
+};
+
 int report(const DockOptions& options, const engine::BackendSpec& backends,
            const world::LabMap& map, const engine::Config& config,
-           const engine::TrialRealism& realism, const engine::TrialResult& result);
+           const engine::TrialRealism& realism, const Perturbations& perturbations,
+           const std::vector<engine::PlannedPath>& planned, const engine::TrialResult& result);
 
 int runDock(const DockOptions& options) {
   const engine::BackendSpec backends =
@@ -103,11 +114,31 @@ int runDock(const DockOptions& options) {
     throw std::invalid_argument(
         "--start only applies to --robot sim (place the robot, or use the emulator's --start)");
   }
+  const bool kidnap = options.perturbations.kidnap_at_s > 0.0;
+  if (!simulated && (kidnap || options.perturbations.map_mismatch)) {
+    throw std::invalid_argument("--kidnap-at and --map-mismatch only apply to --robot sim");
+  }
+  // The world the robot is in: the map, or with --map-mismatch the trial's perturbed copy of it
+  // (the controller keeps the map). Start and kidnap poses are drawn on its floor.
+  Perturbations perturbations;
+  std::optional<world::LabMap> world_map;
+  if (options.perturbations.map_mismatch) {
+    perturbations.map_mismatch =
+        world::drawMapMismatch(map, world::reachableFromHome(map), options.seed, 0);
+    world_map = world::mismatchedWorld(map, *perturbations.map_mismatch);
+    setup.world_map = &*world_map;
+  }
+  const world::LabMap& lab = world_map ? *world_map : map;
   if (options.start == "random") {
     setup.start =
-        engine::simulator().sample_start(map, world::reachableFromHome(map), options.seed, 0);
+        engine::simulator().sample_start(lab, world::reachableFromHome(lab), options.seed, 0);
   } else if (!options.start.empty()) {
     setup.start = parsePose(options.start, "--start");
+  }
+  if (kidnap) {
+    perturbations.kidnap = world::drawKidnap(lab, world::reachableFromHome(lab),
+                                             options.perturbations.kidnap_at_s, options.seed, 0);
+    setup.kidnap = perturbations.kidnap;
   }
   const std::filesystem::path out_dir = options.out_dir;
   if (options.video) {
@@ -153,16 +184,28 @@ int runDock(const DockOptions& options) {
                             : " (its one control is STOP)")
               << std::endl;
   }
+  // The navigate profile's planned paths, for trajectory.png.
+  engine::PlannedPathRecorder planned;
+  if (!options.out_dir.empty()) {
+    settings.on_cycle = [&planned, view_cycle = settings.on_cycle](
+                            const controller::CycleRecord& record, const engine::TraceRow& row) {
+      planned.add(row.time_s, record.path);
+      if (view_cycle) view_cycle(record, row);
+    };
+  }
   const std::unique_ptr<engine::TrialBackend> backend = engine::openTrialBackend(backends, setup);
   engine::TrialBackend& run_on = view ? view->observe(*backend) : *backend;
   const engine::TrialResult result = engine::runTrial(run_on, settings);
   if (view) view->finish(result);
-  return report(options, backends, map, config, setup.realism, result);
+  // The picture shows the lab the robot was in: the mismatched world when there is one.
+  return report(options, backends, world_map ? *world_map : map, config, setup.realism,
+                perturbations, planned.paths(), result);
 }
 
 int report(const DockOptions& options, const engine::BackendSpec& backends,
            const world::LabMap& map, const engine::Config& config,
-           const engine::TrialRealism& realism, const engine::TrialResult& result) {
+           const engine::TrialRealism& realism, const Perturbations& perturbations,
+           const std::vector<engine::PlannedPath>& planned, const engine::TrialResult& result) {
   const std::filesystem::path out_dir = options.out_dir;
   nlohmann::json json = engine::toJson(result);
   json["map"] = options.map_path;
@@ -171,6 +214,9 @@ int report(const DockOptions& options, const engine::BackendSpec& backends,
   json["detector"] = options.detector;
   json["lighting"] = options.lighting;
   json["realism"] = engine::toJson(realism);
+  if (perturbations.kidnap) json["kidnap"] = engine::toJson(*perturbations.kidnap);
+  if (perturbations.map_mismatch)
+    json["map_mismatch"] = engine::toJson(*perturbations.map_mismatch);
   json["robot"] = backends.robot.text;
   json["camera"] = backends.camera.text;
   json["vision"] = backends.vision.text;
@@ -179,7 +225,7 @@ int report(const DockOptions& options, const engine::BackendSpec& backends,
   if (!options.out_dir.empty()) {
     std::ofstream(out_dir / "result.json") << json.dump(2) << "\n";
     engine::writeTraceCsv(out_dir / "trace.csv", result);
-    engine::writeTrajectoryPicture(out_dir / "trajectory.png", map, result);
+    engine::writeTrajectoryPicture(out_dir / "trajectory.png", map, result, planned);
   }
   if (options.json) {
     std::cout << json.dump() << std::endl;
@@ -218,6 +264,7 @@ const CommandRegistration kRegistration{
           ->check(CLI::IsMember({"nominal", "random"}))
           ->capture_default_str();
       addRealismOptions(command, options->realism);
+      addPerturbationOptions(command, options->perturbations);
       command->add_option("--out", options->out_dir,
                           "Write result.json, trace.csv and trajectory.png here");
       command->add_flag("--json", options->json, "Print one JSON object instead of the summary");

@@ -114,6 +114,42 @@ void LabPlot::drawPath(const std::vector<robot::Pose2D>& path,
   }
 }
 
+void LabPlot::drawPolyline(const std::vector<world::Point2>& points, const cv::Scalar& color_bgr,
+                           int thickness_px) {
+  for (std::size_t i = 1; i < points.size(); ++i) {
+    cv::line(image_, toPixel(points[i - 1].x_mm, points[i - 1].y_mm),
+             toPixel(points[i].x_mm, points[i].y_mm), color_bgr, thickness_px, cv::LINE_AA);
+  }
+}
+
+void LabPlot::drawDashedPolyline(const std::vector<world::Point2>& points,
+                                 const cv::Scalar& color_bgr) {
+  // Dashes of kDashMm, as long gaps, along the whole line (a dash may turn a corner).
+  constexpr double kDashMm = 100.0;
+  double along_mm = 0.0;
+  for (std::size_t i = 1; i < points.size(); ++i) {
+    const world::Point2 a = points[i - 1];
+    const world::Point2 b = points[i];
+    const double length_mm = std::hypot(b.x_mm - a.x_mm, b.y_mm - a.y_mm);
+    double at_mm = 0.0;
+    while (at_mm < length_mm) {
+      const double phase_mm = std::fmod(along_mm + at_mm, 2.0 * kDashMm);
+      const double step_mm =
+          std::min(length_mm - at_mm, (phase_mm < kDashMm ? kDashMm : 2.0 * kDashMm) - phase_mm);
+      if (phase_mm < kDashMm) {
+        const double from = at_mm / length_mm;
+        const double to = (at_mm + step_mm) / length_mm;
+        cv::line(image_,
+                 toPixel(a.x_mm + from * (b.x_mm - a.x_mm), a.y_mm + from * (b.y_mm - a.y_mm)),
+                 toPixel(a.x_mm + to * (b.x_mm - a.x_mm), a.y_mm + to * (b.y_mm - a.y_mm)),
+                 color_bgr, 1, cv::LINE_AA);
+      }
+      at_mm += step_mm;
+    }
+    along_mm += length_mm;
+  }
+}
+
 void LabPlot::drawRobot(const robot::Pose2D& pose, const cv::Scalar& color_bgr) {
   world::OrientedBox footprint;
   footprint.center = {pose.x_mm, pose.y_mm};

@@ -32,15 +32,42 @@ cv::Scalar stateColor(controller::DockingState state) {
 
 namespace {
 
-LabPlot trajectoryPlot(const world::LabMap& map, const TrialResult& result) {
+// The estimate's and the planned paths' colours (BGR): apart from every state's.
+const cv::Scalar kEstimateColor(255, 0, 255);
+const cv::Scalar kPlannedColor(255, 90, 40);
+
+// `poses` split where consecutive ones are more than kPathJumpMm apart (or where `keep` is false).
+std::vector<std::vector<std::size_t>> unbrokenRuns(const std::vector<robot::Pose2D>& poses,
+                                                   const std::vector<bool>& keep) {
+  std::vector<std::vector<std::size_t>> runs;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    if (!keep[i]) {
+      if (!runs.empty() && !runs.back().empty()) runs.emplace_back();
+      continue;
+    }
+    const bool jumped = !runs.empty() && !runs.back().empty() &&
+                        std::hypot(poses[i].x_mm - poses[runs.back().back()].x_mm,
+                                   poses[i].y_mm - poses[runs.back().back()].y_mm) > kPathJumpMm;
+    if (runs.empty() || jumped) runs.emplace_back();
+    runs.back().push_back(i);
+  }
+  return runs;
+}
+
+LabPlot trajectoryPlot(const world::LabMap& map, const TrialResult& result,
+                       const std::vector<PlannedPath>& planned) {
   LabPlot plot(map);
   std::vector<robot::Pose2D> poses;
   std::vector<cv::Scalar> colors;
+  std::vector<robot::Pose2D> estimates;
+  std::vector<bool> converged;
   std::vector<controller::DockingState> legend_states;
   for (const TraceRow& row : result.trace) {
     // Without ground truth (a real robot) the path is the robot's own odometry.
     poses.push_back(std::isnan(row.true_pose.x_mm) ? row.odometry : row.true_pose);
     colors.push_back(stateColor(row.state));
+    estimates.push_back(row.estimate);
+    converged.push_back(row.estimate_converged && !std::isnan(row.estimate.x_mm));
     if (std::find(legend_states.begin(), legend_states.end(), row.state) == legend_states.end()) {
       legend_states.push_back(row.state);
     }
@@ -49,7 +76,30 @@ LabPlot trajectoryPlot(const world::LabMap& map, const TrialResult& result) {
   for (const controller::DockingState state : legend_states) {
     legend.emplace_back(controller::toString(state), stateColor(state));
   }
-  plot.drawPath(poses, colors);
+  for (const PlannedPath& path : planned) plot.drawDashedPolyline(path.waypoints, kPlannedColor);
+  if (!planned.empty()) legend.emplace_back("planned path (dashed)", kPlannedColor);
+  bool any_estimate = false;
+  for (const std::vector<std::size_t>& run : unbrokenRuns(estimates, converged)) {
+    std::vector<world::Point2> points;
+    for (const std::size_t i : run) points.push_back({estimates[i].x_mm, estimates[i].y_mm});
+    plot.drawPolyline(points, kEstimateColor, 1);
+    any_estimate = any_estimate || !points.empty();
+  }
+  if (any_estimate) legend.emplace_back("estimate (converged)", kEstimateColor);
+  const std::vector<std::vector<std::size_t>> true_runs =
+      unbrokenRuns(poses, std::vector<bool>(poses.size(), true));
+  for (const std::vector<std::size_t>& run : true_runs) {
+    std::vector<robot::Pose2D> run_poses;
+    std::vector<cv::Scalar> run_colors;
+    for (const std::size_t i : run) {
+      run_poses.push_back(poses[i]);
+      run_colors.push_back(colors[i]);
+    }
+    plot.drawPath(run_poses, run_colors);
+  }
+  for (std::size_t i = 1; i < true_runs.size(); ++i) {
+    plot.drawMarker(poses[true_runs[i].front()], cv::Scalar(0, 0, 200), "put down");
+  }
   if (result.start_pose) plot.drawMarker(*result.start_pose, cv::Scalar(255, 0, 0), "start");
   if (result.final_pose) {
     plot.drawRobot(*result.final_pose, cv::Scalar(0, 0, 0));
@@ -61,13 +111,28 @@ LabPlot trajectoryPlot(const world::LabMap& map, const TrialResult& result) {
 
 }  // namespace
 
-void writeTrajectoryPicture(const std::filesystem::path& path, const world::LabMap& map,
-                            const TrialResult& result) {
-  trajectoryPlot(map, result).save(path.string());
+void PlannedPathRecorder::add(double time_s, const std::vector<world::Point2>& waypoints) {
+  if (waypoints.empty()) return;
+  if (!paths_.empty()) {
+    const std::vector<world::Point2>& last = paths_.back().waypoints;
+    const bool same = last.size() == waypoints.size() &&
+                      std::equal(last.begin(), last.end(), waypoints.begin(),
+                                 [](const world::Point2& a, const world::Point2& b) {
+                                   return a.x_mm == b.x_mm && a.y_mm == b.y_mm;
+                                 });
+    if (same) return;
+  }
+  paths_.push_back({time_s, waypoints});
 }
 
-std::vector<unsigned char> trajectoryPng(const world::LabMap& map, const TrialResult& result) {
-  return trajectoryPlot(map, result).encodePng();
+void writeTrajectoryPicture(const std::filesystem::path& path, const world::LabMap& map,
+                            const TrialResult& result, const std::vector<PlannedPath>& planned) {
+  trajectoryPlot(map, result, planned).save(path.string());
+}
+
+std::vector<unsigned char> trajectoryPng(const world::LabMap& map, const TrialResult& result,
+                                         const std::vector<PlannedPath>& planned) {
+  return trajectoryPlot(map, result, planned).encodePng();
 }
 
 std::vector<HeatCell> heatCells(const world::LabMap& map, const std::vector<TrialRecord>& records) {

@@ -304,6 +304,79 @@ TEST(Cli, CompareRunsBothProfilesFromTheSameStarts) {
   EXPECT_TRUE(contains(bad.output, "--trials")) << bad.output;
 }
 
+TEST(Cli, CompareRunsTheProfilesItIsGiven) {
+  const auto dir = freshPath("compare_profiles");
+  const CommandRun three = speedy("compare --map " + kLabMap +
+                                  " --profiles improved,navigate,seed --trials 1 --jobs 1 "
+                                  "--max-time 3 --out " +
+                                  dir.string());
+  EXPECT_EQ(three.status, 0) << three.output;
+  // The header names the profiles in the order given; the row of trials has one cell each.
+  EXPECT_TRUE(contains(three.output,
+                       "same start poses        improved        navigate"
+                       "            seed"))
+      << three.output;
+  EXPECT_TRUE(contains(three.output,
+                       "trials                                 1               1"
+                       "               1"))
+      << three.output;
+  for (const char* profile : {"improved", "navigate", "seed"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir / profile / "summary.json")) << profile;
+  }
+  const nlohmann::json navigate =
+      nlohmann::json::parse(readFile(dir / "navigate" / "summary.json"), nullptr, false);
+  EXPECT_EQ(navigate["batch"]["profile"], "navigate");
+  // The same start poses: the first trial's start is the same in every profile's record.
+  auto firstStart = [&](const char* profile) {
+    return nlohmann::json::parse(readFile(dir / profile / "trials.jsonl"), nullptr,
+                                 false)["start_pose"];
+  };
+  EXPECT_EQ(firstStart("improved"), firstStart("navigate"));
+
+  const CommandRun one =
+      speedy("compare --profiles navigate --trials 1 --out " + (dir.string() + "_one"));
+  EXPECT_NE(one.status, 0);
+  EXPECT_TRUE(contains(one.output, "--profiles needs two or more profiles")) << one.output;
+  const CommandRun unknown =
+      speedy("compare --profiles seed,wander --trials 1 --out " + (dir.string() + "_unknown"));
+  EXPECT_NE(unknown.status, 0);
+  EXPECT_TRUE(contains(unknown.output, "wander")) << unknown.output;
+}
+
+TEST(Cli, DockAndBatchTakeTheKidnapAndTheMismatch) {
+  const auto dir = freshPath("perturbed");
+  const CommandRun dock = speedy("dock --map " + kLabMap +
+                                 " --profile navigate --start random --kidnap-at 1 "
+                                 "--map-mismatch --max-time 2 --out " +
+                                 (dir / "dock").string());
+  EXPECT_EQ(dock.status, 2) << dock.output;  // 2 s is too short to dock
+  const nlohmann::json result =
+      nlohmann::json::parse(readFile(dir / "dock" / "result.json"), nullptr, false);
+  ASSERT_TRUE(result.is_object());
+  EXPECT_EQ(result["kidnap"]["at_s"], 1.0);
+  EXPECT_TRUE(result["kidnap"]["pose"].contains("x_mm"));
+  EXPECT_FALSE(result["map_mismatch"]["moved"].empty());
+  EXPECT_FALSE(result["map_mismatch"]["closed_door"].is_null());
+
+  const CommandRun batch = speedy("batch --map " + kLabMap +
+                                  " --profile navigate --trials 1 --jobs 1 --max-time 2 "
+                                  "--kidnap-at 1 --map-mismatch --out " +
+                                  (dir / "batch").string());
+  EXPECT_EQ(batch.status, 0) << batch.output;
+  const nlohmann::json record =
+      nlohmann::json::parse(readFile(dir / "batch" / "trials.jsonl"), nullptr, false);
+  EXPECT_EQ(record["kidnap"]["at_s"], 1.0);
+  EXPECT_TRUE(record.contains("map_mismatch"));
+
+  const CommandRun bad = speedy("dock --map " + kLabMap + " --kidnap-at -3");
+  EXPECT_NE(bad.status, 0);
+  EXPECT_TRUE(contains(bad.output, "--kidnap-at")) << bad.output;
+  const CommandRun robot =
+      speedy("dock --map " + kLabMap + " --robot tcp:127.0.0.1:1 --kidnap-at 3");
+  EXPECT_NE(robot.status, 0);
+  EXPECT_TRUE(contains(robot.output, "only apply to --robot sim")) << robot.output;
+}
+
 TEST(Cli, BatchRunsShardsThatMergeAndRefusesAResumeUnderAnotherConfiguration) {
   const auto dir = freshPath("batch");
   const std::string common =

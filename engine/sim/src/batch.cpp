@@ -180,7 +180,7 @@ std::optional<std::string> recordFailureVideo(SimTrialRunner& runner, const SimT
 
 void writeFailureFolder(const BatchConfig& config, const world::LabMap& map, std::uint64_t index,
                         const SimTrialConfig& trial, const TrialResult& result,
-                        SimTrialRunner& runner) {
+                        const std::vector<PlannedPath>& planned, SimTrialRunner& runner) {
   const std::filesystem::path dir = config.out_dir / "traces" / fmt::format("trial_{:06d}", index);
   std::filesystem::create_directories(dir);
   nlohmann::json json = toJson(result);
@@ -194,10 +194,15 @@ void writeFailureFolder(const BatchConfig& config, const world::LabMap& map, std
   json["detector"] = controller::vision::detectorKindName(config.detector);
   json["lighting"] = toString(config.lighting);
   json["realism"] = toJson(trial.realism);
+  if (trial.kidnap) json["kidnap"] = toJson(*trial.kidnap);
+  if (trial.map_mismatch) json["map_mismatch"] = toJson(*trial.map_mismatch);
   json["config_hash"] = configHash(config.config);
   writeJsonFile(dir / "result.json", json);
   writeTraceCsv(dir / "trace.csv", result);
-  writeTrajectoryPicture(dir / "trajectory.png", map, result);
+  // The lab the robot was in: the mismatched world when there is one.
+  writeTrajectoryPicture(
+      dir / "trajectory.png",
+      trial.map_mismatch ? world::mismatchedWorld(map, *trial.map_mismatch) : map, result, planned);
 }
 
 }  // namespace
@@ -253,6 +258,8 @@ nlohmann::json batchIdentity(const BatchConfig& config) {
   identity["shard"] =
       config.shard ? nlohmann::json{{"shard", config.shard->shard}, {"count", config.shard->count}}
                    : nlohmann::json(nullptr);
+  if (config.perturbations.kidnap_at_s) identity["kidnap_at_s"] = *config.perturbations.kidnap_at_s;
+  if (config.perturbations.map_mismatch) identity["map_mismatch"] = true;
   if (config.client) {
     identity["client"] = {{"command", config.client->command},
                           {"speed", config.client->speed},
@@ -267,6 +274,10 @@ BatchReport runBatch(const BatchConfig& config, const ProgressFn& progress) {
   const world::LabMap map = world::loadMap(config.map_path);
   if (!map.dock)
     throw std::runtime_error(config.map_path.string() + ": the map has no docking station");
+  if (config.client && config.perturbations.any()) {
+    throw std::invalid_argument(
+        "--kidnap-at and --map-mismatch apply to in-process trials only, not to --client");
+  }
   FolderLock lock(config.out_dir);
 
   // The folder must hold this batch or nothing.
@@ -321,18 +332,28 @@ BatchReport runBatch(const BatchConfig& config, const ProgressFn& progress) {
     trial.detector = config.detector;
     trial.start_known = config.start_known;
     trial.keep_trace = config.keep_failure_traces;
+    drawPerturbations(trial, map, floor, config.seed, index, config.perturbations);
     TrialRecord record;
     record.index = index;
     record.trial_seed = trial.seed;
     if (!config.realism.nominal()) record.realism = trial.realism;
+    record.kidnap = trial.kidnap;
+    record.map_mismatch = trial.map_mismatch;
     if (config.client) {
       ClientTrialConfig client = *config.client;
       client.log_path = clientLogPath(config.out_dir, index);
       record.result = runClientTrial(map, trial, client);
     } else {
+      PlannedPathRecorder planned;
+      if (config.keep_failure_traces) {
+        trial.on_cycle = [&planned](const controller::CycleRecord& cycle, const TraceRow& row) {
+          planned.add(row.time_s, cycle.path);
+        };
+      }
       record.result = runner->run(trial);
       if (config.keep_failure_traces && record.result.outcome != Outcome::kDocked) {
-        writeFailureFolder(config, map, index, trial, record.result, *runner);
+        trial.on_cycle = nullptr;
+        writeFailureFolder(config, map, index, trial, record.result, planned.paths(), *runner);
       }
       record.result.trace.clear();
     }

@@ -15,10 +15,6 @@ namespace speedy::engine {
 
 namespace {
 
-// Rejection sampling gives up after this many draws: a map whose free floor is that small is an
-// input error, not something to loop on.
-constexpr int kMaxStartPoseDraws = 100000;
-
 // The trial's webcam: the configured one, or with sensor effects when the realism draw has any.
 render::SimCamera makeSimCamera(render::LabRenderer& renderer, world::SimWorld& world,
                                 const TrialSetup& setup) {
@@ -52,15 +48,40 @@ render::LabRenderer& reuse(render::LabRenderer& renderer, const TrialSetup& setu
   return renderer;
 }
 
+// The simulated base with the kidnapping: at the first status cycle at or after the event's time
+// the robot is moved (SimWorld::kidnap), then the cycle runs.
+class KidnappedBase : public robot::RobotBase {
+ public:
+  KidnappedBase(world::SimWorld& world, robot::RobotBase& base, const world::KidnapEvent& event)
+      : world_(world), base_(base), event_(event) {}
+
+  robot::StatusUpdate nextStatus() override {
+    if (event_ && world_.timeS() >= event_->at_s) {
+      world_.kidnap(event_->pose);
+      event_.reset();
+    }
+    return base_.nextStatus();
+  }
+  void send(const robot::MotionCommand& command) override { base_.send(command); }
+  std::string name() const override { return base_.name(); }
+
+ private:
+  world::SimWorld& world_;
+  robot::RobotBase& base_;
+  std::optional<world::KidnapEvent> event_;
+};
+
 // The in-process simulator: the Box2D world, its rendered camera and in-process vision, judged from
-// the world's true pose and contacts.
+// the world's true pose and contacts. A mismatched world (setup.world_map) is drawn by a renderer of
+// its own: the worker's kept one shows the map.
 class SimulatedBackend : public TrialBackend {
  public:
   SimulatedBackend(const TrialSetup& setup, const robot::Pose2D& start)
-      : map_(*setup.map),
-        owned_renderer_(setup.renderer ? nullptr
-                                       : std::make_unique<render::LabRenderer>(
-                                             map_, trialCamera(setup), setup.realism.scene)),
+      : map_(setup.world_map ? *setup.world_map : *setup.map),
+        owned_renderer_(setup.renderer && !setup.world_map
+                            ? nullptr
+                            : std::make_unique<render::LabRenderer>(map_, trialCamera(setup),
+                                                                    setup.realism.scene)),
         world_(map_, start, setup.seed, simConfig(setup.config, map_, setup.realism)),
         base_(world_),
         camera_(makeSimCamera(owned_renderer_ ? *owned_renderer_ : reuse(*setup.renderer, setup),
@@ -74,9 +95,13 @@ class SimulatedBackend : public TrialBackend {
     vision_ = std::make_unique<controller::vision::CameraVision>(
         camera, makeDetector(setup.config, setup.detector, map_),
         [this] { return world_.timeS(); });
+    if (setup.kidnap)
+      kidnapped_base_ = std::make_unique<KidnappedBase>(world_, base_, *setup.kidnap);
   }
 
-  robot::RobotBase& base() override { return base_; }
+  robot::RobotBase& base() override {
+    return kidnapped_base_ ? static_cast<robot::RobotBase&>(*kidnapped_base_) : base_;
+  }
   controller::VisionSource& vision() override { return *vision_; }
   TruthFn truth() override {
     return [this]() -> std::optional<TruthSample> {
@@ -91,6 +116,7 @@ class SimulatedBackend : public TrialBackend {
   std::unique_ptr<render::LabRenderer> owned_renderer_;
   world::SimWorld world_;
   world::SimRobotBase base_;
+  std::unique_ptr<KidnappedBase> kidnapped_base_;
   render::SimCamera camera_;
   std::unique_ptr<RecordingCamera> recording_camera_;
   std::unique_ptr<controller::vision::CameraVision> vision_;
@@ -101,16 +127,7 @@ class SimulatedBackend : public TrialBackend {
 robot::Pose2D sampleStartPose(const world::LabMap& map, const world::ReachableFloor& floor,
                               std::uint64_t seed, std::uint64_t index) {
   std::mt19937_64 random = robot::makeRandomStream(seed, "start-pose", index);
-  std::uniform_real_distribution<double> x_mm(map.min_pos.x_mm, map.max_pos.x_mm);
-  std::uniform_real_distribution<double> y_mm(map.min_pos.y_mm, map.max_pos.y_mm);
-  std::uniform_real_distribution<double> heading_deg(-180.0, 180.0);
-  for (int draw = 0; draw < kMaxStartPoseDraws; ++draw) {
-    const robot::Pose2D pose{x_mm(random), y_mm(random), heading_deg(random)};
-    if (floor.contains({pose.x_mm, pose.y_mm}) && world::robotFitsAt(map, pose, kStartMarginMm)) {
-      return pose;
-    }
-  }
-  throw std::invalid_argument(map.source + ": no free floor found for a start pose");
+  return world::sampleFreePose(map, floor, kStartMarginMm, random, "a start pose");
 }
 
 std::unique_ptr<TrialBackend> openSimulatedBackend(const TrialSetup& setup) {
@@ -140,12 +157,18 @@ TrialResult SimTrialRunner::run(const SimTrialConfig& config) {
   setup.config = config.config;
   setup.video_path = config.video_path;
   setup.renderer = renderer_.get();
+  setup.kidnap = config.kidnap;
+  std::optional<world::LabMap> world_map;
+  if (config.map_mismatch) {
+    world_map = world::mismatchedWorld(map_, *config.map_mismatch);
+    setup.world_map = &*world_map;
+  }
   const std::unique_ptr<TrialBackend> backend = openSimulatedBackend(setup);
   controller::ControllerConfig controller_config = controllerConfig(config.config, config.profile);
   controller_config.map = &map_;
   if (config.start_known) controller_config.known_start = config.start ? config.start : map_.home;
-  return runTrial(
-      *backend, {std::move(controller_config), config.seed, config.limits, config.keep_trace, {}});
+  return runTrial(*backend, {std::move(controller_config), config.seed, config.limits,
+                             config.keep_trace, config.on_cycle});
 }
 
 SimTrialConfig batchTrialConfig(const world::LabMap& map, const world::ReachableFloor& floor,
@@ -162,6 +185,24 @@ SimTrialConfig batchTrialConfig(const world::LabMap& map, const world::Reachable
   config.realism = drawTrialRealism(realism, effective_config.realism, config.seed, index);
   config.limits = limits;
   return config;
+}
+
+void drawPerturbations(SimTrialConfig& trial, const world::LabMap& map,
+                       const world::ReachableFloor& floor, std::uint64_t seed, std::uint64_t index,
+                       const TrialPerturbations& perturbations) {
+  std::optional<world::LabMap> world_map;
+  std::optional<world::ReachableFloor> world_floor;
+  if (perturbations.map_mismatch) {
+    trial.map_mismatch = world::drawMapMismatch(map, floor, seed, index);
+    world_map = world::mismatchedWorld(map, *trial.map_mismatch);
+    world_floor = world::reachableFromHome(*world_map);
+    trial.start = sampleStartPose(*world_map, *world_floor, seed, index);
+  }
+  if (perturbations.kidnap_at_s) {
+    trial.kidnap =
+        world::drawKidnap(world_map ? *world_map : map, world_floor ? *world_floor : floor,
+                          *perturbations.kidnap_at_s, seed, index);
+  }
 }
 
 }  // namespace speedy::engine

@@ -155,6 +155,29 @@ TEST(SimDrive, SetPoseTeleportsAndStops) {
   EXPECT_LT(distanceMm(world.truePose(), {-1000, 2000, 0}), 0.01);
 }
 
+TEST(SimDrive, KidnapMovesTheBodyButNotTheOdometry) {
+  SimWorld world(bigRoom(), {0, 0, 0}, 1, exactConfig());
+  driveFor(world, MotionCommand::velocity(300), 10);
+  const robot::Pose2D odometry_before = world.lastStatus().odometry;
+  const robot::Pose2D true_before = world.truePose();
+  world.kidnap({-1000, 2000, -90});
+  EXPECT_NEAR(world.truePose().x_mm, -1000, 1e-3);
+  EXPECT_NEAR(world.truePose().y_mm, 2000, 1e-3);
+  EXPECT_NEAR(world.truePose().heading_deg, -90, 1e-3);
+  EXPECT_NEAR(world.truePoseAt(world.timeS() - 0.2).x_mm, -1000, 1e-3);  // no motion across it
+  // Still driving at 300 mm/s on the firmware's setpoint: after one more cycle the odometry has
+  // gone on from where it was (about 30 mm further along x), knowing nothing of the jump, while
+  // the body drove from the new pose (along -y).
+  const robot::RobotStatus status = driveFor(world, MotionCommand::velocity(300), 1);
+  EXPECT_NEAR(status.odometry.y_mm, odometry_before.y_mm, 1.0);
+  EXPECT_NEAR(status.odometry.heading_deg, odometry_before.heading_deg, 1.0);
+  EXPECT_GT(status.odometry.x_mm, odometry_before.x_mm);
+  EXPECT_LT(status.odometry.x_mm, odometry_before.x_mm + 60.0);
+  EXPECT_GT(distanceMm(true_before, world.truePose()), 2000.0);
+  EXPECT_LT(world.truePose().y_mm, 2000.0);
+  EXPECT_NEAR(world.truePose().x_mm, -1000, 5.0);
+}
+
 TEST(SimDrive, RejectsABadConfiguration) {
   SimConfig config;
   config.physics_dt_s = 0.02;

@@ -101,4 +101,16 @@ ReachableFloor reachableFromHome(const LabMap& map) {
   return ReachableFloor(map, seeds);
 }
 
+robot::Pose2D sampleFreePose(const LabMap& map, const ReachableFloor& floor, double margin_mm,
+                             std::mt19937_64& random, const std::string& what) {
+  std::uniform_real_distribution<double> x_mm(map.min_pos.x_mm, map.max_pos.x_mm);
+  std::uniform_real_distribution<double> y_mm(map.min_pos.y_mm, map.max_pos.y_mm);
+  std::uniform_real_distribution<double> heading_deg(-180.0, 180.0);
+  for (int draw = 0; draw < kMaxFreePoseDraws; ++draw) {
+    const robot::Pose2D pose{x_mm(random), y_mm(random), heading_deg(random)};
+    if (floor.contains({pose.x_mm, pose.y_mm}) && robotFitsAt(map, pose, margin_mm)) return pose;
+  }
+  throw std::invalid_argument(map.source + ": no free floor found for " + what);
+}
+
 }  // namespace speedy::world

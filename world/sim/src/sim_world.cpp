@@ -366,6 +366,14 @@ double SimWorld::timeS() const { return impl_->timeS(); }
 
 void SimWorld::setPose(robot::Pose2D pose) { impl_->restartAt(pose); }
 
+void SimWorld::kidnap(robot::Pose2D pose) {
+  impl_->scene.setRobotState({pose.x_mm, pose.y_mm, robot::wrapDeg(pose.heading_deg) * kDegToRad});
+  // Lifted: no motion to interpolate across.
+  impl_->pose_history.clear();
+  impl_->pose_history_next = 0;
+  impl_->recordPose();
+}
+
 bool SimWorld::contactsTouched() const {
   return impl_->scene.robotTouches(detail::ShapeTag::kContacts);
 }

@@ -40,6 +40,10 @@ class LabPlot {
 
   // A path segment by segment; `colors_bgr` gives each point's colour (same length as `path`).
   void drawPath(const std::vector<robot::Pose2D>& path, const std::vector<cv::Scalar>& colors_bgr);
+  // A line through `points` (map frame) of `thickness_px`, solid or in dashes.
+  void drawPolyline(const std::vector<world::Point2>& points, const cv::Scalar& color_bgr,
+                    int thickness_px);
+  void drawDashedPolyline(const std::vector<world::Point2>& points, const cv::Scalar& color_bgr);
   // The robot's footprint at `pose`, outlined.
   void drawRobot(const robot::Pose2D& pose, const cv::Scalar& color_bgr);
   void drawMarker(const robot::Pose2D& pose, const cv::Scalar& color_bgr, const std::string& label);

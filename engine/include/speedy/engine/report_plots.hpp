@@ -18,13 +18,39 @@ namespace speedy::engine {
 // following in blues, losses in red.
 cv::Scalar stateColor(controller::DockingState state);
 
-// The trace of `result` over `map` (the true path, or the odometry where no truth is known), with
-// its start and final pose, axes in metres and a legend of the states; throws std::runtime_error
-// naming `path`.
+// A path the navigate profile planned (CycleRecord::path, map frame) and the trial time it was
+// first followed at.
+struct PlannedPath {
+  double time_s = 0.0;
+  std::vector<world::Point2> waypoints;
+};
+
+// Collects the distinct planned paths of a trial from its cycles (TrialSettings::on_cycle): a path
+// is kept when it differs from the last one kept; an empty path (none being followed) is not kept.
+class PlannedPathRecorder {
+ public:
+  void add(double time_s, const std::vector<world::Point2>& waypoints);
+  const std::vector<PlannedPath>& paths() const { return paths_; }
+
+ private:
+  std::vector<PlannedPath> paths_;
+};
+
+// The trace of `result` over `map` (the true path, or the odometry where no truth is known; broken
+// where the robot jumped, as when kidnapped), with its start and final pose, axes in metres and a
+// legend of the states. The navigate profile's estimate where it had converged (TraceRow::estimate)
+// is drawn beside the true path, and `planned` (dashed), each with its legend entry when there is
+// one. Throws std::runtime_error naming `path`.
 void writeTrajectoryPicture(const std::filesystem::path& path, const world::LabMap& map,
-                            const TrialResult& result);
+                            const TrialResult& result,
+                            const std::vector<PlannedPath>& planned = {});
 // The same picture as PNG bytes.
-std::vector<unsigned char> trajectoryPng(const world::LabMap& map, const TrialResult& result);
+std::vector<unsigned char> trajectoryPng(const world::LabMap& map, const TrialResult& result,
+                                         const std::vector<PlannedPath>& planned = {});
+
+// A jump of the true pose larger than this between two cycles is not driven (the robot was moved):
+// the drawn path breaks there.
+inline constexpr double kPathJumpMm = 300.0;
 
 // The side of a heat map's cell.
 inline constexpr double kHeatCellMm = 500.0;

@@ -21,6 +21,7 @@
 #include "speedy/engine/realism.hpp"
 #include "speedy/engine/trial.hpp"
 #include "speedy/robot/camera.hpp"
+#include "speedy/world/kidnap.hpp"
 #include "speedy/world/lab_map.hpp"
 #include "speedy/world/reachable_floor.hpp"
 
@@ -76,6 +77,12 @@ struct TrialSetup {
   std::optional<std::filesystem::path> video_path;
   // When set, sees every camera frame the vision grabs, before the detector does (the live viewer).
   std::function<void(const robot::CameraFrame&)> on_frame;
+  // The simulator only: the lab it builds when that is not `map`, the controller's
+  // (--map-mismatch: world::mismatchedWorld); null: `map`.
+  const world::LabMap* world_map = nullptr;
+  // The simulator only: the robot picked up and put down at a time, its odometry unaware
+  // (--kidnap-at).
+  std::optional<world::KidnapEvent> kidnap;
   // The render context to draw the simulated camera with (a worker keeps one across trials: one
   // OSMesa context per process); null makes one for this trial.
   render::LabRenderer* renderer = nullptr;

@@ -53,6 +53,9 @@ struct BatchConfig {
   // comes from a second run of the trial. Not part of the identity: the records are the same either
   // way.
   bool keep_failure_traces = false;
+  // --kidnap-at and --map-mismatch (drawPerturbations), each trial's draw in its record; part of
+  // the identity when set. Not with a client.
+  TrialPerturbations perturbations;
 };
 
 // The deadline of a trial capped at limits.max_time_s of simulated time: the cap at the slowest

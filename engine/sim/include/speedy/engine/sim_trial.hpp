@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -13,7 +14,9 @@
 #include "speedy/engine/realism.hpp"
 #include "speedy/engine/trial.hpp"
 #include "speedy/engine/trial_backend.hpp"
+#include "speedy/world/kidnap.hpp"
 #include "speedy/world/lab_map.hpp"
+#include "speedy/world/map_mismatch.hpp"
 #include "speedy/world/reachable_floor.hpp"
 #include "speedy/world/sim_world.hpp"
 
@@ -41,6 +44,13 @@ struct SimTrialConfig {
   Config config;
   // When set, every camera frame is written to this video file (MJPG .avi).
   std::optional<std::filesystem::path> video_path;
+  // Called after every cycle (TrialSettings::on_cycle); may be empty.
+  std::function<void(const controller::CycleRecord&, const TraceRow&)> on_cycle;
+  // --kidnap-at: the robot is moved at a time, its odometry unaware.
+  std::optional<world::KidnapEvent> kidnap;
+  // --map-mismatch: the trial runs in world::mismatchedWorld(map, this); the controller keeps the
+  // map.
+  std::optional<world::MapMismatch> map_mismatch;
 };
 
 // The simulated half of the trial factory (trial_backend.hpp): the Box2D base and sonar, the
@@ -50,8 +60,9 @@ std::unique_ptr<TrialBackend> openSimulatedBackend(const TrialSetup& setup);
 
 // Draws a start pose uniformly over the free floor inside the room (`floor`, usually
 // world::reachableFromHome(map); the robot's footprint clear of everything by kStartMarginMm), with
-// a uniform heading, from (seed, index) only.
-inline constexpr double kStartMarginMm = 50.0;
+// a uniform heading, from (seed, index) only (world::sampleFreePose). A kidnap pose is drawn the
+// same way (world::drawKidnap with this margin).
+inline constexpr double kStartMarginMm = world::kStartMarginMm;
 robot::Pose2D sampleStartPose(const world::LabMap& map, const world::ReachableFloor& floor,
                               std::uint64_t seed, std::uint64_t index);
 
@@ -83,5 +94,21 @@ SimTrialConfig batchTrialConfig(const world::LabMap& map, const world::Reachable
                                 controller::Profile profile, LightingMode lighting,
                                 const TrialLimits& limits, const Config& config = {},
                                 const RealismPlan& realism = {});
+
+// What a trial departs from the lab by, beyond realism: `speedy batch|dock --kidnap-at S` and
+// `--map-mismatch`.
+struct TrialPerturbations {
+  std::optional<double> kidnap_at_s;
+  bool map_mismatch = false;
+  bool any() const { return kidnap_at_s.has_value() || map_mismatch; }
+};
+// Draws `perturbations` for trial `index` of a run with `seed` into `trial`: the mismatch
+// (world::drawMapMismatch over `floor`, the map's reachable floor), then, in a mismatched world, the
+// start pose again on the world's own floor (the robot is put down in the real lab; a pose the moved
+// furniture leaves free is usually the map's one), then the kidnap pose on the floor of the world
+// the trial runs in.
+void drawPerturbations(SimTrialConfig& trial, const world::LabMap& map,
+                       const world::ReachableFloor& floor, std::uint64_t seed, std::uint64_t index,
+                       const TrialPerturbations& perturbations);
 
 }  // namespace speedy::engine

@@ -4,6 +4,8 @@
 // fits but could never have come from; start poses are drawn from this floor only.
 
 #include <cstddef>
+#include <random>
+#include <string>
 #include <vector>
 
 #include "speedy/world/lab_map.hpp"
@@ -39,5 +41,15 @@ class ReachableFloor {
 // must get there to dock), whichever the map has. Throws std::invalid_argument naming the map when
 // it has neither, or no bounds.
 ReachableFloor reachableFromHome(const LabMap& map);
+
+// A pose drawn uniformly over `floor` inside the map's bounds, the robot's footprint clear of
+// everything by `margin_mm` (robotFitsAt), with a uniform heading, by rejection sampling from
+// `random` (x, y, heading per draw). Throws std::invalid_argument naming the map and `what` (e.g.
+// "a start pose") when no draw fits in kMaxFreePoseDraws.
+inline constexpr int kMaxFreePoseDraws = 100000;
+// The margin a start or kidnap pose keeps from everything.
+inline constexpr double kStartMarginMm = 50.0;
+robot::Pose2D sampleFreePose(const LabMap& map, const ReachableFloor& floor, double margin_mm,
+                             std::mt19937_64& random, const std::string& what);
 
 }  // namespace speedy::world

@@ -161,6 +161,10 @@ class SimWorld {
   // setpoints (heading held at the new heading) and stall bits reset, odometry restarted as at
   // construction (at `pose`, or at zero when !odometry_from_start_pose). Time goes on.
   void setPose(robot::Pose2D pose);
+  // Picks the robot up and puts it down at `pose`, at rest (the kidnapped robot): the body, its
+  // velocities and the true-pose history move; odometry, the firmware's setpoints and the stall
+  // state do not, as the encoders saw nothing. Time goes on.
+  void kidnap(robot::Pose2D pose);
 
   // Contact queries test the robot's body where it is now against the fixtures, with Box2D's
   // 1 mm skin per shape: bodies within about 2 mm touch (solids come to rest 1.5 mm apart).

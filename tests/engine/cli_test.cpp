@@ -313,8 +313,7 @@ TEST(Cli, CompareRunsTheProfilesItIsGiven) {
   EXPECT_EQ(three.status, 0) << three.output;
   // The header names the profiles in the order given; the row of trials has one cell each.
   EXPECT_TRUE(contains(three.output,
-                       "same start poses        improved        navigate"
-                       "            seed"))
+                       "same start poses                improved        navigate            seed"))
       << three.output;
   EXPECT_TRUE(contains(three.output,
                        "trials                                 1               1"
@@ -372,7 +371,8 @@ TEST(Cli, DockAndBatchTakeTheKidnapAndTheMismatch) {
   EXPECT_NE(bad.status, 0);
   EXPECT_TRUE(contains(bad.output, "--kidnap-at")) << bad.output;
   const CommandRun robot =
-      speedy("dock --map " + kLabMap + " --robot tcp:127.0.0.1:1 --kidnap-at 3");
+      speedy("dock --map " + kLabMap + " --robot tcp:127.0.0.1:1 --camera file:" +
+             (dir / "none.avi").string() + " --kidnap-at 3");
   EXPECT_NE(robot.status, 0);
   EXPECT_TRUE(contains(robot.output, "only apply to --robot sim")) << robot.output;
 }

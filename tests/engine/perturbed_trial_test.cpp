@@ -85,8 +85,8 @@ TEST(MapMismatch, TheSimulatorBuildsTheWorldAndTheControllerKeepsTheMap) {
     return std::min({ranges[2], ranges[3], ranges[4]});
   };
   // The front sonars sit 130 mm ahead of the centre: the box's face is 670 mm from them.
-  EXPECT_GT(front_echo(nullptr), 1500.0);                // the map: open floor ahead
-  EXPECT_NEAR(front_echo(&world_map), 670.0, 60.0);      // the world: the box
+  EXPECT_GT(front_echo(nullptr), 1500.0);            // the map: open floor ahead
+  EXPECT_NEAR(front_echo(&world_map), 670.0, 60.0);  // the world: the box
 
   // A whole trial in a mismatched world leaves the runner's (the controller's) map as it was.
   SimTrialRunner runner(map);

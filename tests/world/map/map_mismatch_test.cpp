@@ -69,19 +69,17 @@ TEST(MapMismatch, MovesFurnitureUpTo300MmAddsBoxesOffTheTapeAndClosesTheDoor) {
       const LabMap world = mismatchedWorld(map, mismatch);
       ASSERT_EQ(world.obstacles.size(), map.obstacles.size() + mismatch.added_boxes.size());
       for (std::size_t i = 0; i < map.obstacles.size(); ++i) {
-        const double shift_mm =
-            std::hypot(world.obstacles[i].footprint.center.x_mm - map.obstacles[i].footprint.center.x_mm,
-                       world.obstacles[i].footprint.center.y_mm - map.obstacles[i].footprint.center.y_mm);
+        const double shift_mm = std::hypot(
+            world.obstacles[i].footprint.center.x_mm - map.obstacles[i].footprint.center.x_mm,
+            world.obstacles[i].footprint.center.y_mm - map.obstacles[i].footprint.center.y_mm);
         EXPECT_LE(shift_mm, kMaxFurnitureMoveMm + 1e-9);
         if (shift_mm > 1.0) ++moved;
         EXPECT_EQ(world.obstacles[i].footprint.heading_deg, map.obstacles[i].footprint.heading_deg);
       }
       for (std::size_t i = 0; i < map.distractors.size(); ++i) {
-        const double shift_mm =
-            std::hypot(world.distractors[i].footprint.center.x_mm -
-                           map.distractors[i].footprint.center.x_mm,
-                       world.distractors[i].footprint.center.y_mm -
-                           map.distractors[i].footprint.center.y_mm);
+        const double shift_mm = std::hypot(
+            world.distractors[i].footprint.center.x_mm - map.distractors[i].footprint.center.x_mm,
+            world.distractors[i].footprint.center.y_mm - map.distractors[i].footprint.center.y_mm);
         EXPECT_LE(shift_mm, kMaxFurnitureMoveMm + 1e-9);
         if (!map.distractors[i].solid) EXPECT_EQ(shift_mm, 0.0);  // floor patches stay
       }

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <numbers>
 #include <limits>
+#include <numbers>
 #include <random>
 #include <span>
 #include <stdexcept>
@@ -112,7 +112,6 @@ bool keepsPassages(const std::vector<std::vector<Point2>>& others, const Oriente
   }
   return true;
 }
-
 
 // The solids of `world` a box must keep clear of: walls, furniture (but `self`), the dock's solids,
 // each tested against `box`.
@@ -235,7 +234,8 @@ std::optional<BoxObstacle> drawBox(const LabMap& world, const ReachableFloor& fl
     box.height_mm = height_mm(random);
     box.color = kUnmappedBoxColor;
     if (!floor.contains(box.footprint.center) || !insideBounds(world, box.footprint) ||
-        nearStation(world, box.footprint, kBoxStationClearanceMm) || nearHome(world, box.footprint) ||
+        nearStation(world, box.footprint, kBoxStationClearanceMm) ||
+        nearHome(world, box.footprint) ||
         !clearOfSolids(world, grown(box.footprint, kBoxClearanceMm), std::nullopt)) {
       continue;
     }

@@ -12,8 +12,8 @@
 namespace speedy::world {
 
 struct KidnapEvent {
-  double at_s = 0.0;    // simulated time of the jump
-  robot::Pose2D pose;   // where the robot is put down, map frame
+  double at_s = 0.0;   // simulated time of the jump
+  robot::Pose2D pose;  // where the robot is put down, map frame
 };
 
 // The event of trial `index` of a run with `seed` at `at_s` (> 0, else std::invalid_argument): a

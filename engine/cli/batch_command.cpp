@@ -143,8 +143,11 @@ int runBatchCommand(const BatchOptions& options) {
     return kInterruptedExitStatus;
   }
   std::cout << fmt::format(
-      "ran {} trials in {:.1f} s wall with {} workers (peak worker memory {:.0f} MB)\n",
-      report.ran_now, report.wall_time_s, options.jobs, report.peak_worker_rss_mb);
+      "ran {} trials in {:.1f} s wall with {} workers (peak memory: worker {:.0f} MB, parent "
+      "{:.0f} "
+      "MB)\n",
+      report.ran_now, report.wall_time_s, options.jobs, report.peak_worker_rss_mb,
+      report.parent_peak_rss_mb);
   std::cout << fmt::format(
       "wrote {0}/trials.jsonl, {0}/summary.json, {0}/heatmap_success.png, {0}/heatmap_time.png\n",
       options.out_dir);

@@ -55,6 +55,14 @@ TEST(Batch, OneAndTwoWorkersGiveIdenticalRecords) {
   ASSERT_EQ(records.size(), 4u);
   EXPECT_EQ(records, recordsIn(two));
   EXPECT_TRUE(std::filesystem::exists(two / "summary.json"));
+  // What the run cost, the parent's peak memory with the workers'.
+  const nlohmann::json run = nlohmann::json::parse(test::readFile(two / "summary.json"))["run"];
+  EXPECT_EQ(run["jobs"], 2) << run.dump();
+  EXPECT_EQ(run["trials_run"], 4) << run.dump();
+  EXPECT_GT(run["parent_peak_rss_mb"].get<double>(), 1.0) << run.dump();
+  EXPECT_LT(run["parent_peak_rss_mb"].get<double>(), 4096.0) << run.dump();
+  EXPECT_EQ(run["peak_worker_rss_mb"].get<double>(), report.peak_worker_rss_mb) << run.dump();
+  EXPECT_GT(run["wall_time_s"].get<double>(), 0.0) << run.dump();
   EXPECT_TRUE(std::filesystem::exists(two / "heatmap_success.png"));
   EXPECT_TRUE(std::filesystem::exists(two / "heatmap_time.png"));
 }

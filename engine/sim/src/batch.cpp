@@ -1,6 +1,7 @@
 #include "speedy/engine/batch.hpp"
 
 #include <signal.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
@@ -391,17 +392,27 @@ BatchReport runBatch(const BatchConfig& config, const ProgressFn& progress) {
   report.peak_worker_rss_mb = pool_report.peak_worker_rss_mb;
   report.interrupted = pool_report.stopped;
 
-  report.summary = writeBatchResults(config.out_dir, map, identity, recordsOf(done.records));
+  rusage usage{};
+  ::getrusage(RUSAGE_SELF, &usage);
+  report.parent_peak_rss_mb = static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss: KB
   report.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  const nlohmann::json run = {{"wall_time_s", report.wall_time_s},
+                              {"trials_run", report.ran_now},
+                              {"jobs", config.jobs},
+                              {"parent_peak_rss_mb", report.parent_peak_rss_mb},
+                              {"peak_worker_rss_mb", report.peak_worker_rss_mb}};
+  report.summary = writeBatchResults(config.out_dir, map, identity, recordsOf(done.records), run);
   return report;
 }
 
 nlohmann::json writeBatchResults(const std::filesystem::path& out_dir, const world::LabMap& map,
                                  const nlohmann::json& identity,
-                                 const std::vector<TrialRecord>& records) {
+                                 const std::vector<TrialRecord>& records,
+                                 const nlohmann::json& run) {
   nlohmann::json summary = summarizeTrials(records);
   summary["batch"] = identity;
+  if (!run.is_null()) summary["run"] = run;
   writeJsonFile(out_dir / "summary.json", summary);
   writeHeatMaps(out_dir, map, records);
   return summary;

@@ -81,7 +81,9 @@ TEST(MapMismatch, MovesFurnitureUpTo300MmAddsBoxesOffTheTapeAndClosesTheDoor) {
             world.distractors[i].footprint.center.x_mm - map.distractors[i].footprint.center.x_mm,
             world.distractors[i].footprint.center.y_mm - map.distractors[i].footprint.center.y_mm);
         EXPECT_LE(shift_mm, kMaxFurnitureMoveMm + 1e-9);
-        if (!map.distractors[i].solid) EXPECT_EQ(shift_mm, 0.0);  // floor patches stay
+        if (!map.distractors[i].solid) {
+          EXPECT_EQ(shift_mm, 0.0);  // floor patches stay
+        }
       }
       for (const BoxObstacle& box : mismatch.added_boxes) {
         ++boxes;

@@ -93,6 +93,7 @@ struct BatchReport {
   bool interrupted = false;  // SIGINT/SIGTERM stopped it; every finished trial is kept
   double wall_time_s = 0.0;
   double peak_worker_rss_mb = 0.0;
+  double parent_peak_rss_mb = 0.0;  // this process's, which holds every record of the batch
 };
 
 // Progress is reported after every finished trial: done (incl. resumed), total, wall seconds.
@@ -106,10 +107,13 @@ using ProgressFn = std::function<void(std::size_t done, std::size_t total, doubl
 BatchReport runBatch(const BatchConfig& config, const ProgressFn& progress = {});
 
 // Writes summary.json and the heat maps (heatmap_success.png, heatmap_time.png) for `records` on
-// `map` into `out_dir`, and returns the summary.
+// `map` into `out_dir`, and returns the summary. `run`, when not null, is the summary's "run": what
+// this run cost (runBatch: its wall time, workers, and the parent's and the workers' peak memory);
+// a merge has none.
 nlohmann::json writeBatchResults(const std::filesystem::path& out_dir, const world::LabMap& map,
                                  const nlohmann::json& identity,
-                                 const std::vector<TrialRecord>& records);
+                                 const std::vector<TrialRecord>& records,
+                                 const nlohmann::json& run = nullptr);
 
 // Merges shard folders into `out_dir`: their identities (apart from the shard) must agree and no
 // trial may appear twice with different records. Unless `allow_partial`, every shard of the split

@@ -49,6 +49,12 @@ cv::Mat randomImage(cv::RNG& rng, int rows, int cols) {
 
 cv::Rect nonZeroBox(const cv::Mat& mask) { return cv::boundingRect(mask); }
 
+// Every pass is run with the widest vectors the CPU has and with 128-bit ones at most.
+constexpr VectorWidth kVectorWidths[] = {VectorWidth::widest, VectorWidth::at_most_128_bits};
+const char* widthName(VectorWidth vectors) {
+  return vectors == VectorWidth::widest ? "widest vectors" : "128-bit vectors";
+}
+
 // A test's pass rate near 50 % makes its threshold matter: pick tests that pass some pixels.
 cv::Matx34d testsPassingSome(cv::RNG& rng, const cv::Mat& image) {
   for (;;) {
@@ -79,35 +85,45 @@ TEST(ColourPass, PixelTestIsTheTransformGreyThresholdChain) {
 TEST(ColourPass, MaskOfRowsIsTheReferenceMask) {
   cv::RNG rng(12);
   for (int trial = 0; trial < 60; ++trial) {
-    // Widths that are whole vectors and widths that leave a scalar tail.
-    const int cols = trial % 2 == 0 ? 160 : 37;
+    // Widths that are whole vectors of either width and widths that leave a tail for the narrower
+    // vectors and for scalar code.
+    const int cols = trial % 3 == 0 ? 160 : (trial % 3 == 1 ? 37 : 61);
     const cv::Mat image = randomImage(rng, 48, cols);
     const cv::Matx34d tests = testsPassingSome(rng, image);
     Planes planes;
     splitToPlanes(image, planes);
     const int begin = rng.uniform(0, 24), end = rng.uniform(25, 49);
-    cv::Mat mask(3, 3, CV_8UC1, cv::Scalar(7));  // a stale buffer of another size
-    const cv::Rect box = colourTestMask(planes, begin, end, fixedPointTests(tests, 4.0), mask);
     const cv::Mat expected = referenceMask(image.rowRange(begin, end), tests, 4.0);
-    ASSERT_EQ(mask.size(), expected.size()) << "trial " << trial;
-    EXPECT_EQ(cv::countNonZero(mask != expected), 0) << "trial " << trial;
-    EXPECT_EQ(box, nonZeroBox(expected)) << "trial " << trial;
+    for (const VectorWidth vectors : kVectorWidths) {
+      cv::Mat mask(3, 3, CV_8UC1, cv::Scalar(7));  // a stale buffer of another size
+      const cv::Rect box =
+          colourTestMask(planes, begin, end, fixedPointTests(tests, 4.0), mask, vectors);
+      ASSERT_EQ(mask.size(), expected.size()) << "trial " << trial << ", " << widthName(vectors);
+      EXPECT_EQ(cv::countNonZero(mask != expected), 0)
+          << "trial " << trial << ", " << widthName(vectors);
+      EXPECT_EQ(box, nonZeroBox(expected)) << "trial " << trial << ", " << widthName(vectors);
+    }
   }
 }
 
 TEST(ColourPass, HalvedPlanesAreResizeAreaSplit) {
   cv::RNG rng(13);
-  for (const cv::Size size : {cv::Size(320, 240), cv::Size(38, 6), cv::Size(2, 2)}) {
+  // Widths of whole 16- and 8-pixel groups and with a tail of 8 and of fewer.
+  for (const cv::Size size :
+       {cv::Size(320, 240), cv::Size(304, 4), cv::Size(86, 6), cv::Size(38, 6), cv::Size(2, 2)}) {
     const cv::Mat image = randomImage(rng, size.height, size.width);
     cv::Mat half;
     cv::resize(image, half, cv::Size(size.width / 2, size.height / 2), 0, 0, cv::INTER_AREA);
     cv::Mat expected[3];
     cv::split(half, expected);
-    Planes planes;
-    halveToPlanes(image, planes);
-    for (int c = 0; c < 3; ++c) {
-      ASSERT_EQ(planes[c].size(), expected[c].size());
-      EXPECT_EQ(cv::countNonZero(planes[c] != expected[c]), 0) << size << " channel " << c;
+    for (const VectorWidth vectors : kVectorWidths) {
+      Planes planes;
+      halveToPlanes(image, planes, vectors);
+      for (int c = 0; c < 3; ++c) {
+        ASSERT_EQ(planes[c].size(), expected[c].size());
+        EXPECT_EQ(cv::countNonZero(planes[c] != expected[c]), 0)
+            << size << " channel " << c << ", " << widthName(vectors);
+      }
     }
   }
   EXPECT_THROW(halveToPlanes(cv::Mat(5, 4, CV_8UC3), *std::make_unique<Planes>()),
@@ -117,7 +133,7 @@ TEST(ColourPass, HalvedPlanesAreResizeAreaSplit) {
 TEST(ColourPass, SmoothedGreenMaskIsBlurThenMaskWithoutStrip) {
   cv::RNG rng(14);
   for (int trial = 0; trial < 40; ++trial) {
-    const int cols = trial % 2 == 0 ? 160 : 45;
+    const int cols = trial % 3 == 0 ? 160 : (trial % 3 == 1 ? 45 : 61);
     const cv::Mat image = randomImage(rng, trial % 3 == 0 ? 120 : 7, cols);
     const cv::Matx34d green = testsPassingSome(rng, image);
     const cv::Matx34d strip = testsPassingSome(rng, image);
@@ -127,12 +143,15 @@ TEST(ColourPass, SmoothedGreenMaskIsBlurThenMaskWithoutStrip) {
     expected.setTo(0, referenceMask(smooth, strip, 4.0));
     Planes planes;
     splitToPlanes(image, planes);
-    cv::Mat mask;
-    const cv::Rect box =
-        smoothedGreenMask(planes, fixedPointTests(green, 4.0), fixedPointTests(strip, 4.0), mask);
-    ASSERT_EQ(mask.size(), expected.size()) << "trial " << trial;
-    EXPECT_EQ(cv::countNonZero(mask != expected), 0) << "trial " << trial;
-    EXPECT_EQ(box, nonZeroBox(expected)) << "trial " << trial;
+    for (const VectorWidth vectors : kVectorWidths) {
+      cv::Mat mask;
+      const cv::Rect box = smoothedGreenMask(planes, fixedPointTests(green, 4.0),
+                                             fixedPointTests(strip, 4.0), mask, vectors);
+      ASSERT_EQ(mask.size(), expected.size()) << "trial " << trial << ", " << widthName(vectors);
+      EXPECT_EQ(cv::countNonZero(mask != expected), 0)
+          << "trial " << trial << ", " << widthName(vectors);
+      EXPECT_EQ(box, nonZeroBox(expected)) << "trial " << trial << ", " << widthName(vectors);
+    }
   }
 }
 

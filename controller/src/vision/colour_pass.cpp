@@ -81,13 +81,86 @@ struct RowTests {
   }
 };
 
+#if defined(__SSE2__)
+bool hasAvx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+
+// Two 16-bit coefficients in one 32-bit lane, `low` first: a multiply-add's pair.
+std::int32_t pairedCoefficients(std::int32_t low, std::int32_t high) {
+  return static_cast<std::int32_t>((static_cast<std::uint32_t>(high) << 16) |
+                                   (static_cast<std::uint32_t>(low) & 0xffffu));
+}
+
+// testRow's vector loop on sixteen pixels at a time with AVX2, from column `x` while sixteen
+// remain: the same forms and comparisons, each 128-bit lane on eight of the pixels. Returns the
+// column it stopped at; widens [first, last] to the passing columns.
+__attribute__((target("avx2"))) int testRowAvx2(const RowTests& tests, const std::uint8_t* b,
+                                                const std::uint8_t* g, const std::uint8_t* r, int x,
+                                                int width, std::uint8_t* mask, int& first,
+                                                int& last) {
+  const __m256i bg0 = _mm256_set1_epi32(pairedCoefficients(tests.c[0][0], tests.c[0][1]));
+  const __m256i bg1 = _mm256_set1_epi32(pairedCoefficients(tests.c[1][0], tests.c[1][1]));
+  const __m256i bg2 = _mm256_set1_epi32(pairedCoefficients(tests.c[2][0], tests.c[2][1]));
+  const __m256i r0 = _mm256_set1_epi32(tests.c[0][2]), r1 = _mm256_set1_epi32(tests.c[1][2]),
+                r2 = _mm256_set1_epi32(tests.c[2][2]);
+  const __m256i t1_255 = _mm256_set1_epi32(tests.form1_255 - 1);
+  const __m256i t2_255 = _mm256_set1_epi32(tests.form2_255 - 1);
+  const __m256i t2_254 = _mm256_set1_epi32(tests.form2_254 - 1);
+  const __m256i t0_251 = _mm256_set1_epi32(tests.form0_251 - 1);
+  const __m256i t0_254 = _mm256_set1_epi32(tests.form0_254 - 1);
+  // (No lambdas here: GCC would compile them without the function's AVX2 target.)
+  const __m256i zero = _mm256_setzero_si256();
+  for (; x + 16 <= width; x += 16) {
+    const __m256i vb =
+        _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(b + x)));
+    const __m256i vg =
+        _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(g + x)));
+    const __m256i vr =
+        _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(r + x)));
+    // Lane by lane: pixels 0-3 and 8-11 in `low`, 4-7 and 12-15 in `high`; the packs put each
+    // lane's eight in order, the permutation the two lanes' bytes next to each other.
+    __m256i pass[2];
+    for (int half = 0; half < 2; ++half) {
+      const __m256i bg = half == 0 ? _mm256_unpacklo_epi16(vb, vg) : _mm256_unpackhi_epi16(vb, vg);
+      const __m256i red =
+          half == 0 ? _mm256_unpacklo_epi16(vr, zero) : _mm256_unpackhi_epi16(vr, zero);
+      const __m256i f1 = _mm256_add_epi32(_mm256_madd_epi16(bg, bg1), _mm256_madd_epi16(red, r1));
+      const __m256i f2 = _mm256_add_epi32(_mm256_madd_epi16(bg, bg2), _mm256_madd_epi16(red, r2));
+      const __m256i f0 = _mm256_add_epi32(_mm256_madd_epi16(bg, bg0), _mm256_madd_epi16(red, r0));
+      const __m256i pass2_255 =
+          _mm256_and_si256(_mm256_cmpgt_epi32(f2, t2_255), _mm256_cmpgt_epi32(f0, t0_251));
+      const __m256i pass2_254 =
+          _mm256_and_si256(_mm256_cmpgt_epi32(f2, t2_254), _mm256_cmpgt_epi32(f0, t0_254));
+      pass[half] =
+          _mm256_and_si256(_mm256_cmpgt_epi32(f1, t1_255), _mm256_or_si256(pass2_255, pass2_254));
+    }
+    const __m256i low = pass[0], high = pass[1];
+    const __m256i packed = _mm256_packs_epi16(_mm256_packs_epi32(low, high), zero);
+    const __m128i bytes = _mm256_castsi256_si128(_mm256_permute4x64_epi64(packed, 0b1000));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(mask + x), bytes);
+    const int bits = _mm_movemask_epi8(bytes);
+    if (bits != 0) {
+      first = std::min(first, x + __builtin_ctz(static_cast<unsigned>(bits)));
+      last = x + 31 - __builtin_clz(static_cast<unsigned>(bits));
+    }
+  }
+  return x;
+}
+#endif
+
 // One row of the mask: 255 where the pixel passes. Returns the first and last passing column
 // (first > last when none).
 std::pair<int, int> testRow(const RowTests& tests, const std::uint8_t* b, const std::uint8_t* g,
-                            const std::uint8_t* r, int width, std::uint8_t* mask) {
+                            const std::uint8_t* r, int width, std::uint8_t* mask,
+                            VectorWidth vectors) {
   int first = width, last = -1;
   int x = 0;
 #if defined(__SSE2__)
+  if (vectors == VectorWidth::widest && hasAvx2()) {
+    x = testRowAvx2(tests, b, g, r, x, width, mask, first, last);
+  }
   // Eight pixels at a time: each form as two 32-bit dot products (blue and green in pairs, red
   // paired with zero), compared with the thresholds.
   const __m128i zero = _mm_setzero_si128();
@@ -156,14 +229,14 @@ void halveRowsScalar(const std::uint8_t* top, const std::uint8_t* bottom, int x_
 }
 
 #if defined(__SSE2__)
-// Channel `c` of sixteen full-resolution pixels (48 bytes in three blocks): byte shuffles picking
-// every third byte of each block.
+// The byte shuffles that pick channel `c` of sixteen full-resolution pixels (48 bytes in three
+// blocks of 16): every third byte of each block, in place, the other places zero.
 template <int c>
-__attribute__((target("ssse3"))) inline __m128i channelOfSixteen(__m128i a, __m128i b, __m128i d) {
+struct ChannelShuffles {
   // Of the 48 bytes, channel c's are c, c + 3, ...: in block a those below 16, then b's, then d's.
-  constexpr int a_count = (16 - c + 2) / 3, b_first = (3 - (16 - c) % 3) % 3,
-                b_count = (16 - b_first + 2) / 3, d_first = (b_first + 3 * b_count) - 16;
-  alignas(16) static constexpr auto masks = [] {
+  static constexpr int a_count = (16 - c + 2) / 3, b_first = (3 - (16 - c) % 3) % 3,
+                       b_count = (16 - b_first + 2) / 3, d_first = (b_first + 3 * b_count) - 16;
+  alignas(16) static constexpr std::array<std::array<char, 16>, 3> masks = [] {
     constexpr char kZero = -1;  // a shuffle index giving a zero byte
     std::array<std::array<char, 16>, 3> m{};
     for (auto& block : m) block.fill(kZero);
@@ -174,11 +247,18 @@ __attribute__((target("ssse3"))) inline __m128i channelOfSixteen(__m128i a, __m1
     }
     return m;
   }();
-  const auto mask = [](int block) {
+  static __m128i mask(int block) {
     return _mm_load_si128(reinterpret_cast<const __m128i*>(masks[block].data()));
-  };
-  return _mm_or_si128(_mm_or_si128(_mm_shuffle_epi8(a, mask(0)), _mm_shuffle_epi8(b, mask(1))),
-                      _mm_shuffle_epi8(d, mask(2)));
+  }
+};
+
+// Channel `c` of sixteen full-resolution pixels (48 bytes in three blocks).
+template <int c>
+__attribute__((target("ssse3"))) inline __m128i channelOfSixteen(__m128i a, __m128i b, __m128i d) {
+  using Shuffles = ChannelShuffles<c>;
+  return _mm_or_si128(
+      _mm_or_si128(_mm_shuffle_epi8(a, Shuffles::mask(0)), _mm_shuffle_epi8(b, Shuffles::mask(1))),
+      _mm_shuffle_epi8(d, Shuffles::mask(2)));
 }
 
 // The half-resolution channel c of eight pixels from the 16 pixels of two rows: pairs summed
@@ -198,9 +278,9 @@ __attribute__((target("ssse3"))) inline void halveChannel(__m128i ta, __m128i tb
 
 // One row pair, eight half-resolution pixels at a time (the rest scalar).
 __attribute__((target("ssse3"))) void halveRowsSsse3(const std::uint8_t* top,
-                                                     const std::uint8_t* bottom, int width,
-                                                     std::uint8_t* const out[3]) {
-  int x = 0;
+                                                     const std::uint8_t* bottom, int x_begin,
+                                                     int width, std::uint8_t* const out[3]) {
+  int x = x_begin;
   const auto load = [](const std::uint8_t* at) {
     return _mm_loadu_si128(reinterpret_cast<const __m128i*>(at));
   };
@@ -214,6 +294,56 @@ __attribute__((target("ssse3"))) void halveRowsSsse3(const std::uint8_t* top,
     halveChannel<2>(ta, tb, td, ba, bb, bd, out[2] + x);
   }
   halveRowsScalar(top, bottom, x, width, out);
+}
+
+// halveChannel on two groups of eight at once, one in each 128-bit lane (AVX2 shuffles and adds
+// work lane by lane); the sixteen results stored in order.
+template <int c>
+__attribute__((target("avx2"))) inline void halveChannelAvx2(__m256i ta, __m256i tb, __m256i td,
+                                                             __m256i ba, __m256i bb, __m256i bd,
+                                                             std::uint8_t* out) {
+  using Shuffles = ChannelShuffles<c>;
+  const __m256i m0 = _mm256_broadcastsi128_si256(Shuffles::mask(0));
+  const __m256i m1 = _mm256_broadcastsi128_si256(Shuffles::mask(1));
+  const __m256i m2 = _mm256_broadcastsi128_si256(Shuffles::mask(2));
+  const __m256i top =
+      _mm256_or_si256(_mm256_or_si256(_mm256_shuffle_epi8(ta, m0), _mm256_shuffle_epi8(tb, m1)),
+                      _mm256_shuffle_epi8(td, m2));
+  const __m256i bottom =
+      _mm256_or_si256(_mm256_or_si256(_mm256_shuffle_epi8(ba, m0), _mm256_shuffle_epi8(bb, m1)),
+                      _mm256_shuffle_epi8(bd, m2));
+  const __m256i ones = _mm256_set1_epi8(1);
+  const __m256i sum = _mm256_add_epi16(
+      _mm256_add_epi16(_mm256_maddubs_epi16(top, ones), _mm256_maddubs_epi16(bottom, ones)),
+      _mm256_set1_epi16(2));
+  // Each lane's eight bytes are its low 64 bits: gather those two into the low 128.
+  const __m256i packed = _mm256_packus_epi16(_mm256_srli_epi16(sum, 2), _mm256_setzero_si256());
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(out),
+                   _mm256_castsi256_si128(_mm256_permute4x64_epi64(packed, 0b1000)));
+}
+
+// Bytes [at, at + 16) in the low lane and [at + 48, at + 64) in the high one: the same block of
+// the next group of sixteen full-resolution pixels.
+__attribute__((target("avx2"))) inline __m256i loadBlockPair(const std::uint8_t* at) {
+  return _mm256_loadu2_m128i(reinterpret_cast<const __m128i*>(at + 48),
+                             reinterpret_cast<const __m128i*>(at));
+}
+
+// One row pair, sixteen half-resolution pixels at a time (the rest as halveRowsSsse3 does them).
+__attribute__((target("avx2"))) void halveRowsAvx2(const std::uint8_t* top,
+                                                   const std::uint8_t* bottom, int width,
+                                                   std::uint8_t* const out[3]) {
+  int x = 0;
+  for (; x + 16 <= width; x += 16) {
+    const std::uint8_t* t = top + 6 * x;
+    const std::uint8_t* b = bottom + 6 * x;
+    const __m256i ta = loadBlockPair(t), tb = loadBlockPair(t + 16), td = loadBlockPair(t + 32);
+    const __m256i ba = loadBlockPair(b), bb = loadBlockPair(b + 16), bd = loadBlockPair(b + 32);
+    halveChannelAvx2<0>(ta, tb, td, ba, bb, bd, out[0] + x);
+    halveChannelAvx2<1>(ta, tb, td, ba, bb, bd, out[1] + x);
+    halveChannelAvx2<2>(ta, tb, td, ba, bb, bd, out[2] + x);
+  }
+  halveRowsSsse3(top, bottom, x, width, out);
 }
 
 bool hasSsse3() {
@@ -230,6 +360,47 @@ void requirePlanes(const Planes& planes, const char* what) {
     }
   }
 }
+
+#if defined(__SSE2__)
+// smoothedGreenMask's sums across (p[x - 1] + 2 p[x] + p[x + 1]) of one row from column `x`,
+// sixteen at a time while x + 1 + 16 columns remain; returns the column it stopped at.
+__attribute__((target("avx2"))) int sumAcrossAvx2(const std::uint8_t* p, int x, int width,
+                                                  std::uint16_t* out) {
+  for (; x + 17 <= width; x += 16) {
+    const __m256i left =
+        _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p + x - 1)));
+    const __m256i here =
+        _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p + x)));
+    const __m256i right =
+        _mm256_cvtepu8_epi16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(p + x + 1)));
+    _mm256_storeu_si256(
+        reinterpret_cast<__m256i*>(out + x),
+        _mm256_add_epi16(_mm256_add_epi16(left, right), _mm256_add_epi16(here, here)));
+  }
+  return x;
+}
+
+// ... and the smoothed row, (above + 2 here + below + 8) / 16, sixteen at a time from column `x`;
+// returns the column it stopped at.
+__attribute__((target("avx2"))) int smoothDownAvx2(const std::uint16_t* above,
+                                                   const std::uint16_t* here,
+                                                   const std::uint16_t* below, int x, int width,
+                                                   std::uint8_t* out) {
+  const __m256i eight = _mm256_set1_epi16(8);
+  for (; x + 16 <= width; x += 16) {
+    const __m256i middle = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(here + x));
+    const __m256i sum = _mm256_add_epi16(
+        _mm256_add_epi16(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(above + x)),
+                         _mm256_loadu_si256(reinterpret_cast<const __m256i*>(below + x))),
+        _mm256_add_epi16(_mm256_add_epi16(middle, middle), eight));
+    // The pack works lane by lane: each lane's eight bytes gathered into the low 128 bits.
+    const __m256i packed = _mm256_packus_epi16(_mm256_srli_epi16(sum, 4), _mm256_setzero_si256());
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + x),
+                     _mm256_castsi256_si128(_mm256_permute4x64_epi64(packed, 0b1000)));
+  }
+  return x;
+}
+#endif
 
 }  // namespace
 
@@ -275,7 +446,7 @@ bool passesColourTests(const FixedPointTests& tests, int b, int g, int r) {
   return (grey_sum >> kGreyShift) >= kPassingGrey;
 }
 
-void halveToPlanes(const cv::Mat& full_bgr, Planes& half) {
+void halveToPlanes(const cv::Mat& full_bgr, Planes& half, VectorWidth vectors) {
   if (full_bgr.type() != CV_8UC3 || full_bgr.cols % 2 != 0 || full_bgr.rows % 2 != 0 ||
       full_bgr.empty()) {
     throw std::invalid_argument("halveToPlanes needs an 8-bit BGR image of even width and height");
@@ -288,8 +459,12 @@ void halveToPlanes(const cv::Mat& full_bgr, Planes& half) {
     std::uint8_t* const out[3] = {half[0].ptr<std::uint8_t>(y), half[1].ptr<std::uint8_t>(y),
                                   half[2].ptr<std::uint8_t>(y)};
 #if defined(__SSE2__)
+    if (vectors == VectorWidth::widest && hasAvx2()) {
+      halveRowsAvx2(top, bottom, width, out);
+      continue;
+    }
     if (hasSsse3()) {
-      halveRowsSsse3(top, bottom, width, out);
+      halveRowsSsse3(top, bottom, 0, width, out);
       continue;
     }
 #endif
@@ -307,7 +482,7 @@ void splitToPlanes(const cv::Mat& bgr, Planes& planes) {
 }
 
 cv::Rect colourTestMask(const Planes& planes, int row_begin, int row_end,
-                        const FixedPointTests& tests, cv::Mat& mask) {
+                        const FixedPointTests& tests, cv::Mat& mask, VectorWidth vectors) {
   requirePlanes(planes, "colourTestMask");
   if (row_begin < 0 || row_end > planes[0].rows || row_begin >= row_end) {
     throw std::invalid_argument("colourTestMask: rows " + std::to_string(row_begin) + ".." +
@@ -319,16 +494,16 @@ cv::Rect colourTestMask(const Planes& planes, int row_begin, int row_end,
   const RowTests row_tests(tests);
   BoxGrower box;
   for (int y = row_begin; y < row_end; ++y) {
-    const auto [first, last] =
-        testRow(row_tests, planes[0].ptr<std::uint8_t>(y), planes[1].ptr<std::uint8_t>(y),
-                planes[2].ptr<std::uint8_t>(y), width, mask.ptr<std::uint8_t>(y - row_begin));
+    const auto [first, last] = testRow(
+        row_tests, planes[0].ptr<std::uint8_t>(y), planes[1].ptr<std::uint8_t>(y),
+        planes[2].ptr<std::uint8_t>(y), width, mask.ptr<std::uint8_t>(y - row_begin), vectors);
     box.addRow(y - row_begin, first, last);
   }
   return box.box();
 }
 
 cv::Rect smoothedGreenMask(const Planes& planes, const FixedPointTests& green,
-                           const FixedPointTests& strip, cv::Mat& mask) {
+                           const FixedPointTests& strip, cv::Mat& mask, VectorWidth vectors) {
   requirePlanes(planes, "smoothedGreenMask");
   const int width = planes[0].cols, height = planes[0].rows;
   if (width < 2 || height < 2) {
@@ -353,6 +528,7 @@ cv::Rect smoothedGreenMask(const Planes& planes, const FixedPointTests& green,
       out[0] = static_cast<std::uint16_t>(2 * p[0] + 2 * p[1]);
       int x = 1;
 #if defined(__SSE2__)
+      if (vectors == VectorWidth::widest && hasAvx2()) x = sumAcrossAvx2(p, x, width, out);
       const __m128i zero = _mm_setzero_si128();
       const auto load = [&](int at) {
         return _mm_unpacklo_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p + at)), zero);
@@ -382,6 +558,9 @@ cv::Rect smoothedGreenMask(const Planes& planes, const FixedPointTests& green,
       std::uint8_t* out = smooth.data() + static_cast<std::size_t>(c) * width;
       int x = 0;
 #if defined(__SSE2__)
+      if (vectors == VectorWidth::widest && hasAvx2()) {
+        x = smoothDownAvx2(above, here, below, x, width, out);
+      }
       const __m128i eight = _mm_set1_epi16(8);
       const auto load = [](const std::uint16_t* at) {
         return _mm_loadu_si128(reinterpret_cast<const __m128i*>(at));
@@ -402,7 +581,7 @@ cv::Rect smoothedGreenMask(const Planes& planes, const FixedPointTests& green,
     const std::uint8_t* sg = sb + width;
     const std::uint8_t* sr = sg + width;
     std::uint8_t* row = mask.ptr<std::uint8_t>(y);
-    auto [first, last] = testRow(green_tests, sb, sg, sr, width, row);
+    auto [first, last] = testRow(green_tests, sb, sg, sr, width, row, vectors);
     if (first > last) continue;
     // The strip's pixels (few) are not green.
     int kept_first = width, kept_last = -1;

@@ -1,6 +1,6 @@
 #pragma once
-// The detector's per-pixel passes over a frame, in one pass each and in integer arithmetic (SSE2
-// where the target has it, the same arithmetic in scalar code otherwise), giving bit for bit what
+// The detector's per-pixel passes over a frame, in one pass each and in integer arithmetic (AVX2
+// or SSE where the CPU has them, the same arithmetic in scalar code otherwise), giving bit for bit what
 // the OpenCV calls they replace give: those dispatched each small image to OpenCV's thread pool
 // and went over it once per call.
 //   halveToPlanes      = cv::resize(INTER_AREA) to half size, then cv::split;
@@ -34,9 +34,14 @@ bool passesColourTests(const FixedPointTests& tests, int b, int g, int r);
 // Three 8-bit planes (CV_8UC1, one size) of a BGR image.
 using Planes = std::array<cv::Mat, 3>;
 
+// Which vector instructions a pass may use: the widest the CPU has, or none wider than 128 bits
+// (SSE). Every path gives the same bytes; tests run both.
+enum class VectorWidth { widest, at_most_128_bits };
+
 // `full_bgr` (CV_8UC3, even width and height) averaged over 2x2 blocks, rounded to the nearest
 // ((sum + 2) / 4), into the planes of `half` (made width/2 x height/2, reused when already so).
-void halveToPlanes(const cv::Mat& full_bgr, Planes& half);
+void halveToPlanes(const cv::Mat& full_bgr, Planes& half,
+                   VectorWidth vectors = VectorWidth::widest);
 
 // `bgr` (CV_8UC3) split into the planes of `planes` (made its size, reused when already so).
 void splitToPlanes(const cv::Mat& bgr, Planes& planes);
@@ -45,12 +50,14 @@ void splitToPlanes(const cv::Mat& bgr, Planes& planes);
 // `planes`, into `mask` (made that many rows, reused when already so). Returns the bounding box of
 // the passing pixels in the mask (empty when none).
 cv::Rect colourTestMask(const Planes& planes, int row_begin, int row_end,
-                        const FixedPointTests& tests, cv::Mat& mask);
+                        const FixedPointTests& tests, cv::Mat& mask,
+                        VectorWidth vectors = VectorWidth::widest);
 
 // The 3x3 Gaussian of `planes`, ((p[-1] + 2 p + p[+1]) across and down, + 8) / 16 with the border
 // reflected about its edge pixel, tested by `green`; a pixel passing `strip` too is not green.
 // Into `mask` (made the planes' size); returns the bounding box of the green pixels.
 cv::Rect smoothedGreenMask(const Planes& planes, const FixedPointTests& green,
-                           const FixedPointTests& strip, cv::Mat& mask);
+                           const FixedPointTests& strip, cv::Mat& mask,
+                           VectorWidth vectors = VectorWidth::widest);
 
 }  // namespace speedy::controller::vision

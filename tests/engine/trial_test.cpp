@@ -191,6 +191,18 @@ TEST(SimTrial, StartPosesAreInsideTheRoom) {
   }
 }
 
+TEST(SimTrial, ARandomlyLitTrialHasItsSeedsLightAndANominalOneTheNominalLight) {
+  render::RandomLightingRanges ranges;
+  ranges.brightness_min = 0.5;
+  ranges.brightness_max = 0.6;
+  EXPECT_EQ(trialLighting(LightingMode::kNominal, 4, ranges), render::Lighting{});
+  const render::Lighting lit = trialLighting(LightingMode::kRandom, 4, ranges);
+  EXPECT_EQ(lit, render::randomLighting(4, 0, ranges));
+  EXPECT_GE(lit.brightness, 0.5);
+  EXPECT_LE(lit.brightness, 0.6);
+  EXPECT_NE(lit, trialLighting(LightingMode::kRandom, 5, ranges));
+}
+
 TEST(DockError, MeasuresFromTheDockedPose) {
   const world::DockStation& dock = *labRunner().map().dock;
   robot::Pose2D pose = dock.docked_pose;

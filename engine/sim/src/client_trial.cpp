@@ -55,9 +55,7 @@ TrialResult runClientTrial(const world::LabMap& map, const SimTrialConfig& trial
   EmulatorSessionConfig session_config;
   session_config.start = trial.start.value_or(map.home.value_or(robot::Pose2D{}));
   session_config.seed = trial.seed;
-  session_config.lighting = trial.lighting == LightingMode::kRandom
-                                ? render::randomLighting(trial.seed, 0, trial.config.lighting)
-                                : render::Lighting{};
+  session_config.lighting = trialLighting(trial.lighting, trial.seed, trial.config.lighting);
   session_config.realism = trial.realism;
   session_config.config = trial.config;
   session_config.detector = trial.detector;

@@ -19,9 +19,7 @@ namespace {
 render::SimCamera makeSimCamera(render::LabRenderer& renderer, world::SimWorld& world,
                                 const TrialSetup& setup) {
   const render::Lighting lighting =
-      setup.lighting == LightingMode::kRandom
-          ? render::randomLighting(setup.seed, 0, setup.config.lighting)
-          : render::Lighting{};
+      trialLighting(setup.lighting, setup.seed, setup.config.lighting);
   const render::SensorEffects& effects = setup.realism.camera.sensor;
   if (render::isNominal(effects)) {
     return render::SimCamera(
@@ -128,6 +126,12 @@ robot::Pose2D sampleStartPose(const world::LabMap& map, const world::ReachableFl
                               std::uint64_t seed, std::uint64_t index) {
   std::mt19937_64 random = robot::makeRandomStream(seed, "start-pose", index);
   return world::sampleFreePose(map, floor, kStartMarginMm, random, "a start pose");
+}
+
+render::Lighting trialLighting(LightingMode mode, std::uint64_t seed,
+                               const render::RandomLightingRanges& ranges) {
+  return mode == LightingMode::kRandom ? render::randomLighting(seed, 0, ranges)
+                                       : render::Lighting{};
 }
 
 std::unique_ptr<TrialBackend> openSimulatedBackend(const TrialSetup& setup) {

@@ -14,6 +14,7 @@
 #include "speedy/engine/realism.hpp"
 #include "speedy/engine/trial.hpp"
 #include "speedy/engine/trial_backend.hpp"
+#include "speedy/render/lighting.hpp"
 #include "speedy/world/kidnap.hpp"
 #include "speedy/world/lab_map.hpp"
 #include "speedy/world/map_mismatch.hpp"
@@ -57,6 +58,11 @@ struct SimTrialConfig {
 // OSMesa camera and in-process vision in `setup.map`. Throws std::invalid_argument for a map
 // without a dock or a start pose.
 std::unique_ptr<TrialBackend> openSimulatedBackend(const TrialSetup& setup);
+
+// The light a trial of run seed `seed` is rendered in: the nominal one, or under
+// LightingMode::kRandom the seed's draw (index 0) from `ranges`. In-process and client trials alike.
+render::Lighting trialLighting(LightingMode mode, std::uint64_t seed,
+                               const render::RandomLightingRanges& ranges);
 
 // Draws a start pose uniformly over the free floor inside the room (`floor`, usually
 // world::reachableFromHome(map); the robot's footprint clear of everything by kStartMarginMm), with

@@ -269,6 +269,7 @@ ColourGates colourGates(const DetectorParams& params) {
   // Each test is set by the loosest of the tape's colour and that colour turned by the hue
   // uncertainty either way (same saturation and value).
   const double share = params.min_saturation_share;  // 1 - ratio becomes share * (1 - ratio)
+  const cv::Vec3d map_green = bgrOf(params.green_tape_color);
   gates.green_max_other_to_green = 0.0;
   gates.green_min_hue = gates.green_expected_hue;
   gates.green_max_hue = gates.green_expected_hue;
@@ -285,7 +286,6 @@ ColourGates colourGates(const DetectorParams& params) {
     // the white balance. The hue (b - r) / (g - r) of a colour does not change with its saturation,
     // but the balance's gains differ from channel to channel (the floor is not grey), and the
     // balanced hue of a paler tape lies further towards the floor's complement.
-    const cv::Vec3d map_green = bgrOf(params.green_tape_color);
     for (const double saturation_scale : {1.0 - params.tape_saturation_uncertainty, 1.0,
                                           1.0 + params.tape_saturation_uncertainty}) {
       const cv::Vec3d member = balancedBgr(

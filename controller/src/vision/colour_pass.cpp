@@ -296,31 +296,26 @@ __attribute__((target("ssse3"))) void halveRowsSsse3(const std::uint8_t* top,
   halveRowsScalar(top, bottom, x, width, out);
 }
 
-// halveChannel on two groups of eight at once, one in each 128-bit lane (AVX2 shuffles and adds
-// work lane by lane); the sixteen results stored in order.
+// The byte shuffles that pick channel `c` of eight half-resolution pixels out of three blocks of
+// 16 bytes holding, at byte 6 k + c of the 48, the k-th pixel's value (the 2x2 mean of channel c
+// at full-resolution pixels 2k, 2k + 1 of two rows); the upper eight places zero.
 template <int c>
-__attribute__((target("avx2"))) inline void halveChannelAvx2(__m256i ta, __m256i tb, __m256i td,
-                                                             __m256i ba, __m256i bb, __m256i bd,
-                                                             std::uint8_t* out) {
-  using Shuffles = ChannelShuffles<c>;
-  const __m256i m0 = _mm256_broadcastsi128_si256(Shuffles::mask(0));
-  const __m256i m1 = _mm256_broadcastsi128_si256(Shuffles::mask(1));
-  const __m256i m2 = _mm256_broadcastsi128_si256(Shuffles::mask(2));
-  const __m256i top =
-      _mm256_or_si256(_mm256_or_si256(_mm256_shuffle_epi8(ta, m0), _mm256_shuffle_epi8(tb, m1)),
-                      _mm256_shuffle_epi8(td, m2));
-  const __m256i bottom =
-      _mm256_or_si256(_mm256_or_si256(_mm256_shuffle_epi8(ba, m0), _mm256_shuffle_epi8(bb, m1)),
-                      _mm256_shuffle_epi8(bd, m2));
-  const __m256i ones = _mm256_set1_epi8(1);
-  const __m256i sum = _mm256_add_epi16(
-      _mm256_add_epi16(_mm256_maddubs_epi16(top, ones), _mm256_maddubs_epi16(bottom, ones)),
-      _mm256_set1_epi16(2));
-  // Each lane's eight bytes are its low 64 bits: gather those two into the low 128.
-  const __m256i packed = _mm256_packus_epi16(_mm256_srli_epi16(sum, 2), _mm256_setzero_si256());
-  _mm_storeu_si128(reinterpret_cast<__m128i*>(out),
-                   _mm256_castsi256_si128(_mm256_permute4x64_epi64(packed, 0b1000)));
-}
+struct MeanShuffles {
+  alignas(16) static constexpr std::array<std::array<char, 16>, 3> masks = [] {
+    constexpr char kZero = -1;  // a shuffle index giving a zero byte
+    std::array<std::array<char, 16>, 3> m{};
+    for (auto& block : m) block.fill(kZero);
+    for (int k = 0; k < 8; ++k) {
+      const int at = 6 * k + c;
+      m[at / 16][k] = static_cast<char>(at % 16);
+    }
+    return m;
+  }();
+  __attribute__((target("avx2"))) static __m256i mask(int block) {
+    return _mm256_broadcastsi128_si256(
+        _mm_load_si128(reinterpret_cast<const __m128i*>(masks[block].data())));
+  }
+};
 
 // Bytes [at, at + 16) in the low lane and [at + 48, at + 64) in the high one: the same block of
 // the next group of sixteen full-resolution pixels.
@@ -329,19 +324,52 @@ __attribute__((target("avx2"))) inline __m256i loadBlockPair(const std::uint8_t*
                              reinterpret_cast<const __m128i*>(at));
 }
 
-// One row pair, sixteen half-resolution pixels at a time (the rest as halveRowsSsse3 does them).
+// Byte by byte, the rounded mean (a + b + c + d + 2) / 4 of the four bytes at `top` and `bottom`
+// and three bytes further along (the same channel of the next full-resolution pixel), for two
+// blocks of 16 (loadBlockPair). From rounded pair means: m1 = avg(a, c), m2 = avg(b, d) round up
+// by half a level when a + c, b + d are odd, and avg(m1, m2) is one level high exactly when the
+// sum of the two halves' parities and the parity of m1 + m2 say so: when m1 + m2 is odd and a
+// pair was odd ((m1 ^ m2) & ((a ^ c) | (b ^ d)) & 1).
+__attribute__((target("avx2"))) inline __m256i fourByteMeans(const std::uint8_t* top,
+                                                             const std::uint8_t* bottom) {
+  const __m256i a = loadBlockPair(top), b = loadBlockPair(top + 3);
+  const __m256i c = loadBlockPair(bottom), d = loadBlockPair(bottom + 3);
+  const __m256i m1 = _mm256_avg_epu8(a, c), m2 = _mm256_avg_epu8(b, d);
+  const __m256i odd_pair = _mm256_or_si256(_mm256_xor_si256(a, c), _mm256_xor_si256(b, d));
+  const __m256i high =
+      _mm256_and_si256(_mm256_and_si256(_mm256_xor_si256(m1, m2), odd_pair), _mm256_set1_epi8(1));
+  return _mm256_sub_epi8(_mm256_avg_epu8(m1, m2), high);
+}
+
+// Channel c of the sixteen means in `means` (three block pairs) stored in order: each lane's
+// eight picked into its low 64 bits, the two lanes' gathered into the low 128.
+template <int c>
+__attribute__((target("avx2"))) inline void storeMeanChannel(const __m256i means[3],
+                                                             std::uint8_t* out) {
+  using Shuffles = MeanShuffles<c>;
+  const __m256i picked =
+      _mm256_or_si256(_mm256_or_si256(_mm256_shuffle_epi8(means[0], Shuffles::mask(0)),
+                                      _mm256_shuffle_epi8(means[1], Shuffles::mask(1))),
+                      _mm256_shuffle_epi8(means[2], Shuffles::mask(2)));
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(out),
+                   _mm256_castsi256_si128(_mm256_permute4x64_epi64(picked, 0b1000)));
+}
+
+// One row pair, sixteen half-resolution pixels at a time: the four-byte means of all bytes, then
+// each channel's picked out (the rest as halveRowsSsse3 does them). The loads reach three bytes
+// past the 96 a step covers, so a step is taken only while they stay within the row.
 __attribute__((target("avx2"))) void halveRowsAvx2(const std::uint8_t* top,
                                                    const std::uint8_t* bottom, int width,
                                                    std::uint8_t* const out[3]) {
   int x = 0;
-  for (; x + 16 <= width; x += 16) {
+  for (; 6 * x + 96 + 3 <= 6 * width; x += 16) {
     const std::uint8_t* t = top + 6 * x;
     const std::uint8_t* b = bottom + 6 * x;
-    const __m256i ta = loadBlockPair(t), tb = loadBlockPair(t + 16), td = loadBlockPair(t + 32);
-    const __m256i ba = loadBlockPair(b), bb = loadBlockPair(b + 16), bd = loadBlockPair(b + 32);
-    halveChannelAvx2<0>(ta, tb, td, ba, bb, bd, out[0] + x);
-    halveChannelAvx2<1>(ta, tb, td, ba, bb, bd, out[1] + x);
-    halveChannelAvx2<2>(ta, tb, td, ba, bb, bd, out[2] + x);
+    const __m256i means[3] = {fourByteMeans(t, b), fourByteMeans(t + 16, b + 16),
+                              fourByteMeans(t + 32, b + 32)};
+    storeMeanChannel<0>(means, out[0] + x);
+    storeMeanChannel<1>(means, out[1] + x);
+    storeMeanChannel<2>(means, out[2] + x);
   }
   halveRowsSsse3(top, bottom, x, width, out);
 }

@@ -355,21 +355,36 @@ __attribute__((target("avx2"))) inline void storeMeanChannel(const __m256i means
                    _mm256_castsi256_si128(_mm256_permute4x64_epi64(picked, 0b1000)));
 }
 
-// One row pair, sixteen half-resolution pixels at a time: the four-byte means of all bytes, then
-// each channel's picked out (the rest as halveRowsSsse3 does them). The loads reach three bytes
-// past the 96 a step covers, so a step is taken only while they stay within the row.
+// Sixteen half-resolution pixels from the 96 bytes at `top` and `bottom` (and the three after
+// them, which the loads reach but no result uses): the four-byte means of all bytes, then each
+// channel's picked out.
+__attribute__((target("avx2"))) inline void halveSixteenAvx2(const std::uint8_t* top,
+                                                             const std::uint8_t* bottom,
+                                                             std::uint8_t* const out[3], int x) {
+  const __m256i means[3] = {fourByteMeans(top, bottom), fourByteMeans(top + 16, bottom + 16),
+                            fourByteMeans(top + 32, bottom + 32)};
+  storeMeanChannel<0>(means, out[0] + x);
+  storeMeanChannel<1>(means, out[1] + x);
+  storeMeanChannel<2>(means, out[2] + x);
+}
+
+// One row pair, sixteen half-resolution pixels at a time (the rest as halveRowsSsse3 does them).
+// Where the loads' three extra bytes would pass the row's end (the last image row's is the
+// buffer's), the step's bytes are copied into a buffer with room for them.
 __attribute__((target("avx2"))) void halveRowsAvx2(const std::uint8_t* top,
                                                    const std::uint8_t* bottom, int width,
                                                    std::uint8_t* const out[3]) {
+  constexpr int kStepBytes = 96, kReachBytes = 3;
   int x = 0;
-  for (; 6 * x + 96 + 3 <= 6 * width; x += 16) {
-    const std::uint8_t* t = top + 6 * x;
-    const std::uint8_t* b = bottom + 6 * x;
-    const __m256i means[3] = {fourByteMeans(t, b), fourByteMeans(t + 16, b + 16),
-                              fourByteMeans(t + 32, b + 32)};
-    storeMeanChannel<0>(means, out[0] + x);
-    storeMeanChannel<1>(means, out[1] + x);
-    storeMeanChannel<2>(means, out[2] + x);
+  for (; 6 * x + kStepBytes + kReachBytes <= 6 * width; x += 16) {
+    halveSixteenAvx2(top + 6 * x, bottom + 6 * x, out, x);
+  }
+  if (x + 16 <= width) {
+    std::array<std::uint8_t, kStepBytes + kReachBytes> top_step{}, bottom_step{};
+    std::copy_n(top + 6 * x, kStepBytes, top_step.begin());
+    std::copy_n(bottom + 6 * x, kStepBytes, bottom_step.begin());
+    halveSixteenAvx2(top_step.data(), bottom_step.data(), out, x);
+    x += 16;
   }
   halveRowsSsse3(top, bottom, x, width, out);
 }

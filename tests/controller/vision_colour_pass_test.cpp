@@ -155,6 +155,36 @@ TEST(ColourPass, SmoothedGreenMaskIsBlurThenMaskWithoutStrip) {
   }
 }
 
+TEST(ColourPass, SaturationIsCvtColorsOnEveryColour) {
+  // All 2^24 colours in one 4096 x 4096 image, and each one's saturation from cv::cvtColor.
+  cv::Mat every(4096, 4096, CV_8UC3);
+  for (int y = 0; y < every.rows; ++y) {
+    auto* row = every.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < every.cols; ++x) {
+      const int colour = y * every.cols + x;
+      row[x] =
+          cv::Vec3b(static_cast<uchar>(colour & 0xff), static_cast<uchar>((colour >> 8) & 0xff),
+                    static_cast<uchar>(colour >> 16));
+    }
+  }
+  cv::Mat hsv;
+  cv::cvtColor(every, hsv, cv::COLOR_BGR2HSV);
+  int differing = 0;
+  for (int y = 0; y < every.rows; ++y) {
+    const auto* colours = every.ptr<cv::Vec3b>(y);
+    const auto* expected = hsv.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < every.cols; ++x) {
+      const cv::Vec3b& p = colours[x];
+      if (hsvSaturation(p[0], p[1], p[2]) != expected[x][1] && ++differing <= 5) {
+        ADD_FAILURE() << "BGR " << int(p[0]) << "," << int(p[1]) << "," << int(p[2])
+                      << ": saturation " << int(hsvSaturation(p[0], p[1], p[2])) << ", cvtColor "
+                      << int(expected[x][1]);
+      }
+    }
+  }
+  EXPECT_EQ(differing, 0);
+}
+
 TEST(ColourPass, RefusesTestsOutsideTheFixedPointRange) {
   cv::Matx34d tests = cv::Matx34d::zeros();
   tests(1, 2) = 2.5;  // 16 x 2.5 = 40: beyond cv::transform's fixed-point coefficients

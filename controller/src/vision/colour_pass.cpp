@@ -489,6 +489,19 @@ bool passesColourTests(const FixedPointTests& tests, int b, int g, int r) {
   return (grey_sum >> kGreyShift) >= kPassingGrey;
 }
 
+std::uint8_t hsvSaturation(std::uint8_t b, std::uint8_t g, std::uint8_t r) {
+  // cv::cvtColor's 8-bit path: 255 / max in 1/4096, rounded, times max - min, rounded.
+  constexpr int kShift = 12;
+  static const std::array<int, 256> kReciprocal = [] {
+    std::array<int, 256> table{};
+    for (int v = 1; v < 256; ++v) table[v] = cvRound((255 << kShift) / static_cast<double>(v));
+    return table;
+  }();
+  const int high = std::max({b, g, r}), low = std::min({b, g, r});
+  return static_cast<std::uint8_t>(((high - low) * kReciprocal[high] + (1 << (kShift - 1))) >>
+                                   kShift);
+}
+
 void halveToPlanes(const cv::Mat& full_bgr, Planes& half, VectorWidth vectors) {
   if (full_bgr.type() != CV_8UC3 || full_bgr.cols % 2 != 0 || full_bgr.rows % 2 != 0 ||
       full_bgr.empty()) {

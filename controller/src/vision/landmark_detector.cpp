@@ -421,19 +421,17 @@ void LandmarkDetector::estimateWhiteBalance() {
     // times level, rounded to the nearest and saturated.
     const float gains[3] = {static_cast<float>(gains_bgr_[0]), static_cast<float>(gains_bgr_[1]),
                             static_cast<float>(gains_bgr_[2])};
-    thumb_balanced_.create(kThumbHeightPx, kThumbWidthPx, CV_8UC3);
+    // Then its HSV saturation and value, as cv::cvtColor(COLOR_BGR2HSV) gives them.
     const cv::Vec3b* pixels = thumb_bgr_.ptr<cv::Vec3b>();
-    cv::Vec3b* balanced = thumb_balanced_.ptr<cv::Vec3b>();
-    for (int i = 0; i < kThumbPixels; ++i) {
-      for (int channel = 0; channel < 3; ++channel) {
-        balanced[i][channel] = cv::saturate_cast<uchar>(gains[channel] * pixels[i][channel]);
-      }
-    }
-    cv::cvtColor(thumb_balanced_, thumb_hsv_, cv::COLOR_BGR2HSV);
-    const cv::Vec3b* hsv = thumb_hsv_.ptr<cv::Vec3b>();
     int neutral_count = 0;
     for (int i = 0; i < kThumbPixels; ++i) {
-      neutral[i] = hsv[i][1] <= max_saturation && hsv[i][2] >= kNeutralMinValue;
+      std::array<std::uint8_t, 3> balanced{};
+      for (int channel = 0; channel < 3; ++channel) {
+        balanced[channel] = cv::saturate_cast<uchar>(gains[channel] * pixels[i][channel]);
+      }
+      const int value = std::max({balanced[0], balanced[1], balanced[2]});
+      neutral[i] = hsvSaturation(balanced[0], balanced[1], balanced[2]) <= max_saturation &&
+                   value >= kNeutralMinValue;
       neutral_count += neutral[i] ? 1 : 0;
     }
     if (neutral_count < kNeutralMinShare * kThumbPixels) break;

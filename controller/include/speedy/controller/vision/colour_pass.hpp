@@ -31,6 +31,10 @@ FixedPointTests fixedPointTests(const cv::Matx34d& tests, double margin_levels);
 // saturated to 8 bits, the three combined by the grey conversion's weights, kept above 254.
 bool passesColourTests(const FixedPointTests& tests, int b, int g, int r);
 
+// The HSV saturation of an 8-bit BGR pixel as cv::cvtColor(COLOR_BGR2HSV) gives it (its value is
+// the largest channel): 255 (max - min) / max in OpenCV's 12-bit fixed point, 0 for black.
+std::uint8_t hsvSaturation(std::uint8_t b, std::uint8_t g, std::uint8_t r);
+
 // Three 8-bit planes (CV_8UC1, one size) of a BGR image.
 using Planes = std::array<cv::Mat, 3>;
 

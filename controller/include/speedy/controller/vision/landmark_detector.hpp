@@ -345,7 +345,7 @@ class LandmarkDetector : public Detector {
   // Buffers reused across frames.
   // The frame at half resolution and the bottom band at full resolution, as planes (B, G, R).
   std::array<cv::Mat, 3> half_planes_, band_planes_;
-  cv::Mat thumb_bgr_, thumb_balanced_, thumb_hsv_;
+  cv::Mat thumb_bgr_;
   cv::Mat green_raw_mask_, green_mask_, blob_scratch_;
   cv::Mat yellow_raw_mask_, yellow_mask_;
   cv::Mat context_raw_mask_, context_mask_;

@@ -629,6 +629,16 @@ TEST(OpenBlobs, GivesTheWholeMasksOpeningAndContours) {
     for (int k = 0; k < speckles; ++k) {
       raw.at<uchar>(rng.uniform(0, 120), rng.uniform(0, 160)) = 255;
     }
+    if (trial % 4 == 3) {  // a patch of dense noise: every local pattern, at a border or not
+      const cv::Rect patch = cv::Rect(rng.uniform(-20, 150), rng.uniform(-20, 110),
+                                      rng.uniform(5, 60), rng.uniform(5, 60)) &
+                             cv::Rect(0, 0, raw.cols, raw.rows);
+      if (!patch.empty()) {
+        cv::Mat noise(patch.size(), CV_8UC1);
+        rng.fill(noise, cv::RNG::UNIFORM, 0, 2);
+        raw(patch).setTo(255, noise);
+      }
+    }
     cv::Mat expected;
     cv::morphologyEx(raw, expected, cv::MORPH_OPEN, kernel);
     std::vector<std::vector<cv::Point>> expected_contours;
@@ -636,7 +646,7 @@ TEST(OpenBlobs, GivesTheWholeMasksOpeningAndContours) {
 
     cv::Mat opened(5, 5, CV_8UC1, cv::Scalar(255));  // a stale buffer of another size
     std::vector<std::vector<cv::Point>> contours{{cv::Point(1, 1)}};
-    openBlobs(raw, kernel, opened, contours);
+    openBlobs(raw, opened, contours);
     ASSERT_EQ(opened.size(), raw.size()) << "trial " << trial;
     EXPECT_EQ(cv::countNonZero(opened != expected), 0) << "trial " << trial;
     EXPECT_EQ(contours, expected_contours) << "trial " << trial;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -500,6 +501,76 @@ std::uint8_t hsvSaturation(std::uint8_t b, std::uint8_t g, std::uint8_t r) {
   const int high = std::max({b, g, r}), low = std::min({b, g, r});
   return static_cast<std::uint8_t>(((high - low) * kReciprocal[high] + (1 << (kShift - 1))) >>
                                    kShift);
+}
+
+namespace {
+
+// out[x] = pick(a[x], b[x], c[x]) for x in [0, count): the 3x3 opening's reductions, down three
+// rows or across three shifted views of one, sixteen bytes at a time where SSE2 is there.
+template <bool kMinimum>
+void pickOfThree(const std::uint8_t* a, const std::uint8_t* b, const std::uint8_t* c, int count,
+                 std::uint8_t* out) {
+  int x = 0;
+#if defined(__SSE2__)
+  const auto load = [](const std::uint8_t* at) {
+    return _mm_loadu_si128(reinterpret_cast<const __m128i*>(at));
+  };
+  for (; x + 16 <= count; x += 16) {
+    const __m128i va = load(a + x), vb = load(b + x), vc = load(c + x);
+    const __m128i picked =
+        kMinimum ? _mm_min_epu8(_mm_min_epu8(va, vb), vc) : _mm_max_epu8(_mm_max_epu8(va, vb), vc);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + x), picked);
+  }
+#endif
+  for (; x < count; ++x) {
+    out[x] = kMinimum ? std::min({a[x], b[x], c[x]}) : std::max({a[x], b[x], c[x]});
+  }
+}
+
+// One output row of the erosion (kMinimum) or dilation: rows `above`, `here`, `below` (pointers
+// to column x0 of each) reduced down columns [x0 - 1, x0 + width + 1) and then across, into `out`.
+// `has_left` / `has_right`: whether columns x0 - 1 / x0 + width exist; a missing one is ignored
+// (taken as its neighbour inside, which changes neither a minimum nor a maximum).
+template <bool kMinimum>
+void reduceRow3x3(const std::uint8_t* above, const std::uint8_t* here, const std::uint8_t* below,
+                  int width, bool has_left, bool has_right, std::vector<std::uint8_t>& down,
+                  std::uint8_t* out) {
+  down.resize(static_cast<std::size_t>(width) + 2);
+  const int left = has_left ? 1 : 0, right = has_right ? 1 : 0;
+  pickOfThree<kMinimum>(above - left, here - left, below - left, width + left + right,
+                        down.data() + 1 - left);
+  if (!has_left) down[0] = down[1];
+  if (!has_right) down[width + 1] = down[width];
+  pickOfThree<kMinimum>(down.data(), down.data() + 1, down.data() + 2, width, out);
+}
+
+}  // namespace
+
+void openMask3x3(const cv::Mat& mask, const cv::Rect& roi, cv::Mat& opened) {
+  if (mask.type() != CV_8UC1 || (roi & cv::Rect(0, 0, mask.cols, mask.rows)) != roi) {
+    throw std::invalid_argument("openMask3x3 needs an 8-bit mask and a region inside it");
+  }
+  opened.create(mask.size(), CV_8UC1);
+  if (roi.empty()) return;
+  // A neighbour beyond the image (or, for the dilation, beyond `roi`, where the erosion is 0) is
+  // ignored: a missing row is taken as the row itself, a missing column as its neighbour inside.
+  const int width = roi.width;
+  thread_local std::vector<std::uint8_t> eroded, down;
+  eroded.resize(static_cast<std::size_t>(roi.area()));
+  const bool has_left = roi.x > 0, has_right = roi.x + width < mask.cols;
+  for (int y = roi.y; y < roi.y + roi.height; ++y) {
+    const std::uint8_t* here = mask.ptr<std::uint8_t>(y) + roi.x;
+    const std::uint8_t* above = y > 0 ? mask.ptr<std::uint8_t>(y - 1) + roi.x : here;
+    const std::uint8_t* below = y + 1 < mask.rows ? mask.ptr<std::uint8_t>(y + 1) + roi.x : here;
+    reduceRow3x3<true>(above, here, below, width, has_left, has_right, down,
+                       eroded.data() + static_cast<std::size_t>(y - roi.y) * width);
+  }
+  for (int row = 0; row < roi.height; ++row) {
+    const std::uint8_t* here = eroded.data() + static_cast<std::size_t>(row) * width;
+    reduceRow3x3<false>(row > 0 ? here - width : here, here,
+                        row + 1 < roi.height ? here + width : here, width, false, false, down,
+                        opened.ptr<std::uint8_t>(roi.y + row) + roi.x);
+  }
 }
 
 void halveToPlanes(const cv::Mat& full_bgr, Planes& half, VectorWidth vectors) {

@@ -327,13 +327,12 @@ DetectorParams useMapLandmarks(DetectorParams params, const world::LabMap& map) 
 
 // The opening keeps only pixels `raw` has, so it runs on their bounding box grown by its reach
 // (erosion, then dilation, one pixel each), whose outer ring is all zero.
-void openBlobs(const cv::Mat& raw, const cv::Mat& kernel, cv::Mat& opened,
-               std::vector<std::vector<cv::Point>>& contours) {
-  openBlobs(raw, cv::boundingRect(raw), kernel, opened, contours);
+void openBlobs(const cv::Mat& raw, cv::Mat& opened, std::vector<std::vector<cv::Point>>& contours) {
+  openBlobs(raw, cv::boundingRect(raw), opened, contours);
 }
 
-void openBlobs(const cv::Mat& raw, const cv::Rect& nonzero_box, const cv::Mat& kernel,
-               cv::Mat& opened, std::vector<std::vector<cv::Point>>& contours) {
+void openBlobs(const cv::Mat& raw, const cv::Rect& nonzero_box, cv::Mat& opened,
+               std::vector<std::vector<cv::Point>>& contours) {
   opened.create(raw.size(), CV_8UC1);
   clearMask(opened);
   contours.clear();
@@ -343,9 +342,8 @@ void openBlobs(const cv::Mat& raw, const cv::Rect& nonzero_box, const cv::Mat& k
   const cv::Rect reach = cv::Rect(box.x - kReachPx, box.y - kReachPx, box.width + 2 * kReachPx,
                                   box.height + 2 * kReachPx) &
                          cv::Rect(0, 0, raw.cols, raw.rows);
-  cv::Mat opened_reach = opened(reach);
-  cv::morphologyEx(raw(reach), opened_reach, cv::MORPH_OPEN, kernel);
-  cv::findContours(opened_reach, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE, reach.tl());
+  openMask3x3(raw, reach, opened);
+  cv::findContours(opened(reach), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE, reach.tl());
 }
 
 LandmarkDetector::LandmarkDetector(DetectorParams params)
@@ -354,8 +352,7 @@ LandmarkDetector::LandmarkDetector(DetectorParams params)
       smallest_camera_(movedMount(params_.camera, params_.mount_tilt_uncertainty_deg,
                                   params_.mount_height_uncertainty_mm)),
       largest_camera_(movedMount(params_.camera, -params_.mount_tilt_uncertainty_deg,
-                                 -params_.mount_height_uncertainty_mm)),
-      open_kernel_(cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3))) {
+                                 -params_.mount_height_uncertainty_mm)) {
   for (const world::Distractor& patch : params_.floor_patches) {
     if (passesGreenTests(gates_, params_, patch.color)) green_like_patches_.push_back(patch);
   }
@@ -503,7 +500,7 @@ Observation LandmarkDetector::findGreen(double taken_at_s) {
       smoothedGreenMask(half_planes_, fixedPointTests(tests, margin),
                         fixedPointTests(yellowTests(), margin), green_raw_mask_);
   std::vector<std::vector<cv::Point>> contours;
-  openBlobs(green_raw_mask_, green_box, open_kernel_, green_mask_, contours);
+  openBlobs(green_raw_mask_, green_box, green_mask_, contours);
   // Areas in half-resolution pixels; one is four full-resolution pixels.
   const double min_area = params_.green_min_area_px / 4.0;
   const double rectangle_area_mm2 = params_.green_length_mm * params_.green_depth_mm;
@@ -977,7 +974,7 @@ Observation LandmarkDetector::findYellow(const cv::Mat& image_bgr, double taken_
   const cv::Rect band_box =
       colourTestMask(band_planes_, 0, kBottomBandRows, fixed_tests, yellow_raw_mask_);
   std::vector<std::vector<cv::Point>> contours;
-  openBlobs(yellow_raw_mask_, band_box, open_kernel_, yellow_mask_, contours);
+  openBlobs(yellow_raw_mask_, band_box, yellow_mask_, contours);
   if (contours.empty()) return Observation::notSeen(taken_at_s);
 
   // The rows above it at half resolution, for the strip's shape on the floor: made when the first
@@ -990,7 +987,7 @@ Observation LandmarkDetector::findYellow(const cv::Mat& image_bgr, double taken_
     if (!context_made) {
       const cv::Rect context_box = colourTestMask(half_planes_, context_top / 2, kHalfHeightPx,
                                                   fixed_tests, context_raw_mask_);
-      openBlobs(context_raw_mask_, context_box, open_kernel_, context_mask_, context_contours);
+      openBlobs(context_raw_mask_, context_box, context_mask_, context_contours);
       context_made = true;
     }
     return context_contours;

@@ -35,6 +35,13 @@ bool passesColourTests(const FixedPointTests& tests, int b, int g, int r);
 // the largest channel): 255 (max - min) / max in OpenCV's 12-bit fixed point, 0 for black.
 std::uint8_t hsvSaturation(std::uint8_t b, std::uint8_t g, std::uint8_t r);
 
+// Rows and columns `roi` of `mask` (CV_8UC1, 0 or 255) opened by the 3x3 square (an erosion, then a
+// dilation), into the same place of `opened` (made the mask's size; the rest left as it is), as
+// cv::morphologyEx(MORPH_OPEN) gives it where what lies beyond the image is ignored. Pixels of
+// `mask` within two of `roi` must be 0 (it is the bounding box of the non-zero pixels grown by
+// two, clipped to the image): the opening then gives 0 outside `roi`.
+void openMask3x3(const cv::Mat& mask, const cv::Rect& roi, cv::Mat& opened);
+
 // Three 8-bit planes (CV_8UC1, one size) of a BGR image.
 using Planes = std::array<cv::Mat, 3>;
 

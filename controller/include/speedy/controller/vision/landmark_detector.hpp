@@ -241,15 +241,14 @@ ColourGates colourGates(const DetectorParams& params);
 // map without one of the tapes leaves that tape's defaults.
 DetectorParams useMapLandmarks(DetectorParams params, const world::LabMap& map);
 
-// `raw` (CV_8UC1, 0 or 255) opened by `kernel` (3x3) into `opened` (made raw's size), and the
+// `raw` (CV_8UC1, 0 or 255) opened by the 3x3 square into `opened` (made raw's size), and the
 // outer contours (cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE) of the result: the same mask and
 // contours as cv::morphologyEx and cv::findContours over the whole image, worked out on the
 // bounding box of raw's non-zero pixels only (the detector's masks are mostly empty).
-void openBlobs(const cv::Mat& raw, const cv::Mat& kernel, cv::Mat& opened,
-               std::vector<std::vector<cv::Point>>& contours);
+void openBlobs(const cv::Mat& raw, cv::Mat& opened, std::vector<std::vector<cv::Point>>& contours);
 // The same, given the bounding box of raw's non-zero pixels (as cv::boundingRect(raw) gives it).
-void openBlobs(const cv::Mat& raw, const cv::Rect& nonzero_box, const cv::Mat& kernel,
-               cv::Mat& opened, std::vector<std::vector<cv::Point>>& contours);
+void openBlobs(const cv::Mat& raw, const cv::Rect& nonzero_box, cv::Mat& opened,
+               std::vector<std::vector<cv::Point>>& contours);
 
 // Why a blob was or was not taken, for tools and tests (LandmarkDetector::lastBlobs()).
 struct BlobReport {
@@ -349,7 +348,6 @@ class LandmarkDetector : public Detector {
   cv::Mat green_raw_mask_, green_mask_, blob_scratch_;
   cv::Mat yellow_raw_mask_, yellow_mask_;
   cv::Mat context_raw_mask_, context_mask_;
-  cv::Mat open_kernel_;
   cv::Mat hue_bgr_;
   std::vector<BlobReport> blobs_;
   std::vector<cv::Point2f> floor_points_, floor_hull_;

@@ -117,19 +117,87 @@ void applyChannelGains(cv::Mat& image_bgr, const std::array<double, 3>& gains_bg
   }
 }
 
-void applyYuyvChroma(cv::Mat& image_bgr, cv::Mat& ycrcb) {
-  cv::cvtColor(image_bgr, ycrcb, cv::COLOR_BGR2YCrCb);
-  for (int row = 0; row < ycrcb.rows; ++row) {
-    auto* pixel = ycrcb.ptr<cv::Vec3b>(row);
-    for (int col = 0; col + 1 < ycrcb.cols; col += 2) {
-      for (int channel = 1; channel < 3; ++channel) {
-        const int mean = (pixel[col][channel] + pixel[col + 1][channel] + 1) / 2;
-        pixel[col][channel] = static_cast<std::uint8_t>(mean);
-        pixel[col + 1][channel] = static_cast<std::uint8_t>(mean);
-      }
-    }
+namespace {
+
+// OpenCV's fixed-point BGR <-> YCrCb for 8-bit images (cv::COLOR_BGR2YCrCb and back): 14-bit
+// integer coefficients of the BT.601 matrix, each product rounded half up by CV_DESCALE.
+constexpr int kYcrcbShift = 14;
+constexpr int kYcrcbHalf = 1 << (kYcrcbShift - 1);
+constexpr int kChromaZero = 128;  // the chroma of a grey
+constexpr int kBlueToY = 1868;
+constexpr int kGreenToY = 9617;
+constexpr int kRedToY = 4899;
+constexpr int kRedMinusYToCr = 11682;
+constexpr int kBlueMinusYToCb = 9241;
+constexpr int kCrToRed = 22987;
+constexpr int kCrToGreen = -11698;
+constexpr int kCbToGreen = -5636;
+constexpr int kCbToBlue = 29049;
+// Pixels per block of the row pass (an even number: the block holds whole column pairs).
+constexpr int kYuyvBlock = 128;
+
+int descale(int value) { return (value + kYcrcbHalf) >> kYcrcbShift; }
+int clampToByte(int value) { return value < 0 ? 0 : (value > 255 ? 255 : value); }
+
+// kYuyvBlock pixels of a BGR row in place: to YCrCb, each pair's chroma the rounded-up mean of
+// its two, back to BGR. Planar arrays of fixed length, so that the compiler vectorises each step.
+__attribute__((target_clones("avx2", "default"))) void yuyvBlock(std::uint8_t* __restrict bgr) {
+  int luma[kYuyvBlock];
+  int red_chroma[kYuyvBlock];
+  int blue_chroma[kYuyvBlock];
+  for (int i = 0; i < kYuyvBlock; ++i) {
+    const int blue = bgr[3 * i];
+    const int green = bgr[3 * i + 1];
+    const int red = bgr[3 * i + 2];
+    const int y = descale(blue * kBlueToY + green * kGreenToY + red * kRedToY);
+    luma[i] = y;
+    red_chroma[i] = clampToByte(descale((red - y) * kRedMinusYToCr + (kChromaZero << kYcrcbShift)));
+    blue_chroma[i] =
+        clampToByte(descale((blue - y) * kBlueMinusYToCb + (kChromaZero << kYcrcbShift)));
   }
-  cv::cvtColor(ycrcb, image_bgr, cv::COLOR_YCrCb2BGR);
+  for (int i = 0; i < kYuyvBlock; i += 2) {
+    const int red_mean = (red_chroma[i] + red_chroma[i + 1] + 1) >> 1;
+    const int blue_mean = (blue_chroma[i] + blue_chroma[i + 1] + 1) >> 1;
+    red_chroma[i] = red_mean;
+    red_chroma[i + 1] = red_mean;
+    blue_chroma[i] = blue_mean;
+    blue_chroma[i + 1] = blue_mean;
+  }
+  for (int i = 0; i < kYuyvBlock; ++i) {
+    const int cr = red_chroma[i] - kChromaZero;
+    const int cb = blue_chroma[i] - kChromaZero;
+    bgr[3 * i] = static_cast<std::uint8_t>(clampToByte(luma[i] + descale(cb * kCbToBlue)));
+    bgr[3 * i + 1] = static_cast<std::uint8_t>(
+        clampToByte(luma[i] + descale(cb * kCbToGreen + cr * kCrToGreen)));
+    bgr[3 * i + 2] = static_cast<std::uint8_t>(clampToByte(luma[i] + descale(cr * kCrToRed)));
+  }
+}
+
+}  // namespace
+
+void applyYuyvChroma(cv::Mat& image_bgr) {
+  if (image_bgr.type() != CV_8UC3) {
+    throw std::invalid_argument("applyYuyvChroma needs an 8-bit BGR image");
+  }
+  const int width = image_bgr.cols;
+  const int whole_blocks = width / kYuyvBlock * kYuyvBlock;
+  std::array<std::uint8_t, 3 * kYuyvBlock> tail{};
+  for (int row = 0; row < image_bgr.rows; ++row) {
+    std::uint8_t* const pixels = image_bgr.ptr<std::uint8_t>(row);
+    for (int col = 0; col < whole_blocks; col += kYuyvBlock) {
+      yuyvBlock(pixels + 3 * col);
+    }
+    if (whole_blocks == width) continue;
+    // The rest in a block of its own; an odd last pixel paired with a copy of itself keeps its
+    // own chroma (the mean of two equal values is the value).
+    const int rest = width - whole_blocks;
+    std::copy(pixels + 3 * whole_blocks, pixels + 3 * width, tail.begin());
+    if (rest % 2 == 1) {
+      std::copy(pixels + 3 * (width - 1), pixels + 3 * width, tail.begin() + 3 * rest);
+    }
+    yuyvBlock(tail.data());
+    std::copy(tail.begin(), tail.begin() + 3 * rest, pixels + 3 * whole_blocks);
+  }
 }
 
 void applyJpeg(cv::Mat& image_bgr, int quality, std::vector<std::uint8_t>& encoded) {

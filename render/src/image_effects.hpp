@@ -74,9 +74,11 @@ class SensorNoise {
 void applyChannelGains(cv::Mat& image_bgr, const std::array<double, 3>& gains_bgr);
 
 // YUYV 4:2:2: converts to YCrCb, gives each pair of columns (0-1, 2-3, ...) the mean of their two
-// chroma samples and converts back. An odd last column keeps its own chroma. `ycrcb` is scratch
-// space, reused from frame to frame.
-void applyYuyvChroma(cv::Mat& image_bgr, cv::Mat& ycrcb);
+// chroma samples (rounded up) and converts back. An odd last column keeps its own chroma. Bit for
+// bit what cv::cvtColor to cv::COLOR_BGR2YCrCb, the means and cv::COLOR_YCrCb2BGR give, in one
+// integer pass with OpenCV's fixed-point coefficients (AVX2 where the CPU has it). Throws
+// std::invalid_argument unless the image is CV_8UC3.
+void applyYuyvChroma(cv::Mat& image_bgr);
 
 // Encodes the image as JPEG at `quality` (1..100) and decodes it again (OpenCV's libjpeg, 4:2:0
 // chroma, as an MJPEG webcam's frames), into the image's own buffer when no other cv::Mat shares

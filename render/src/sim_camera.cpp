@@ -144,7 +144,7 @@ robot::CameraFrame SimCamera::grab() {
 void SimCamera::applyEffects(cv::Mat& image, double capture_s) {
   if (turn_warp_) applyTurn(image, capture_s);
   if (effects_.auto_exposure || effects_.auto_white_balance) applyGains(image);
-  if (effects_.yuyv) applyYuyvChroma(image, ycrcb_);
+  if (effects_.yuyv) applyYuyvChroma(image);
   if (effects_.mjpeg_quality > 0) applyJpeg(image, effects_.mjpeg_quality, jpeg_buffer_);
 }
 

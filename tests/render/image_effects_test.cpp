@@ -180,16 +180,55 @@ TEST(ImageEffects, TurnWarpIsCvRemapAccumulateAndConvertBitForBit) {
   }
 }
 
-TEST(ImageEffects, YuyvChromaWithReusedScratchEqualsAFreshOne) {
-  cv::Mat scratch;
-  for (const cv::Mat& frame : frames()) {
-    cv::Mat fresh_scratch;
-    cv::Mat expected = frame.clone();
-    applyYuyvChroma(expected, fresh_scratch);
-    cv::Mat image = frame.clone();
-    applyYuyvChroma(image, scratch);
-    EXPECT_FALSE(differ(image, expected));
+// What applyYuyvChroma replaces: OpenCV's conversion to YCrCb, each pair of columns given the
+// rounded-up mean of its chroma, and OpenCV's conversion back.
+cv::Mat yuyvChromaByOpenCv(const cv::Mat& image) {
+  cv::Mat ycrcb;
+  cv::cvtColor(image, ycrcb, cv::COLOR_BGR2YCrCb);
+  for (int row = 0; row < ycrcb.rows; ++row) {
+    auto* pixel = ycrcb.ptr<cv::Vec3b>(row);
+    for (int col = 0; col + 1 < ycrcb.cols; col += 2) {
+      for (int channel = 1; channel < 3; ++channel) {
+        const int mean = (pixel[col][channel] + pixel[col + 1][channel] + 1) / 2;
+        pixel[col][channel] = static_cast<std::uint8_t>(mean);
+        pixel[col + 1][channel] = static_cast<std::uint8_t>(mean);
+      }
+    }
   }
+  cv::Mat result;
+  cv::cvtColor(ycrcb, result, cv::COLOR_YCrCb2BGR);
+  return result;
+}
+
+TEST(ImageEffects, YuyvChromaIsOpenCvsConversionsAndMeansBitForBit) {
+  // The frames, random pixels in rows of odd and even lengths (an odd last column keeps its own
+  // chroma) and shorter than a vector, and every one of the 2^24 colours, 2^20 at a time.
+  std::vector<cv::Mat> images = frames();
+  cv::RNG random(15);
+  for (const int width : {1, 2, 7, 33, 257, 320}) {
+    cv::Mat noise(5, width, CV_8UC3);
+    random.fill(noise, cv::RNG::UNIFORM, 0, 256);
+    images.push_back(noise);
+  }
+  for (const cv::Mat& image : images) {
+    cv::Mat fused = image.clone();
+    applyYuyvChroma(fused);
+    EXPECT_FALSE(differ(fused, yuyvChromaByOpenCv(image))) << image.cols << " x " << image.rows;
+  }
+  cv::Mat colours(256, 4096, CV_8UC3);
+  for (std::uint32_t first = 0; first < (1U << 24); first += 1U << 20) {
+    for (std::uint32_t i = 0; i < (1U << 20); ++i) {
+      const std::uint32_t colour = first + i;
+      colours.data[3 * i] = static_cast<std::uint8_t>(colour);
+      colours.data[3 * i + 1] = static_cast<std::uint8_t>(colour >> 8);
+      colours.data[3 * i + 2] = static_cast<std::uint8_t>(colour >> 16);
+    }
+    cv::Mat fused = colours.clone();
+    applyYuyvChroma(fused);
+    ASSERT_FALSE(differ(fused, yuyvChromaByOpenCv(colours))) << "colours from " << first;
+  }
+  cv::Mat grey(2, 2, CV_8UC1);
+  EXPECT_THROW(applyYuyvChroma(grey), std::invalid_argument);
 }
 
 TEST(ImageEffects, LensBlurIsOpenCvsGaussianBlurBitForBit) {

@@ -122,8 +122,7 @@ class SimCamera : public robot::Camera {
   bool gains_settled_ = false;
   double exposure_gain_ = 1.0;
   std::array<double, 3> white_balance_bgr_ = {1.0, 1.0, 1.0};
-  // Scratch space of the YUYV and MJPEG effects, kept from frame to frame.
-  cv::Mat ycrcb_;
+  // Scratch space of the MJPEG effect, kept from frame to frame.
   std::vector<std::uint8_t> jpeg_buffer_;
 };
 

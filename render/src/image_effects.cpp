@@ -517,6 +517,30 @@ bool hasAvx2() {
   return has;
 }
 
+// `pixels` BGRA pixels to BGR: eight at a time while a 32-byte store stays within the output, the
+// rest one at a time.
+__attribute__((target("avx2"))) void dropAlphaAvx2(const std::uint8_t* bgra, std::uint8_t* bgr,
+                                                   std::size_t pixels) {
+  // Within each 128-bit lane: four pixels' first three bytes to the lane's first twelve; then the
+  // two lanes' twelve bytes side by side.
+  const __m256i compact = _mm256_setr_epi8(0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1,
+                                           0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1);
+  const __m256i join = _mm256_setr_epi32(0, 1, 2, 4, 5, 6, 3, 7);
+  constexpr std::size_t kStorePixels = 11;  // 3 x 11 bytes cover a 32-byte store
+  std::size_t i = 0;
+  for (; i + kStorePixels <= pixels; i += 8) {
+    const __m256i four_bytes = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(bgra + 4 * i));
+    _mm256_storeu_si256(
+        reinterpret_cast<__m256i*>(bgr + 3 * i),
+        _mm256_permutevar8x32_epi32(_mm256_shuffle_epi8(four_bytes, compact), join));
+  }
+  for (; i < pixels; ++i) {
+    bgr[3 * i] = bgra[4 * i];
+    bgr[3 * i + 1] = bgra[4 * i + 1];
+    bgr[3 * i + 2] = bgra[4 * i + 2];
+  }
+}
+
 // The warp of rows of `source` (`pixel_bytes` 3: BGR with a row to spare, 4: BGRA) into `sum`;
 // the caller sets the positions (and TurnWarp the row's fit).
 RowWarp rowWarpOf(const std::uint8_t* source, int source_step, int source_pixel_bytes, int width,
@@ -792,6 +816,18 @@ void GaussianLensBlur::apply(cv::Mat& image_bgr, double sigma_px) {
     }
     down(image_bgr.ptr<std::uint8_t>(row), window.data() + kMaxRadiusPx, weights_, count);
   }
+}
+
+void bgrFromBgra(const cv::Mat& source_bgra, cv::Mat& image_bgr, bool wide_vectors) {
+  if (source_bgra.type() != CV_8UC4 || !source_bgra.isContinuous()) {
+    throw std::invalid_argument("bgrFromBgra needs a continuous 8-bit BGRA image");
+  }
+  if (!(wide_vectors && hasAvx2())) {
+    cv::cvtColor(source_bgra, image_bgr, cv::COLOR_BGRA2BGR);
+    return;
+  }
+  image_bgr.create(source_bgra.size(), CV_8UC3);
+  dropAlphaAvx2(source_bgra.data, image_bgr.data, source_bgra.total());
 }
 
 FixedRemap::FixedRemap(const cv::Mat& map_x, const cv::Mat& map_y)

@@ -85,6 +85,12 @@ void applyYuyvChroma(cv::Mat& image_bgr);
 // it. `encoded` is scratch space, reused from frame to frame.
 void applyJpeg(cv::Mat& image_bgr, int quality, std::vector<std::uint8_t>& encoded);
 
+// `image_bgr` (made CV_8UC3 of the source's size) from `source_bgra` (continuous CV_8UC4) with the
+// fourth channel dropped: what cv::cvtColor(source_bgra, image_bgr, cv::COLOR_BGRA2BGR) gives, at
+// twice its speed with AVX2 (a byte shuffle of eight pixels at a time). Throws
+// std::invalid_argument for a source of another type.
+void bgrFromBgra(const cv::Mat& source_bgra, cv::Mat& image_bgr, bool wide_vectors = true);
+
 // cv::remap (INTER_LINEAR, BORDER_REPLICATE) of an image through fixed float maps, bit for bit,
 // from a BGRA source (as the renderer reads frames back) straight to BGR, where cvtColor to BGR
 // and cv::remap cost twice as much. cv::remap rounds each position times 32 to an integer (to

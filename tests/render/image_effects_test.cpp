@@ -54,6 +54,26 @@ TEST(ImageEffects, ChannelGainsAreOpenCvsMultiplyBitForBit) {
   }
 }
 
+TEST(ImageEffects, BgrFromBgraIsCvtColorBitForBit) {
+  // Sizes below, at and above the eight pixels of a store and the eleven it needs, and a frame's;
+  // random bytes, so that every channel of every pixel is checked to land in its place.
+  cv::RNG random(15);
+  for (const cv::Size size : {cv::Size(1, 1), cv::Size(7, 1), cv::Size(8, 1), cv::Size(11, 1),
+                              cv::Size(12, 3), cv::Size(19, 5), cv::Size(320, 240)}) {
+    cv::Mat bgra(size, CV_8UC4);
+    random.fill(bgra, cv::RNG::UNIFORM, 0, 256);
+    cv::Mat expected;
+    cv::cvtColor(bgra, expected, cv::COLOR_BGRA2BGR);
+    for (const bool wide : {true, false}) {
+      cv::Mat image;
+      bgrFromBgra(bgra, image, wide);
+      EXPECT_FALSE(differ(image, expected)) << size << " wide vectors " << wide;
+    }
+  }
+  cv::Mat image;
+  EXPECT_THROW(bgrFromBgra(cv::Mat(4, 4, CV_8UC3), image), std::invalid_argument);
+}
+
 TEST(ImageEffects, JpegRoundTripIsADecodeOfTheEncodingAndLeavesSharedImagesAlone) {
   std::vector<std::uint8_t> scratch;
   for (const cv::Mat& frame : frames()) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <utility>
 
@@ -351,7 +352,7 @@ void warpColumns(const RowWarp& row, int from) {
   }
 }
 
-// Eight columns at a time with AVX2 (gathers of each pixel's four bytes), the rest by
+// Eight columns at a time with AVX2 (loads of each pixel's four bytes), the rest by
 // warpColumns. The same integer arithmetic, so the same result. (The pragma, unlike a target
 // attribute, reaches the lambdas.)
 #pragma GCC push_options
@@ -400,10 +401,51 @@ __attribute__((always_inline)) inline void interpolateEightAvx2(const RowWarp& r
   const __m256i bottom =
       _mm256_mullo_epi32(clamp(_mm256_add_epi32(source_y, one), last_y), row_step);
   // Each pixel's blue, green, red and one byte more (the padding row covers the last).
-  const __m256i top_left = _mm256_i32gather_epi32(base, _mm256_add_epi32(top, x0), 1);
-  const __m256i top_right = _mm256_i32gather_epi32(base, _mm256_add_epi32(top, x1), 1);
-  const __m256i bottom_left = _mm256_i32gather_epi32(base, _mm256_add_epi32(bottom, x0), 1);
-  const __m256i bottom_right = _mm256_i32gather_epi32(base, _mm256_add_epi32(bottom, x1), 1);
+  __m256i top_left, top_right, bottom_left, bottom_right;
+  const __m256i at_edge =
+      _mm256_or_si256(_mm256_cmpgt_epi32(zero, source_x),
+                      _mm256_cmpgt_epi32(source_x, _mm256_sub_epi32(last_x, one)));
+  if (_mm256_testz_si256(at_edge, at_edge)) {
+    // No column clamped: each pixel's right neighbour follows it, so one 8-byte load holds both,
+    // eight scalar loads a row where the gathers loaded sixteen values (and gathers are slow on
+    // some CPUs: 2.0 against 2.5 ms for an 8-copy warp of 320x240 here); the pairs split into
+    // left and right in the pixels' order. The 8 bytes stay within the source: a BGRA pixel
+    // before the last column ends 8 bytes before the row's end, a BGR one 2 bytes after it,
+    // within the next row or the padding row.
+    const __m256i split =
+        pixel_bytes == 4 ? _mm256_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 0,
+                                            1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15)
+                         : _mm256_setr_epi8(0, 1, 2, -1, 3, 4, 5, -1, 8, 9, 10, -1, 11, 12, 13, -1,
+                                            0, 1, 2, -1, 3, 4, 5, -1, 8, 9, 10, -1, 11, 12, 13, -1);
+    const auto pairs = [&](__m256i row_offset, __m256i& left, __m256i& right) {
+      alignas(32) std::int32_t at[8];
+      _mm256_store_si256(reinterpret_cast<__m256i*>(at), _mm256_add_epi32(row_offset, x0));
+      const auto load = [&](int i) {
+        long long value;
+        std::memcpy(&value, row.source + at[i], sizeof(value));
+        return value;
+      };
+      const __m256i first =
+          _mm256_shuffle_epi8(_mm256_setr_epi64x(load(0), load(1), load(2), load(3)), split);
+      const __m256i second =
+          _mm256_shuffle_epi8(_mm256_setr_epi64x(load(4), load(5), load(6), load(7)), split);
+      left = _mm256_permute4x64_epi64(
+          _mm256_castps_si256(
+              _mm256_shuffle_ps(_mm256_castsi256_ps(first), _mm256_castsi256_ps(second), 0x88)),
+          0xd8);
+      right = _mm256_permute4x64_epi64(
+          _mm256_castps_si256(
+              _mm256_shuffle_ps(_mm256_castsi256_ps(first), _mm256_castsi256_ps(second), 0xdd)),
+          0xd8);
+    };
+    pairs(top, top_left, top_right);
+    pairs(bottom, bottom_left, bottom_right);
+  } else {
+    top_left = _mm256_i32gather_epi32(base, _mm256_add_epi32(top, x0), 1);
+    top_right = _mm256_i32gather_epi32(base, _mm256_add_epi32(top, x1), 1);
+    bottom_left = _mm256_i32gather_epi32(base, _mm256_add_epi32(bottom, x0), 1);
+    bottom_right = _mm256_i32gather_epi32(base, _mm256_add_epi32(bottom, x1), 1);
+  }
   const __m256i right_weight = fraction_x;
   const __m256i left_weight = _mm256_sub_epi32(steps, fraction_x);
   // Across: left x (32 - fx) + right x fx, at most 255 x 32, in int16 lanes.

@@ -769,7 +769,44 @@ void blurRowAcrossAvx2(std::uint16_t* out, const std::uint8_t* centre, const Blu
 template <int kRadius>
 void blurRowDownAvx2(std::uint8_t* out, const std::uint16_t* const* rows,
                      const BlurWeights& weights, int count) {
-  blurRowDown<kRadius>(out, rows, weights, count);
+  // Sixteen values at a time by pmaddwd, two products and their sum per 32-bit lane: the values
+  // (at most 255 x 256) less 2^15 fit in int16, and the weights (at most 256) do. The pairs are
+  // each distance's two rows (weight w, w) and the centre row with a zero (w0, 0); the sum of
+  // the biased products plus 2^15 times the weights' 256 is blurDown's exact sum.
+  const __m256i bias = _mm256_set1_epi16(static_cast<short>(0x8000));
+  const __m256i unbias_and_round = _mm256_set1_epi32((1 << 15) * 256 + (1 << 15));
+  const __m256i zero = _mm256_setzero_si256();
+  __m256i pair_weights[kRadius + 1];
+  pair_weights[0] = _mm256_set1_epi32(weights[0]);
+  for (int d = 1; d <= kRadius; ++d) {
+    pair_weights[d] = _mm256_set1_epi32(weights[static_cast<std::size_t>(d)] * 0x10001);
+  }
+  const auto biased = [&](const std::uint16_t* at) {
+    return _mm256_xor_si256(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(at)), bias);
+  };
+  int i = 0;
+  for (; i + 16 <= count; i += 16) {
+    const __m256i centre = biased(rows[0] + i);
+    // Values 0-3 and 8-11 in `low`, 4-7 and 12-15 in `high` (the unpacks work within lanes).
+    __m256i low = _mm256_madd_epi16(_mm256_unpacklo_epi16(centre, zero), pair_weights[0]);
+    __m256i high = _mm256_madd_epi16(_mm256_unpackhi_epi16(centre, zero), pair_weights[0]);
+#pragma GCC unroll 16
+    for (int d = 1; d <= kRadius; ++d) {
+      const __m256i before = biased(rows[-d] + i);
+      const __m256i after = biased(rows[d] + i);
+      low = _mm256_add_epi32(
+          low, _mm256_madd_epi16(_mm256_unpacklo_epi16(before, after), pair_weights[d]));
+      high = _mm256_add_epi32(
+          high, _mm256_madd_epi16(_mm256_unpackhi_epi16(before, after), pair_weights[d]));
+    }
+    low = _mm256_srli_epi32(_mm256_add_epi32(low, unbias_and_round), 16);
+    high = _mm256_srli_epi32(_mm256_add_epi32(high, unbias_and_round), 16);
+    // Back in order within each lane (0-7 | 8-15), as bytes in the lanes' first eight.
+    const __m256i words = _mm256_packus_epi32(low, high);
+    const __m256i bytes = _mm256_permute4x64_epi64(_mm256_packus_epi16(words, words), 0x08);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i), _mm256_castsi256_si128(bytes));
+  }
+  blurDown<kRadius, 0>(out + i, rows, weights, i, count - i);
 }
 #pragma GCC pop_options
 

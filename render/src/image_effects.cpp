@@ -361,9 +361,11 @@ void warpColumns(const RowWarp& row, int from) {
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wpsabi"
 // Eight columns from `col` at the positions fixed_x, fixed_y (1/32 pixel): their interpolated
-// pixels added to the row's sums.
+// pixels added to the row's sums or, with `out_bgr`, stored as BGR bytes at out_bgr + 3 col (32
+// bytes written: the caller leaves room for the 8 past the 24 of the pixels).
 __attribute__((always_inline)) inline void interpolateEightAvx2(const RowWarp& row, int col,
-                                                                __m256i fixed_x, __m256i fixed_y) {
+                                                                __m256i fixed_x, __m256i fixed_y,
+                                                                std::uint8_t* out_bgr = nullptr) {
   const __m256i zero = _mm256_setzero_si256();
   const __m256i low_bits = _mm256_set1_epi32(kRemapSteps - 1);
   const __m256i steps = _mm256_set1_epi32(kRemapSteps);
@@ -482,6 +484,19 @@ __attribute__((always_inline)) inline void interpolateEightAvx2(const RowWarp& r
   const __m256i p1_p5 = down(_mm256_unpackhi_epi16(top_low, bottom_low), 1);
   const __m256i p2_p6 = down(_mm256_unpacklo_epi16(top_high, bottom_high), 2);
   const __m256i p3_p7 = down(_mm256_unpackhi_epi16(top_high, bottom_high), 3);
+  if (out_bgr != nullptr) {
+    // Each lane's four pixels as bytes (B, G, R, unused), in column order; then the unused bytes
+    // dropped as bgrFromBgra drops alpha.
+    const __m256i bytes =
+        _mm256_packus_epi16(_mm256_packs_epi32(p0_p4, p1_p5), _mm256_packs_epi32(p2_p6, p3_p7));
+    const __m256i compact =
+        _mm256_setr_epi8(0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1, 0, 1, 2, 4, 5, 6,
+                         8, 9, 10, 12, 13, 14, -1, -1, -1, -1);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_bgr + 3 * col),
+                        _mm256_permutevar8x32_epi32(_mm256_shuffle_epi8(bytes, compact),
+                                                    _mm256_setr_epi32(0, 1, 2, 4, 5, 6, 3, 7)));
+    return;
+  }
   const auto add = [&](int offset, __m256i value) {
     auto* const at = reinterpret_cast<__m256i*>(row.sum + 4 * col + offset);
     _mm256_storeu_si256(at, _mm256_add_epi32(_mm256_loadu_si256(at), value));
@@ -516,14 +531,24 @@ void warpRowAvx2(const RowWarp& row) {
 }
 
 // A row at the positions already in fixed_x, fixed_y.
-void remapRowAvx2(const RowWarp& row) {
+// A row at the positions already in fixed_x, fixed_y, as BGR bytes into `out`: eight columns at a
+// time stored directly while a 32-byte store stays within the row, the rest through the row's
+// sums (what packRow gives of one copy is the interpolated pixel itself).
+void remapRowAvx2(const RowWarp& row, std::uint8_t* out) {
+  constexpr int kStoreColumns = 11;  // 3 x 11 bytes cover a 32-byte store
   int col = 0;
-  for (; col + 8 <= row.width; col += 8) {
-    interpolateEightAvx2(row, col,
-                         _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row.fixed_x + col)),
-                         _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row.fixed_y + col)));
+  for (; col + kStoreColumns <= row.width; col += 8) {
+    interpolateEightAvx2(
+        row, col, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row.fixed_x + col)),
+        _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row.fixed_y + col)), out);
   }
+  std::fill(row.sum + 4 * col, row.sum + 4 * row.width, 0);
   warpColumns(row, col);
+  for (; col < row.width; ++col) {
+    for (int channel = 0; channel < 3; ++channel) {
+      out[3 * col + channel] = static_cast<std::uint8_t>(row.sum[4 * col + channel]);
+    }
+  }
 }
 
 // A row's sums (four int32 per column, the fourth unused) as BGR bytes: each sum times `scale`,
@@ -944,13 +969,13 @@ void FixedRemap::apply(const cv::Mat& source_bgra, cv::Mat& image_bgr) {
   for (int row = 0; row < height_px_; ++row) {
     remap.fixed_x = fixed_x_.data() + static_cast<std::size_t>(row) * width_px_;
     remap.fixed_y = fixed_y_.data() + static_cast<std::size_t>(row) * width_px_;
-    std::fill(row_sum_.begin(), row_sum_.end(), 0);
     if (avx2) {
-      remapRowAvx2(remap);
-    } else {
-      warpColumns(remap, 0);
+      remapRowAvx2(remap, image_bgr.ptr<std::uint8_t>(row));
+      continue;
     }
-    packRow(row_sum_.data(), image_bgr.ptr<std::uint8_t>(row), width_px_, 1, nullptr, 1.0f, avx2);
+    std::fill(row_sum_.begin(), row_sum_.end(), 0);
+    warpColumns(remap, 0);
+    packRow(row_sum_.data(), image_bgr.ptr<std::uint8_t>(row), width_px_, 1, nullptr, 1.0f, false);
   }
 }
 

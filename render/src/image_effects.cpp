@@ -91,7 +91,67 @@ void SensorNoise::apply(cv::Mat& image, double sigma, std::uint64_t seed,
   }
 }
 
-void applyChannelGains(cv::Mat& image_bgr, const std::array<double, 3>& gains_bgr) {
+namespace {
+
+using ChannelTables = std::array<std::array<std::uint8_t, 256>, 3>;
+
+bool hasAvx512Vbmi() {
+  static const bool has =
+      __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vbmi");
+  return has;
+}
+
+// The tables applied to the first bytes of `data` (BGR, `count` bytes), 192 bytes (64 pixels) at a
+// time: each byte looked up in all three tables (vpermi2b over each table's two halves, the
+// level's top bit choosing the half) and the one of its channel kept. Returns how many bytes it
+// did (a multiple of 192; the caller does the rest).
+__attribute__((target("avx512f,avx512bw,avx512vbmi"))) std::size_t channelGainsAvx512(
+    std::uint8_t* data, std::size_t count, const ChannelTables& table) {
+  // Each table in quarters of 64 levels.
+  __m512i quarter[3][4];
+  for (int channel = 0; channel < 3; ++channel) {
+    for (int part = 0; part < 4; ++part) {
+      quarter[channel][part] =
+          _mm512_loadu_si512(table[static_cast<std::size_t>(channel)].data() + 64 * part);
+    }
+  }
+  // Which bytes of a 64-byte block are of channel c, for the blocks starting at channel 0, 1, 2
+  // of a pixel (64 = 1 mod 3: the three blocks of 192 bytes start at channels 0, 1, 2).
+  __mmask64 of_channel[3][3];
+  for (int phase = 0; phase < 3; ++phase) {
+    for (int channel = 0; channel < 3; ++channel) {
+      std::uint64_t mask = 0;
+      for (int j = 0; j < 64; ++j) {
+        if ((phase + j) % 3 == channel) mask |= std::uint64_t{1} << j;
+      }
+      of_channel[phase][channel] = mask;
+    }
+  }
+  std::size_t i = 0;
+  for (; i + 192 <= count; i += 192) {
+    for (int phase = 0; phase < 3; ++phase) {
+      std::uint8_t* const block = data + i + 64 * phase;
+      const __m512i levels = _mm512_loadu_si512(block);
+      const __mmask64 upper = _mm512_movepi8_mask(levels);
+      __m512i result = levels;
+      for (int channel = 0; channel < 3; ++channel) {
+        const __m512i below =
+            _mm512_permutex2var_epi8(quarter[channel][0], levels, quarter[channel][1]);
+        const __m512i above =
+            _mm512_permutex2var_epi8(quarter[channel][2], levels, quarter[channel][3]);
+        result = _mm512_mask_mov_epi8(result, of_channel[phase][channel],
+                                      _mm512_mask_mov_epi8(below, upper, above));
+      }
+      _mm512_storeu_si512(block, result);
+    }
+  }
+  return i;
+}
+
+}  // namespace
+
+void applyChannelGains(cv::Mat& image_bgr, const std::array<double, 3>& gains_bgr,
+                       bool wide_vectors) {
   if (image_bgr.type() != CV_8UC3 || !image_bgr.isContinuous()) {
     throw std::invalid_argument("applyChannelGains needs a continuous 8-bit BGR image");
   }
@@ -103,7 +163,7 @@ void applyChannelGains(cv::Mat& image_bgr, const std::array<double, 3>& gains_bg
   cv::Mat gained;
   cv::multiply(levels, cv::Scalar(gains_bgr[0], gains_bgr[1], gains_bgr[2]), gained);
   // One table per channel (cv::LUT with a three-channel table is slower than cv::multiply).
-  std::array<std::array<std::uint8_t, 256>, 3> table{};
+  ChannelTables table{};
   for (int level = 0; level < 256; ++level) {
     for (int channel = 0; channel < 3; ++channel) {
       table[channel][level] = gained.at<cv::Vec3b>(0, level)[channel];
@@ -111,7 +171,11 @@ void applyChannelGains(cv::Mat& image_bgr, const std::array<double, 3>& gains_bg
   }
   std::uint8_t* const data = image_bgr.data;
   const std::size_t count = image_bgr.total() * 3;
-  for (std::size_t i = 0; i < count; i += 3) {
+  std::size_t i = 0;
+  if (wide_vectors && hasAvx512Vbmi()) {
+    i = channelGainsAvx512(data, count, table);
+  }
+  for (; i < count; i += 3) {
     data[i] = table[0][data[i]];
     data[i + 1] = table[1][data[i + 1]];
     data[i + 2] = table[2][data[i + 2]];

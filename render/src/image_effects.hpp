@@ -69,9 +69,11 @@ class SensorNoise {
 
 // Multiplies the blue, green and red channels of an 8-bit BGR image by `gains`, saturating: what
 // cv::multiply(image, cv::Scalar(gains)) gives, bit for bit, through a lookup table per channel
-// (the table is cv::multiply's own result on the 256 levels; 60 % of its cost per frame). Throws
-// std::invalid_argument unless the image is continuous CV_8UC3.
-void applyChannelGains(cv::Mat& image_bgr, const std::array<double, 3>& gains_bgr);
+// (the table is cv::multiply's own result on the 256 levels; 60 % of its cost per frame), 64
+// bytes at a time with AVX-512 VBMI byte permutes where the CPU has them (`wide_vectors` false:
+// plain code, for tests). Throws std::invalid_argument unless the image is continuous CV_8UC3.
+void applyChannelGains(cv::Mat& image_bgr, const std::array<double, 3>& gains_bgr,
+                       bool wide_vectors = true);
 
 // YUYV 4:2:2: converts to YCrCb, gives each pair of columns (0-1, 2-3, ...) the mean of their two
 // chroma samples (rounded up) and converts back. An odd last column keeps its own chroma. Bit for

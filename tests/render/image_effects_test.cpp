@@ -43,13 +43,25 @@ TEST(ImageEffects, ChannelGainsAreOpenCvsMultiplyBitForBit) {
   // Gains that round to ties (1.5 of an odd level), clip (2.0), darken and barely change.
   const std::vector<std::array<double, 3>> gains = {
       {1.5, 1.0, 0.5}, {2.0, 1.0, 1.7321}, {0.61803, 1.0, 1.004}, {1.25, 0.75, 1.0 / 3.0}};
-  for (const cv::Mat& frame : frames()) {
+  // The frames, and random pixels in images shorter and longer than a 192-byte block (whole and
+  // not), plain and with AVX-512.
+  std::vector<cv::Mat> images = frames();
+  cv::RNG random(15);
+  for (const int width : {1, 63, 64, 65, 130, 320}) {
+    cv::Mat noise(3, width, CV_8UC3);
+    random.fill(noise, cv::RNG::UNIFORM, 0, 256);
+    images.push_back(noise);
+  }
+  for (const cv::Mat& frame : images) {
     for (const std::array<double, 3>& gain : gains) {
       cv::Mat expected;
       cv::multiply(frame, cv::Scalar(gain[0], gain[1], gain[2]), expected);
-      cv::Mat image = frame.clone();
-      applyChannelGains(image, gain);
-      EXPECT_FALSE(differ(image, expected)) << gain[0] << " " << gain[1] << " " << gain[2];
+      for (const bool wide : {true, false}) {
+        cv::Mat image = frame.clone();
+        applyChannelGains(image, gain, wide);
+        EXPECT_FALSE(differ(image, expected))
+            << gain[0] << " " << gain[1] << " " << gain[2] << " " << frame.size() << " " << wide;
+      }
     }
   }
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <utility>
 
@@ -90,7 +91,67 @@ void SensorNoise::apply(cv::Mat& image, double sigma, std::uint64_t seed,
   }
 }
 
-void applyChannelGains(cv::Mat& image_bgr, const std::array<double, 3>& gains_bgr) {
+namespace {
+
+using ChannelTables = std::array<std::array<std::uint8_t, 256>, 3>;
+
+bool hasAvx512Vbmi() {
+  static const bool has =
+      __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512vbmi");
+  return has;
+}
+
+// The tables applied to the first bytes of `data` (BGR, `count` bytes), 192 bytes (64 pixels) at a
+// time: each byte looked up in all three tables (vpermi2b over each table's two halves, the
+// level's top bit choosing the half) and the one of its channel kept. Returns how many bytes it
+// did (a multiple of 192; the caller does the rest).
+__attribute__((target("avx512f,avx512bw,avx512vbmi"))) std::size_t channelGainsAvx512(
+    std::uint8_t* data, std::size_t count, const ChannelTables& table) {
+  // Each table in quarters of 64 levels.
+  __m512i quarter[3][4];
+  for (int channel = 0; channel < 3; ++channel) {
+    for (int part = 0; part < 4; ++part) {
+      quarter[channel][part] =
+          _mm512_loadu_si512(table[static_cast<std::size_t>(channel)].data() + 64 * part);
+    }
+  }
+  // Which bytes of a 64-byte block are of channel c, for the blocks starting at channel 0, 1, 2
+  // of a pixel (64 = 1 mod 3: the three blocks of 192 bytes start at channels 0, 1, 2).
+  __mmask64 of_channel[3][3];
+  for (int phase = 0; phase < 3; ++phase) {
+    for (int channel = 0; channel < 3; ++channel) {
+      std::uint64_t mask = 0;
+      for (int j = 0; j < 64; ++j) {
+        if ((phase + j) % 3 == channel) mask |= std::uint64_t{1} << j;
+      }
+      of_channel[phase][channel] = mask;
+    }
+  }
+  std::size_t i = 0;
+  for (; i + 192 <= count; i += 192) {
+    for (int phase = 0; phase < 3; ++phase) {
+      std::uint8_t* const block = data + i + 64 * phase;
+      const __m512i levels = _mm512_loadu_si512(block);
+      const __mmask64 upper = _mm512_movepi8_mask(levels);
+      __m512i result = levels;
+      for (int channel = 0; channel < 3; ++channel) {
+        const __m512i below =
+            _mm512_permutex2var_epi8(quarter[channel][0], levels, quarter[channel][1]);
+        const __m512i above =
+            _mm512_permutex2var_epi8(quarter[channel][2], levels, quarter[channel][3]);
+        result = _mm512_mask_mov_epi8(result, of_channel[phase][channel],
+                                      _mm512_mask_mov_epi8(below, upper, above));
+      }
+      _mm512_storeu_si512(block, result);
+    }
+  }
+  return i;
+}
+
+}  // namespace
+
+void applyChannelGains(cv::Mat& image_bgr, const std::array<double, 3>& gains_bgr,
+                       bool wide_vectors) {
   if (image_bgr.type() != CV_8UC3 || !image_bgr.isContinuous()) {
     throw std::invalid_argument("applyChannelGains needs a continuous 8-bit BGR image");
   }
@@ -102,7 +163,7 @@ void applyChannelGains(cv::Mat& image_bgr, const std::array<double, 3>& gains_bg
   cv::Mat gained;
   cv::multiply(levels, cv::Scalar(gains_bgr[0], gains_bgr[1], gains_bgr[2]), gained);
   // One table per channel (cv::LUT with a three-channel table is slower than cv::multiply).
-  std::array<std::array<std::uint8_t, 256>, 3> table{};
+  ChannelTables table{};
   for (int level = 0; level < 256; ++level) {
     for (int channel = 0; channel < 3; ++channel) {
       table[channel][level] = gained.at<cv::Vec3b>(0, level)[channel];
@@ -110,26 +171,98 @@ void applyChannelGains(cv::Mat& image_bgr, const std::array<double, 3>& gains_bg
   }
   std::uint8_t* const data = image_bgr.data;
   const std::size_t count = image_bgr.total() * 3;
-  for (std::size_t i = 0; i < count; i += 3) {
+  std::size_t i = 0;
+  if (wide_vectors && hasAvx512Vbmi()) {
+    i = channelGainsAvx512(data, count, table);
+  }
+  for (; i < count; i += 3) {
     data[i] = table[0][data[i]];
     data[i + 1] = table[1][data[i + 1]];
     data[i + 2] = table[2][data[i + 2]];
   }
 }
 
-void applyYuyvChroma(cv::Mat& image_bgr, cv::Mat& ycrcb) {
-  cv::cvtColor(image_bgr, ycrcb, cv::COLOR_BGR2YCrCb);
-  for (int row = 0; row < ycrcb.rows; ++row) {
-    auto* pixel = ycrcb.ptr<cv::Vec3b>(row);
-    for (int col = 0; col + 1 < ycrcb.cols; col += 2) {
-      for (int channel = 1; channel < 3; ++channel) {
-        const int mean = (pixel[col][channel] + pixel[col + 1][channel] + 1) / 2;
-        pixel[col][channel] = static_cast<std::uint8_t>(mean);
-        pixel[col + 1][channel] = static_cast<std::uint8_t>(mean);
-      }
-    }
+namespace {
+
+// OpenCV's fixed-point BGR <-> YCrCb for 8-bit images (cv::COLOR_BGR2YCrCb and back): 14-bit
+// integer coefficients of the BT.601 matrix, each product rounded half up by CV_DESCALE.
+constexpr int kYcrcbShift = 14;
+constexpr int kYcrcbHalf = 1 << (kYcrcbShift - 1);
+constexpr int kChromaZero = 128;  // the chroma of a grey
+constexpr int kBlueToY = 1868;
+constexpr int kGreenToY = 9617;
+constexpr int kRedToY = 4899;
+constexpr int kRedMinusYToCr = 11682;
+constexpr int kBlueMinusYToCb = 9241;
+constexpr int kCrToRed = 22987;
+constexpr int kCrToGreen = -11698;
+constexpr int kCbToGreen = -5636;
+constexpr int kCbToBlue = 29049;
+// Pixels per block of the row pass (an even number: the block holds whole column pairs).
+constexpr int kYuyvBlock = 128;
+
+int descale(int value) { return (value + kYcrcbHalf) >> kYcrcbShift; }
+int clampToByte(int value) { return value < 0 ? 0 : (value > 255 ? 255 : value); }
+
+// kYuyvBlock pixels of a BGR row in place: to YCrCb, each pair's chroma the rounded-up mean of
+// its two, back to BGR. Planar arrays of fixed length, so that the compiler vectorises each step.
+__attribute__((target_clones("avx2", "default"))) void yuyvBlock(std::uint8_t* __restrict bgr) {
+  int luma[kYuyvBlock];
+  int red_chroma[kYuyvBlock];
+  int blue_chroma[kYuyvBlock];
+  for (int i = 0; i < kYuyvBlock; ++i) {
+    const int blue = bgr[3 * i];
+    const int green = bgr[3 * i + 1];
+    const int red = bgr[3 * i + 2];
+    const int y = descale(blue * kBlueToY + green * kGreenToY + red * kRedToY);
+    luma[i] = y;
+    red_chroma[i] = clampToByte(descale((red - y) * kRedMinusYToCr + (kChromaZero << kYcrcbShift)));
+    blue_chroma[i] =
+        clampToByte(descale((blue - y) * kBlueMinusYToCb + (kChromaZero << kYcrcbShift)));
   }
-  cv::cvtColor(ycrcb, image_bgr, cv::COLOR_YCrCb2BGR);
+  for (int i = 0; i < kYuyvBlock; i += 2) {
+    const int red_mean = (red_chroma[i] + red_chroma[i + 1] + 1) >> 1;
+    const int blue_mean = (blue_chroma[i] + blue_chroma[i + 1] + 1) >> 1;
+    red_chroma[i] = red_mean;
+    red_chroma[i + 1] = red_mean;
+    blue_chroma[i] = blue_mean;
+    blue_chroma[i + 1] = blue_mean;
+  }
+  for (int i = 0; i < kYuyvBlock; ++i) {
+    const int cr = red_chroma[i] - kChromaZero;
+    const int cb = blue_chroma[i] - kChromaZero;
+    bgr[3 * i] = static_cast<std::uint8_t>(clampToByte(luma[i] + descale(cb * kCbToBlue)));
+    bgr[3 * i + 1] = static_cast<std::uint8_t>(
+        clampToByte(luma[i] + descale(cb * kCbToGreen + cr * kCrToGreen)));
+    bgr[3 * i + 2] = static_cast<std::uint8_t>(clampToByte(luma[i] + descale(cr * kCrToRed)));
+  }
+}
+
+}  // namespace
+
+void applyYuyvChroma(cv::Mat& image_bgr) {
+  if (image_bgr.type() != CV_8UC3) {
+    throw std::invalid_argument("applyYuyvChroma needs an 8-bit BGR image");
+  }
+  const int width = image_bgr.cols;
+  const int whole_blocks = width / kYuyvBlock * kYuyvBlock;
+  std::array<std::uint8_t, 3 * kYuyvBlock> tail{};
+  for (int row = 0; row < image_bgr.rows; ++row) {
+    std::uint8_t* const pixels = image_bgr.ptr<std::uint8_t>(row);
+    for (int col = 0; col < whole_blocks; col += kYuyvBlock) {
+      yuyvBlock(pixels + 3 * col);
+    }
+    if (whole_blocks == width) continue;
+    // The rest in a block of its own; an odd last pixel paired with a copy of itself keeps its
+    // own chroma (the mean of two equal values is the value).
+    const int rest = width - whole_blocks;
+    std::copy(pixels + 3 * whole_blocks, pixels + 3 * width, tail.begin());
+    if (rest % 2 == 1) {
+      std::copy(pixels + 3 * (width - 1), pixels + 3 * width, tail.begin() + 3 * rest);
+    }
+    yuyvBlock(tail.data());
+    std::copy(tail.begin(), tail.begin() + 3 * rest, pixels + 3 * whole_blocks);
+  }
 }
 
 void applyJpeg(cv::Mat& image_bgr, int quality, std::vector<std::uint8_t>& encoded) {
@@ -283,7 +416,7 @@ void warpColumns(const RowWarp& row, int from) {
   }
 }
 
-// Eight columns at a time with AVX2 (gathers of each pixel's four bytes), the rest by
+// Eight columns at a time with AVX2 (loads of each pixel's four bytes), the rest by
 // warpColumns. The same integer arithmetic, so the same result. (The pragma, unlike a target
 // attribute, reaches the lambdas.)
 #pragma GCC push_options
@@ -292,9 +425,11 @@ void warpColumns(const RowWarp& row, int from) {
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wpsabi"
 // Eight columns from `col` at the positions fixed_x, fixed_y (1/32 pixel): their interpolated
-// pixels added to the row's sums.
+// pixels added to the row's sums or, with `out_bgr`, stored as BGR bytes at out_bgr + 3 col (32
+// bytes written: the caller leaves room for the 8 past the 24 of the pixels).
 __attribute__((always_inline)) inline void interpolateEightAvx2(const RowWarp& row, int col,
-                                                                __m256i fixed_x, __m256i fixed_y) {
+                                                                __m256i fixed_x, __m256i fixed_y,
+                                                                std::uint8_t* out_bgr = nullptr) {
   const __m256i zero = _mm256_setzero_si256();
   const __m256i low_bits = _mm256_set1_epi32(kRemapSteps - 1);
   const __m256i steps = _mm256_set1_epi32(kRemapSteps);
@@ -332,10 +467,51 @@ __attribute__((always_inline)) inline void interpolateEightAvx2(const RowWarp& r
   const __m256i bottom =
       _mm256_mullo_epi32(clamp(_mm256_add_epi32(source_y, one), last_y), row_step);
   // Each pixel's blue, green, red and one byte more (the padding row covers the last).
-  const __m256i top_left = _mm256_i32gather_epi32(base, _mm256_add_epi32(top, x0), 1);
-  const __m256i top_right = _mm256_i32gather_epi32(base, _mm256_add_epi32(top, x1), 1);
-  const __m256i bottom_left = _mm256_i32gather_epi32(base, _mm256_add_epi32(bottom, x0), 1);
-  const __m256i bottom_right = _mm256_i32gather_epi32(base, _mm256_add_epi32(bottom, x1), 1);
+  __m256i top_left, top_right, bottom_left, bottom_right;
+  const __m256i at_edge =
+      _mm256_or_si256(_mm256_cmpgt_epi32(zero, source_x),
+                      _mm256_cmpgt_epi32(source_x, _mm256_sub_epi32(last_x, one)));
+  if (_mm256_testz_si256(at_edge, at_edge)) {
+    // No column clamped: each pixel's right neighbour follows it, so one 8-byte load holds both,
+    // eight scalar loads a row where the gathers loaded sixteen values (and gathers are slow on
+    // some CPUs: 2.0 against 2.5 ms for an 8-copy warp of 320x240 here); the pairs split into
+    // left and right in the pixels' order. The 8 bytes stay within the source: a BGRA pixel
+    // before the last column ends 8 bytes before the row's end, a BGR one 2 bytes after it,
+    // within the next row or the padding row.
+    const __m256i split =
+        pixel_bytes == 4 ? _mm256_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 0,
+                                            1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15)
+                         : _mm256_setr_epi8(0, 1, 2, -1, 3, 4, 5, -1, 8, 9, 10, -1, 11, 12, 13, -1,
+                                            0, 1, 2, -1, 3, 4, 5, -1, 8, 9, 10, -1, 11, 12, 13, -1);
+    const auto pairs = [&](__m256i row_offset, __m256i& left, __m256i& right) {
+      alignas(32) std::int32_t at[8];
+      _mm256_store_si256(reinterpret_cast<__m256i*>(at), _mm256_add_epi32(row_offset, x0));
+      const auto load = [&](int i) {
+        long long value;
+        std::memcpy(&value, row.source + at[i], sizeof(value));
+        return value;
+      };
+      const __m256i first =
+          _mm256_shuffle_epi8(_mm256_setr_epi64x(load(0), load(1), load(2), load(3)), split);
+      const __m256i second =
+          _mm256_shuffle_epi8(_mm256_setr_epi64x(load(4), load(5), load(6), load(7)), split);
+      left = _mm256_permute4x64_epi64(
+          _mm256_castps_si256(
+              _mm256_shuffle_ps(_mm256_castsi256_ps(first), _mm256_castsi256_ps(second), 0x88)),
+          0xd8);
+      right = _mm256_permute4x64_epi64(
+          _mm256_castps_si256(
+              _mm256_shuffle_ps(_mm256_castsi256_ps(first), _mm256_castsi256_ps(second), 0xdd)),
+          0xd8);
+    };
+    pairs(top, top_left, top_right);
+    pairs(bottom, bottom_left, bottom_right);
+  } else {
+    top_left = _mm256_i32gather_epi32(base, _mm256_add_epi32(top, x0), 1);
+    top_right = _mm256_i32gather_epi32(base, _mm256_add_epi32(top, x1), 1);
+    bottom_left = _mm256_i32gather_epi32(base, _mm256_add_epi32(bottom, x0), 1);
+    bottom_right = _mm256_i32gather_epi32(base, _mm256_add_epi32(bottom, x1), 1);
+  }
   const __m256i right_weight = fraction_x;
   const __m256i left_weight = _mm256_sub_epi32(steps, fraction_x);
   // Across: left x (32 - fx) + right x fx, at most 255 x 32, in int16 lanes.
@@ -372,6 +548,19 @@ __attribute__((always_inline)) inline void interpolateEightAvx2(const RowWarp& r
   const __m256i p1_p5 = down(_mm256_unpackhi_epi16(top_low, bottom_low), 1);
   const __m256i p2_p6 = down(_mm256_unpacklo_epi16(top_high, bottom_high), 2);
   const __m256i p3_p7 = down(_mm256_unpackhi_epi16(top_high, bottom_high), 3);
+  if (out_bgr != nullptr) {
+    // Each lane's four pixels as bytes (B, G, R, unused), in column order; then the unused bytes
+    // dropped as bgrFromBgra drops alpha.
+    const __m256i bytes =
+        _mm256_packus_epi16(_mm256_packs_epi32(p0_p4, p1_p5), _mm256_packs_epi32(p2_p6, p3_p7));
+    const __m256i compact =
+        _mm256_setr_epi8(0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1, 0, 1, 2, 4, 5, 6,
+                         8, 9, 10, 12, 13, 14, -1, -1, -1, -1);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out_bgr + 3 * col),
+                        _mm256_permutevar8x32_epi32(_mm256_shuffle_epi8(bytes, compact),
+                                                    _mm256_setr_epi32(0, 1, 2, 4, 5, 6, 3, 7)));
+    return;
+  }
   const auto add = [&](int offset, __m256i value) {
     auto* const at = reinterpret_cast<__m256i*>(row.sum + 4 * col + offset);
     _mm256_storeu_si256(at, _mm256_add_epi32(_mm256_loadu_si256(at), value));
@@ -406,14 +595,24 @@ void warpRowAvx2(const RowWarp& row) {
 }
 
 // A row at the positions already in fixed_x, fixed_y.
-void remapRowAvx2(const RowWarp& row) {
+// A row at the positions already in fixed_x, fixed_y, as BGR bytes into `out`: eight columns at a
+// time stored directly while a 32-byte store stays within the row, the rest through the row's
+// sums (what packRow gives of one copy is the interpolated pixel itself).
+void remapRowAvx2(const RowWarp& row, std::uint8_t* out) {
+  constexpr int kStoreColumns = 11;  // 3 x 11 bytes cover a 32-byte store
   int col = 0;
-  for (; col + 8 <= row.width; col += 8) {
-    interpolateEightAvx2(row, col,
-                         _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row.fixed_x + col)),
-                         _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row.fixed_y + col)));
+  for (; col + kStoreColumns <= row.width; col += 8) {
+    interpolateEightAvx2(
+        row, col, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row.fixed_x + col)),
+        _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row.fixed_y + col)), out);
   }
+  std::fill(row.sum + 4 * col, row.sum + 4 * row.width, 0);
   warpColumns(row, col);
+  for (; col < row.width; ++col) {
+    for (int channel = 0; channel < 3; ++channel) {
+      out[3 * col + channel] = static_cast<std::uint8_t>(row.sum[4 * col + channel]);
+    }
+  }
 }
 
 // A row's sums (four int32 per column, the fourth unused) as BGR bytes: each sum times `scale`,
@@ -447,6 +646,30 @@ void packRowAvx2(const std::int32_t* sum, std::uint8_t* out, int width, float sc
 bool hasAvx2() {
   static const bool has = __builtin_cpu_supports("avx2");
   return has;
+}
+
+// `pixels` BGRA pixels to BGR: eight at a time while a 32-byte store stays within the output, the
+// rest one at a time.
+__attribute__((target("avx2"))) void dropAlphaAvx2(const std::uint8_t* bgra, std::uint8_t* bgr,
+                                                   std::size_t pixels) {
+  // Within each 128-bit lane: four pixels' first three bytes to the lane's first twelve; then the
+  // two lanes' twelve bytes side by side.
+  const __m256i compact = _mm256_setr_epi8(0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1,
+                                           0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1);
+  const __m256i join = _mm256_setr_epi32(0, 1, 2, 4, 5, 6, 3, 7);
+  constexpr std::size_t kStorePixels = 11;  // 3 x 11 bytes cover a 32-byte store
+  std::size_t i = 0;
+  for (; i + kStorePixels <= pixels; i += 8) {
+    const __m256i four_bytes = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(bgra + 4 * i));
+    _mm256_storeu_si256(
+        reinterpret_cast<__m256i*>(bgr + 3 * i),
+        _mm256_permutevar8x32_epi32(_mm256_shuffle_epi8(four_bytes, compact), join));
+  }
+  for (; i < pixels; ++i) {
+    bgr[3 * i] = bgra[4 * i];
+    bgr[3 * i + 1] = bgra[4 * i + 1];
+    bgr[3 * i + 2] = bgra[4 * i + 2];
+  }
 }
 
 // The warp of rows of `source` (`pixel_bytes` 3: BGR with a row to spare, 4: BGRA) into `sum`;
@@ -635,7 +858,44 @@ void blurRowAcrossAvx2(std::uint16_t* out, const std::uint8_t* centre, const Blu
 template <int kRadius>
 void blurRowDownAvx2(std::uint8_t* out, const std::uint16_t* const* rows,
                      const BlurWeights& weights, int count) {
-  blurRowDown<kRadius>(out, rows, weights, count);
+  // Sixteen values at a time by pmaddwd, two products and their sum per 32-bit lane: the values
+  // (at most 255 x 256) less 2^15 fit in int16, and the weights (at most 256) do. The pairs are
+  // each distance's two rows (weight w, w) and the centre row with a zero (w0, 0); the sum of
+  // the biased products plus 2^15 times the weights' 256 is blurDown's exact sum.
+  const __m256i bias = _mm256_set1_epi16(static_cast<short>(0x8000));
+  const __m256i unbias_and_round = _mm256_set1_epi32((1 << 15) * 256 + (1 << 15));
+  const __m256i zero = _mm256_setzero_si256();
+  __m256i pair_weights[kRadius + 1];
+  pair_weights[0] = _mm256_set1_epi32(weights[0]);
+  for (int d = 1; d <= kRadius; ++d) {
+    pair_weights[d] = _mm256_set1_epi32(weights[static_cast<std::size_t>(d)] * 0x10001);
+  }
+  const auto biased = [&](const std::uint16_t* at) {
+    return _mm256_xor_si256(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(at)), bias);
+  };
+  int i = 0;
+  for (; i + 16 <= count; i += 16) {
+    const __m256i centre = biased(rows[0] + i);
+    // Values 0-3 and 8-11 in `low`, 4-7 and 12-15 in `high` (the unpacks work within lanes).
+    __m256i low = _mm256_madd_epi16(_mm256_unpacklo_epi16(centre, zero), pair_weights[0]);
+    __m256i high = _mm256_madd_epi16(_mm256_unpackhi_epi16(centre, zero), pair_weights[0]);
+#pragma GCC unroll 16
+    for (int d = 1; d <= kRadius; ++d) {
+      const __m256i before = biased(rows[-d] + i);
+      const __m256i after = biased(rows[d] + i);
+      low = _mm256_add_epi32(
+          low, _mm256_madd_epi16(_mm256_unpacklo_epi16(before, after), pair_weights[d]));
+      high = _mm256_add_epi32(
+          high, _mm256_madd_epi16(_mm256_unpackhi_epi16(before, after), pair_weights[d]));
+    }
+    low = _mm256_srli_epi32(_mm256_add_epi32(low, unbias_and_round), 16);
+    high = _mm256_srli_epi32(_mm256_add_epi32(high, unbias_and_round), 16);
+    // Back in order within each lane (0-7 | 8-15), as bytes in the lanes' first eight.
+    const __m256i words = _mm256_packus_epi32(low, high);
+    const __m256i bytes = _mm256_permute4x64_epi64(_mm256_packus_epi16(words, words), 0x08);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i), _mm256_castsi256_si128(bytes));
+  }
+  blurDown<kRadius, 0>(out + i, rows, weights, i, count - i);
 }
 #pragma GCC pop_options
 
@@ -726,6 +986,18 @@ void GaussianLensBlur::apply(cv::Mat& image_bgr, double sigma_px) {
   }
 }
 
+void bgrFromBgra(const cv::Mat& source_bgra, cv::Mat& image_bgr, bool wide_vectors) {
+  if (source_bgra.type() != CV_8UC4 || !source_bgra.isContinuous()) {
+    throw std::invalid_argument("bgrFromBgra needs a continuous 8-bit BGRA image");
+  }
+  if (!(wide_vectors && hasAvx2())) {
+    cv::cvtColor(source_bgra, image_bgr, cv::COLOR_BGRA2BGR);
+    return;
+  }
+  image_bgr.create(source_bgra.size(), CV_8UC3);
+  dropAlphaAvx2(source_bgra.data, image_bgr.data, source_bgra.total());
+}
+
 FixedRemap::FixedRemap(const cv::Mat& map_x, const cv::Mat& map_y)
     : width_px_(map_x.cols), height_px_(map_x.rows) {
   if (map_x.type() != CV_32FC1 || map_y.type() != CV_32FC1 || map_x.size() != map_y.size()) {
@@ -761,13 +1033,13 @@ void FixedRemap::apply(const cv::Mat& source_bgra, cv::Mat& image_bgr) {
   for (int row = 0; row < height_px_; ++row) {
     remap.fixed_x = fixed_x_.data() + static_cast<std::size_t>(row) * width_px_;
     remap.fixed_y = fixed_y_.data() + static_cast<std::size_t>(row) * width_px_;
-    std::fill(row_sum_.begin(), row_sum_.end(), 0);
     if (avx2) {
-      remapRowAvx2(remap);
-    } else {
-      warpColumns(remap, 0);
+      remapRowAvx2(remap, image_bgr.ptr<std::uint8_t>(row));
+      continue;
     }
-    packRow(row_sum_.data(), image_bgr.ptr<std::uint8_t>(row), width_px_, 1, nullptr, 1.0f, avx2);
+    std::fill(row_sum_.begin(), row_sum_.end(), 0);
+    warpColumns(remap, 0);
+    packRow(row_sum_.data(), image_bgr.ptr<std::uint8_t>(row), width_px_, 1, nullptr, 1.0f, false);
   }
 }
 

@@ -69,19 +69,29 @@ class SensorNoise {
 
 // Multiplies the blue, green and red channels of an 8-bit BGR image by `gains`, saturating: what
 // cv::multiply(image, cv::Scalar(gains)) gives, bit for bit, through a lookup table per channel
-// (the table is cv::multiply's own result on the 256 levels; 60 % of its cost per frame). Throws
-// std::invalid_argument unless the image is continuous CV_8UC3.
-void applyChannelGains(cv::Mat& image_bgr, const std::array<double, 3>& gains_bgr);
+// (the table is cv::multiply's own result on the 256 levels; 60 % of its cost per frame), 64
+// bytes at a time with AVX-512 VBMI byte permutes where the CPU has them (`wide_vectors` false:
+// plain code, for tests). Throws std::invalid_argument unless the image is continuous CV_8UC3.
+void applyChannelGains(cv::Mat& image_bgr, const std::array<double, 3>& gains_bgr,
+                       bool wide_vectors = true);
 
 // YUYV 4:2:2: converts to YCrCb, gives each pair of columns (0-1, 2-3, ...) the mean of their two
-// chroma samples and converts back. An odd last column keeps its own chroma. `ycrcb` is scratch
-// space, reused from frame to frame.
-void applyYuyvChroma(cv::Mat& image_bgr, cv::Mat& ycrcb);
+// chroma samples (rounded up) and converts back. An odd last column keeps its own chroma. Bit for
+// bit what cv::cvtColor to cv::COLOR_BGR2YCrCb, the means and cv::COLOR_YCrCb2BGR give, in one
+// integer pass with OpenCV's fixed-point coefficients (AVX2 where the CPU has it). Throws
+// std::invalid_argument unless the image is CV_8UC3.
+void applyYuyvChroma(cv::Mat& image_bgr);
 
 // Encodes the image as JPEG at `quality` (1..100) and decodes it again (OpenCV's libjpeg, 4:2:0
 // chroma, as an MJPEG webcam's frames), into the image's own buffer when no other cv::Mat shares
 // it. `encoded` is scratch space, reused from frame to frame.
 void applyJpeg(cv::Mat& image_bgr, int quality, std::vector<std::uint8_t>& encoded);
+
+// `image_bgr` (made CV_8UC3 of the source's size) from `source_bgra` (continuous CV_8UC4) with the
+// fourth channel dropped: what cv::cvtColor(source_bgra, image_bgr, cv::COLOR_BGRA2BGR) gives, at
+// twice its speed with AVX2 (a byte shuffle of eight pixels at a time). Throws
+// std::invalid_argument for a source of another type.
+void bgrFromBgra(const cv::Mat& source_bgra, cv::Mat& image_bgr, bool wide_vectors = true);
 
 // cv::remap (INTER_LINEAR, BORDER_REPLICATE) of an image through fixed float maps, bit for bit,
 // from a BGRA source (as the renderer reads frames back) straight to BGR, where cvtColor to BGR

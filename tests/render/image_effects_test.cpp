@@ -43,15 +43,47 @@ TEST(ImageEffects, ChannelGainsAreOpenCvsMultiplyBitForBit) {
   // Gains that round to ties (1.5 of an odd level), clip (2.0), darken and barely change.
   const std::vector<std::array<double, 3>> gains = {
       {1.5, 1.0, 0.5}, {2.0, 1.0, 1.7321}, {0.61803, 1.0, 1.004}, {1.25, 0.75, 1.0 / 3.0}};
-  for (const cv::Mat& frame : frames()) {
+  // The frames, and random pixels in images shorter and longer than a 192-byte block (whole and
+  // not), plain and with AVX-512.
+  std::vector<cv::Mat> images = frames();
+  cv::RNG random(15);
+  for (const int width : {1, 63, 64, 65, 130, 320}) {
+    cv::Mat noise(3, width, CV_8UC3);
+    random.fill(noise, cv::RNG::UNIFORM, 0, 256);
+    images.push_back(noise);
+  }
+  for (const cv::Mat& frame : images) {
     for (const std::array<double, 3>& gain : gains) {
       cv::Mat expected;
       cv::multiply(frame, cv::Scalar(gain[0], gain[1], gain[2]), expected);
-      cv::Mat image = frame.clone();
-      applyChannelGains(image, gain);
-      EXPECT_FALSE(differ(image, expected)) << gain[0] << " " << gain[1] << " " << gain[2];
+      for (const bool wide : {true, false}) {
+        cv::Mat image = frame.clone();
+        applyChannelGains(image, gain, wide);
+        EXPECT_FALSE(differ(image, expected))
+            << gain[0] << " " << gain[1] << " " << gain[2] << " " << frame.size() << " " << wide;
+      }
     }
   }
+}
+
+TEST(ImageEffects, BgrFromBgraIsCvtColorBitForBit) {
+  // Sizes below, at and above the eight pixels of a store and the eleven it needs, and a frame's;
+  // random bytes, so that every channel of every pixel is checked to land in its place.
+  cv::RNG random(15);
+  for (const cv::Size size : {cv::Size(1, 1), cv::Size(7, 1), cv::Size(8, 1), cv::Size(11, 1),
+                              cv::Size(12, 3), cv::Size(19, 5), cv::Size(320, 240)}) {
+    cv::Mat bgra(size, CV_8UC4);
+    random.fill(bgra, cv::RNG::UNIFORM, 0, 256);
+    cv::Mat expected;
+    cv::cvtColor(bgra, expected, cv::COLOR_BGRA2BGR);
+    for (const bool wide : {true, false}) {
+      cv::Mat image;
+      bgrFromBgra(bgra, image, wide);
+      EXPECT_FALSE(differ(image, expected)) << size << " wide vectors " << wide;
+    }
+  }
+  cv::Mat image;
+  EXPECT_THROW(bgrFromBgra(cv::Mat(4, 4, CV_8UC3), image), std::invalid_argument);
 }
 
 TEST(ImageEffects, JpegRoundTripIsADecodeOfTheEncodingAndLeavesSharedImagesAlone) {
@@ -180,16 +212,55 @@ TEST(ImageEffects, TurnWarpIsCvRemapAccumulateAndConvertBitForBit) {
   }
 }
 
-TEST(ImageEffects, YuyvChromaWithReusedScratchEqualsAFreshOne) {
-  cv::Mat scratch;
-  for (const cv::Mat& frame : frames()) {
-    cv::Mat fresh_scratch;
-    cv::Mat expected = frame.clone();
-    applyYuyvChroma(expected, fresh_scratch);
-    cv::Mat image = frame.clone();
-    applyYuyvChroma(image, scratch);
-    EXPECT_FALSE(differ(image, expected));
+// What applyYuyvChroma replaces: OpenCV's conversion to YCrCb, each pair of columns given the
+// rounded-up mean of its chroma, and OpenCV's conversion back.
+cv::Mat yuyvChromaByOpenCv(const cv::Mat& image) {
+  cv::Mat ycrcb;
+  cv::cvtColor(image, ycrcb, cv::COLOR_BGR2YCrCb);
+  for (int row = 0; row < ycrcb.rows; ++row) {
+    auto* pixel = ycrcb.ptr<cv::Vec3b>(row);
+    for (int col = 0; col + 1 < ycrcb.cols; col += 2) {
+      for (int channel = 1; channel < 3; ++channel) {
+        const int mean = (pixel[col][channel] + pixel[col + 1][channel] + 1) / 2;
+        pixel[col][channel] = static_cast<std::uint8_t>(mean);
+        pixel[col + 1][channel] = static_cast<std::uint8_t>(mean);
+      }
+    }
   }
+  cv::Mat result;
+  cv::cvtColor(ycrcb, result, cv::COLOR_YCrCb2BGR);
+  return result;
+}
+
+TEST(ImageEffects, YuyvChromaIsOpenCvsConversionsAndMeansBitForBit) {
+  // The frames, random pixels in rows of odd and even lengths (an odd last column keeps its own
+  // chroma) and shorter than a vector, and every one of the 2^24 colours, 2^20 at a time.
+  std::vector<cv::Mat> images = frames();
+  cv::RNG random(15);
+  for (const int width : {1, 2, 7, 33, 257, 320}) {
+    cv::Mat noise(5, width, CV_8UC3);
+    random.fill(noise, cv::RNG::UNIFORM, 0, 256);
+    images.push_back(noise);
+  }
+  for (const cv::Mat& image : images) {
+    cv::Mat fused = image.clone();
+    applyYuyvChroma(fused);
+    EXPECT_FALSE(differ(fused, yuyvChromaByOpenCv(image))) << image.cols << " x " << image.rows;
+  }
+  cv::Mat colours(256, 4096, CV_8UC3);
+  for (std::uint32_t first = 0; first < (1U << 24); first += 1U << 20) {
+    for (std::uint32_t i = 0; i < (1U << 20); ++i) {
+      const std::uint32_t colour = first + i;
+      colours.data[3 * i] = static_cast<std::uint8_t>(colour);
+      colours.data[3 * i + 1] = static_cast<std::uint8_t>(colour >> 8);
+      colours.data[3 * i + 2] = static_cast<std::uint8_t>(colour >> 16);
+    }
+    cv::Mat fused = colours.clone();
+    applyYuyvChroma(fused);
+    ASSERT_FALSE(differ(fused, yuyvChromaByOpenCv(colours))) << "colours from " << first;
+  }
+  cv::Mat grey(2, 2, CV_8UC1);
+  EXPECT_THROW(applyYuyvChroma(grey), std::invalid_argument);
 }
 
 TEST(ImageEffects, LensBlurIsOpenCvsGaussianBlurBitForBit) {

@@ -169,6 +169,40 @@ TEST(LikelihoodField, ARayRunsToTheFirstSurface) {
   EXPECT_EQ(field.rayMm({0, 0}, 1.0, 0.0, 1000.0), 1000.0);
 }
 
+// A reading that ends short of the mapped wall (something the map does not hold stood in the
+// beam) is weak evidence against the pose; one that ends beyond it (through the wall) is strong
+// evidence: the beam model's short share tells the two apart, where both used to score only as
+// the uniform share for what the map cannot explain.
+TEST(MonteCarloLocalizer, AReadingShortOfTheMapCostsThePoseLessThanOneThroughAWall) {
+  const world::LabMap map = furnishedRoom();
+  // Facing the east wall, about 1.8 m on from the front transducer, nothing between.
+  const robot::Pose2D pose{1500, 0, 0};
+  Drive drive(map, pose, 3);
+  std::size_t front = robot::kSonarCount;
+  for (std::size_t i = 0; i < robot::kSonarCount; ++i) {
+    if (robot::pioneer1().sonars[i].heading_deg == 0.0) front = i;
+  }
+  ASSERT_LT(front, robot::kSonarCount);
+  const robot::RobotStatus as_mapped = drive.status();
+  ASSERT_NEAR(as_mapped.sonar_range_mm[front], 1800.0, 150.0);
+  robot::RobotStatus short_of_the_wall = as_mapped, through_the_wall = as_mapped;
+  short_of_the_wall.sonar_range_mm[front] -= 1000.0;
+  through_the_wall.sonar_range_mm[front] += 1000.0;
+  const MonteCarloLocalizer localizer(map, {}, 1);
+  const double mapped = localizer.sonarLogLikelihood(as_mapped, pose);
+  const double short_of = localizer.sonarLogLikelihood(short_of_the_wall, pose);
+  const double through = localizer.sonarLogLikelihood(through_the_wall, pose);
+  EXPECT_GT(mapped, short_of + std::log(2.0));
+  // More than twice as likely as an echo through the wall.
+  EXPECT_GT(short_of, through + std::log(2.0));
+  // Without the short share, the two are alike (to within the hit's far tail).
+  LocalizerParams no_short;
+  no_short.short_weight = 0.0;
+  const MonteCarloLocalizer without(map, no_short, 1);
+  EXPECT_NEAR(without.sonarLogLikelihood(short_of_the_wall, pose),
+              without.sonarLogLikelihood(through_the_wall, pose), 0.05);
+}
+
 TEST(MonteCarloLocalizer, ATightBeliefInTheWrongPlaceIsNotConverged) {
   const world::LabMap map = furnishedRoom();
   Drive drive(map, {0, 0, 0}, 3);

@@ -37,10 +37,11 @@ MonteCarloLocalizer::MonteCarloLocalizer(const world::LabMap& map, LocalizerPara
     throw std::invalid_argument("localizer: need 0 < min_particles <= max_particles");
   }
   if (params_.cone_rays < 1 || !(params_.cone_deg >= 0.0) || !(params_.hit_sigma_mm > 0.0) ||
-      !(params_.max_usable_range_mm > 0.0) || !(params_.likelihood_exponent > 0.0)) {
+      !(params_.max_usable_range_mm > 0.0) || !(params_.likelihood_exponent > 0.0) ||
+      !(params_.short_weight >= 0.0) || !(params_.short_mean_free_mm > 0.0)) {
     throw std::invalid_argument(
-        "localizer: need cone_rays >= 1, cone_deg >= 0 and positive hit_sigma_mm, "
-        "max_usable_range_mm and likelihood_exponent");
+        "localizer: need cone_rays >= 1, cone_deg >= 0, short_weight >= 0 and positive "
+        "hit_sigma_mm, short_mean_free_mm, max_usable_range_mm and likelihood_exponent");
   }
   if (!(params_.camera_sigma_mm > 0.0) || !(params_.camera_sigma_per_range >= 0.0) ||
       !(params_.camera_false_weight > 0.0) || !(params_.camera_false_weight < 1.0) ||
@@ -199,6 +200,31 @@ double MonteCarloLocalizer::expectedRangeMm(std::size_t i, const Eigen::Vector3d
   return nearest_mm;
 }
 
+MonteCarloLocalizer::JudgedReading MonteCarloLocalizer::judge(const robot::RobotStatus& status,
+                                                              std::size_t i,
+                                                              const Eigen::Vector3d& pose,
+                                                              double window_mm) const {
+  const double range_mm_max = params_.max_usable_range_mm;
+  const double range_mm = status.sonar_range_mm[i];
+  JudgedReading reading;
+  if (!(std::isfinite(range_mm) && range_mm < range_mm_max)) {
+    // With no echo, any surface in range makes it a miss: the first ray to meet one will do.
+    reading.range_mm = std::numeric_limits<double>::infinity();
+    reading.expected_mm = expectedRangeMm(i, pose, range_mm_max, true);
+    reading.kind = reading.expected_mm < range_mm_max ? Reading::kMissed : Reading::kClear;
+    return reading;
+  }
+  reading.range_mm = range_mm;
+  // The nearest surface in the cone, looked for only as far as it matters.
+  const double reach_mm = range_mm + std::max(window_mm, params_.agree_mm);
+  reading.expected_mm = expectedRangeMm(i, pose, reach_mm, false);
+  const double error_mm = range_mm - reading.expected_mm;
+  reading.kind = reading.expected_mm >= reach_mm || error_mm < -params_.agree_mm ? Reading::kShort
+                 : error_mm > params_.agree_mm                                   ? Reading::kBeyond
+                                                                                 : Reading::kHit;
+  return reading;
+}
+
 bool MonteCarloLocalizer::greenInView(const robot::Pose2D& pose) const {
   return greenInViewFrom(
       Eigen::Vector3d(pose.x_mm, pose.y_mm, pose.heading_deg * robot::kDegToRad));
@@ -248,19 +274,11 @@ double MonteCarloLocalizer::cameraLogLikelihood(const GreenSighting& sighting,
 double MonteCarloLocalizer::agreement(const robot::RobotStatus& status, const robot::Pose2D& pose,
                                       const GreenSighting& sighting) const {
   const Eigen::Vector3d at(pose.x_mm, pose.y_mm, pose.heading_deg * robot::kDegToRad);
-  const double range_mm_max = params_.max_usable_range_mm;
-  int agreeing = 0;
+  double agreed = 0.0, counted = robot::kSonarCount;
   for (std::size_t i = 0; i < robot::kSonarCount; ++i) {
-    const double range_mm = status.sonar_range_mm[i];
-    const bool echo = std::isfinite(range_mm) && range_mm < range_mm_max;
-    const double expected_mm = expectedRangeMm(
-        i, at, echo ? std::min(range_mm_max, range_mm + params_.agree_mm + 1.0) : range_mm_max,
-        !echo);
-    const bool agrees =
-        echo ? std::abs(range_mm - expected_mm) <= params_.agree_mm : expected_mm >= range_mm_max;
-    if (agrees) ++agreeing;
+    const Reading kind = judge(status, i, at, params_.agree_mm).kind;
+    if (kind == Reading::kHit || kind == Reading::kClear) agreed += 1.0;
   }
-  double agreed = agreeing, counted = robot::kSonarCount;
   if (sighting.usable && green_) {
     const bool in_view = greenInViewFrom(at);
     if (sighting.floor_mm || in_view) {
@@ -275,17 +293,55 @@ double MonteCarloLocalizer::agreement(const robot::RobotStatus& status, const ro
   return agreed / counted;
 }
 
-double MonteCarloLocalizer::weigh(const robot::RobotStatus& status, const GreenSighting& sighting) {
+double MonteCarloLocalizer::sonarLogLikelihood(const robot::RobotStatus& status,
+                                               const robot::Pose2D& pose) const {
+  return sonarLogLikelihoodAt(
+             status, Eigen::Vector3d(pose.x_mm, pose.y_mm, pose.heading_deg * robot::kDegToRad))
+      .weighed;
+}
+
+MonteCarloLocalizer::SonarLogLikelihood MonteCarloLocalizer::sonarLogLikelihoodAt(
+    const robot::RobotStatus& status, const Eigen::Vector3d& pose) const {
   // Every outcome as a probability: a finite reading's density over a bin of hit_sigma_mm.
-  const double range_mm_max = params_.max_usable_range_mm;
   const double bin_mm = params_.hit_sigma_mm;
-  const double unexplained = params_.random_weight * bin_mm / range_mm_max;
+  const double unexplained = params_.random_weight * bin_mm / params_.max_usable_range_mm;
   const double hit_peak =
       params_.hit_weight * bin_mm / (std::sqrt(2.0 * std::numbers::pi) * params_.hit_sigma_mm);
   const double two_sigma2 = 2.0 * params_.hit_sigma_mm * params_.hit_sigma_mm;
   const double clear = 1.0 - params_.random_weight;
-  // A reading this much beyond every ray's surface scores as unexplained whatever the rest.
-  const double beyond_mm = 4.0 * params_.hit_sigma_mm;
+  // The exponential density of the first unmapped thing along the beam, over the same bin.
+  const double short_peak = params_.short_weight * bin_mm / params_.short_mean_free_mm;
+  // Beyond this from the reading the hit's Gaussian is negligible: the ray cast stops there.
+  const double window_mm = 4.0 * params_.hit_sigma_mm;
+  SonarLogLikelihood result;
+  for (std::size_t i = 0; i < robot::kSonarCount; ++i) {
+    const JudgedReading reading = judge(status, i, pose, window_mm);
+    double probability = 0.0;
+    if (reading.kind == Reading::kClear) {
+      probability = clear;
+    } else if (reading.kind == Reading::kMissed) {
+      probability = params_.miss_probability;
+    } else {
+      const double error_mm = reading.range_mm - reading.expected_mm;
+      probability = hit_peak * std::exp(-error_mm * error_mm / two_sigma2) + unexplained;
+      if (error_mm < 0.0) {
+        probability += short_peak * std::exp(-reading.range_mm / params_.short_mean_free_mm);
+      }
+    }
+    result.weighed += std::log(probability);
+    // For the recovery's average: a short reading (Reading::kShort) scores as a hit. Something the
+    // map does not hold (a box, a moved chair, a closed door) explains it from the right pose as
+    // well as from any other, so it must not make the filter believe it was carried off: injected
+    // particles would then win wherever the map happens to have a surface at that range, and the
+    // belief would leave the truth.
+    result.explained +=
+        std::log(reading.kind == Reading::kShort ? std::max(probability, hit_peak + unexplained)
+                                                 : probability);
+  }
+  return result;
+}
+
+double MonteCarloLocalizer::weigh(const robot::RobotStatus& status, const GreenSighting& sighting) {
   std::vector<double> log_weights(particles_.size());
   std::vector<double> recovery_log_weights(particles_.size(),
                                            -std::numeric_limits<double>::infinity());
@@ -297,35 +353,9 @@ double MonteCarloLocalizer::weigh(const robot::RobotStatus& status, const GreenS
       log_weights[k] = -std::numeric_limits<double>::infinity();
       continue;
     }
-    double log_likelihood = 0.0;
-    // For the recovery's average: a reading that ends short of every surface the map has in the
-    // cone scores as a hit. Something the map does not hold (a box, a moved chair, a closed door)
-    // explains it from the right pose as well as from any other, so it must not make the filter
-    // believe it was carried off: injected particles would then win wherever the map happens to
-    // have a surface at that range, and the belief would leave the truth.
-    double judged_log_likelihood = 0.0;
-    for (std::size_t i = 0; i < robot::kSonarCount; ++i) {
-      const double range_mm = status.sonar_range_mm[i];
-      const bool echo = std::isfinite(range_mm) && range_mm < range_mm_max;
-      // The nearest surface in the cone, looked for only as far as it matters; with no echo, any
-      // surface in range makes it a miss.
-      const double reach_mm = echo ? std::min(range_mm_max, range_mm + beyond_mm) : range_mm_max;
-      const double expected_mm = expectedRangeMm(i, pose, reach_mm, !echo);
-      double probability = 0.0;
-      if (!echo) {
-        probability = expected_mm < reach_mm ? params_.miss_probability : clear;
-      } else if (expected_mm < reach_mm) {
-        const double error_mm = range_mm - expected_mm;
-        probability = hit_peak * std::exp(-error_mm * error_mm / two_sigma2) + unexplained;
-      } else {
-        probability = unexplained;
-      }
-      log_likelihood += std::log(probability);
-      judged_log_likelihood +=
-          std::log(echo && expected_mm >= reach_mm ? hit_peak + unexplained : probability);
-    }
-    recovery_log_weights[k] = params_.likelihood_exponent * judged_log_likelihood;
-    log_weights[k] = std::log(particles_[k].weight) + params_.likelihood_exponent * log_likelihood +
+    const SonarLogLikelihood sonar = sonarLogLikelihoodAt(status, pose);
+    recovery_log_weights[k] = params_.likelihood_exponent * sonar.explained;
+    log_weights[k] = std::log(particles_[k].weight) + params_.likelihood_exponent * sonar.weighed +
                      params_.camera_exponent * cameraLogLikelihood(sighting, pose);
     best = std::max(best, log_weights[k]);
     best_recovery = std::max(best_recovery, recovery_log_weights[k]);

@@ -50,17 +50,25 @@ struct LocalizerParams {
   // Sensor model (the beam model, 6.3): each transducer's range is the nearest surface anywhere in
   // its cone, as the sonar hears it, so the reading a particle expects is the shortest of
   // `cone_rays` rays spread over `cone_deg`, cast on the map from the transducer. A reading near
-  // it scores by a Gaussian hit, plus a uniform share for echoes the map cannot explain (people,
-  // crosstalk, unmapped boxes); no echo where the map has a surface within range is a miss, of
-  // probability `miss_probability` (drop-outs, mirror-like incidence); no echo where the map has
-  // none is what the map says. Echoes are thus evidence where they end and where they do not: a
-  // reading that passes through a mapped wall, or silence facing a near one, counts against the
-  // pose (the likelihood field heard only where echoes ended, and let wrong poses pass).
+  // it scores by a Gaussian hit; a reading short of it by the exponential "short" share too
+  // (something the map does not hold stood in the beam: a person, a box, furniture moved, a door
+  // closed; the first such thing along a beam is met at an exponentially distributed range, of
+  // mean short_mean_free_mm); any reading by a uniform share (crosstalk, multipath ghosts). No
+  // echo where the map has a surface within range is a miss, of probability `miss_probability`
+  // (drop-outs, mirror-like incidence); no echo where the map has none is what the map says.
+  // Echoes are thus evidence where they end and where they do not, unequally: a reading that
+  // passes through a mapped wall (only the uniform share explains it), or silence facing a near
+  // one, counts strongly against the pose; a reading short of the map (Reading::kShort) weakly,
+  // since an unmapped thing explains it from the right pose too.
   double cone_deg = 30.0;
   int cone_rays = 5;
   double hit_sigma_mm = 100.0;
-  double hit_weight = 0.75;     // share of echoes the map explains
-  double random_weight = 0.25;  // share from unmapped things, uniform over the usable range
+  double hit_weight = 0.6;     // share of echoes the map explains
+  double short_weight = 0.2;   // share ending on unmapped things nearer than the map's surface
+  double random_weight = 0.2;  // share of ghosts, uniform over the usable range
+  // Mean range at which a beam crossing the lab's open floor meets something the map does not
+  // hold: a few metres in a lab with people and boxes about.
+  double short_mean_free_mm = 1500.0;
   double miss_probability = 0.1;
   // Readings at or beyond this range count as no echo within it: at long range a smooth wall
   // returns only near normal incidence and ghosts of multipath are common.
@@ -91,8 +99,10 @@ struct LocalizerParams {
   double converged_heading_std_deg = 8.0;
   // Honesty: a tight belief is only as good as the place it sits on. At each update the readings
   // are compared with what the map has from the estimate (the beam model's expected range, the
-  // nearest surface in the cone): a reading agrees when it is within agree_mm of it, or when
-  // there is no echo and the map has no surface in range. The fit is that share, averaged over
+  // nearest surface in the cone): a reading agrees when it is within agree_mm of it (Reading::kHit),
+  // or when there is no echo and the map has no surface in range (Reading::kClear). A reading
+  // ending more than agree_mm short of it is Reading::kShort, one more than agree_mm beyond it
+  // Reading::kBeyond. The fit is that share, averaged over
   // updates at fit_rate. The estimate counts as converged only when tight, with a fit of at least
   // converged_min_fit, and after min_updates updates since the start (a few readings fit many
   // places).
@@ -140,6 +150,16 @@ struct GreenSighting {
   std::optional<Eigen::Vector2d> floor_mm;
 };
 
+// One sonar reading judged against the map's nearest surface in the transducer's cone (the
+// expected range), as both the particles' weights and the recovery's average classify it.
+enum class Reading {
+  kClear,   // no echo, and the map has no surface within the usable range
+  kMissed,  // no echo, but the map has a surface within the usable range
+  kHit,     // an echo within agree_mm of the expected range
+  kShort,   // an echo more than agree_mm short of the expected range: something unmapped
+  kBeyond,  // an echo more than agree_mm beyond the expected range: through a mapped surface
+};
+
 struct Particle {
   Eigen::Vector3d pose;  // x_mm, y_mm, heading_rad
   double weight = 1.0;
@@ -181,8 +201,14 @@ class MonteCarloLocalizer {
   std::size_t updates() const { return updates_; }
   // The share of `status`'s readings that agree with the map seen from `pose` (the fit's term),
   // the camera's counted as LocalizerParams::camera_fit_weight readings when it is informative.
+  // A short reading (Reading::kShort) does not agree: the fit is the share the map explains, and
+  // a pose from which every reading falls short of the map (open floor where the lab has walls
+  // near) is no better for it.
   double agreement(const robot::RobotStatus& status, const robot::Pose2D& pose,
                    const GreenSighting& sighting = {}) const;
+  // The sensor model's log-likelihood of `status`'s sonar readings from `pose` (map frame), as a
+  // particle there is weighed by it, before tempering.
+  double sonarLogLikelihood(const robot::RobotStatus& status, const robot::Pose2D& pose) const;
   // True when the green rectangle would be in clear view of the camera from `pose` (map frame),
   // as the not-seen term has it; false on a map without the rectangle.
   bool greenInView(const robot::Pose2D& pose) const;
@@ -193,11 +219,30 @@ class MonteCarloLocalizer {
 
  private:
   void predict(const robot::Pose2D& from, const robot::Pose2D& to);
+  // Reading i of `status` from a robot at `pose` (Reading), with the expected range it was judged
+  // against: exact within `window_mm` (at least agree_mm) of the reading, else the reading plus
+  // window_mm (no surface that near); with no echo, the usable range unless the map has a surface
+  // within it.
+  struct JudgedReading {
+    Reading kind = Reading::kClear;
+    double range_mm = 0.0;  // the reading; infinite without an echo
+    double expected_mm = 0.0;
+  };
+  JudgedReading judge(const robot::RobotStatus& status, std::size_t i, const Eigen::Vector3d& pose,
+                      double window_mm) const;
   // The nearest surface in transducer i's cone from a robot at (x, y, heading), searched only
   // up to `reach_mm` (returned when there is none nearer); with `any`, the first ray to meet a
   // surface within reach ends the search.
   double expectedRangeMm(std::size_t i, const Eigen::Vector3d& pose, double reach_mm,
                          bool any) const;
+  // The sonar readings' log-likelihood from `pose` (untempered), and the recovery's (a short
+  // reading scored no lower than a hit).
+  struct SonarLogLikelihood {
+    double weighed = 0.0;
+    double explained = 0.0;
+  };
+  SonarLogLikelihood sonarLogLikelihoodAt(const robot::RobotStatus& status,
+                                          const Eigen::Vector3d& pose) const;
   // The mean's pose, spreads and tightness of the particles (the fit left out).
   PoseEstimate spread() const;
   // Returns the particles' mean likelihood of the readings (per transducer, geometric mean; the

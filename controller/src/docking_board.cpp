@@ -101,9 +101,6 @@ void DockingBoard::strikeLostGreen(double now_s) {
   }
   ++place->strikes;
   place->last_s = now_s;
-  place->nearest_lost_range_mm =
-      std::min(place->nearest_lost_range_mm,
-               cv::norm(*last_green_mm - cv::Point2d(odometry.x_mm, odometry.y_mm)));
   last_green_mm.reset();
 }
 
@@ -114,13 +111,12 @@ void DockingBoard::clearLostGreen() {
   });
 }
 
-bool DockingBoard::isFalseGreen(cv::Point2d where_mm, double range_mm, double now_s) const {
+bool DockingBoard::isFalseGreen(cv::Point2d where_mm, double now_s) const {
   return std::any_of(lost_green_places.begin(), lost_green_places.end(),
                      [&](const LostGreenPlace& p) {
                        return p.strikes >= settings.false_green_strikes &&
                               now_s - p.last_s <= settings.false_green_memory_s &&
-                              cv::norm(p.where_mm - where_mm) <= settings.false_green_radius_mm &&
-                              range_mm > p.nearest_lost_range_mm - settings.false_green_nearer_mm;
+                              cv::norm(p.where_mm - where_mm) <= settings.false_green_radius_mm;
                      });
 }
 

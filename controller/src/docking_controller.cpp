@@ -148,7 +148,6 @@ CycleRecord DockingController::step(const robot::RobotStatus& status, VisionSour
   record.fired = true;
   board_.cycle = record.cycle;
   board_.now_s = status.time_s;
-  board_.odometry = status.odometry;
   board_.events.clear();
 
   // The vision request of this cycle: the landmark the current state asked for.

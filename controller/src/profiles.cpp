@@ -52,7 +52,6 @@ ProfileSettings settingsFor(Profile profile) {
   settings.false_green_strikes = kImprovedFalseGreenStrikes;
   settings.false_green_radius_mm = kImprovedFalseGreenRadiusMm;
   settings.false_green_memory_s = kImprovedFalseGreenMemoryS;
-  settings.false_green_nearer_mm = kImprovedFalseGreenNearerMm;
   settings.seek_unseen_floor = true;
   settings.map_navigation = profile == Profile::kNavigate;
   return settings;

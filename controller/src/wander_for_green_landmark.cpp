@@ -77,13 +77,11 @@ std::optional<DesiredMotion> WanderForGreenLandmark::fire(const DesiredMotion& c
 
   const Observation green = context.observation(Landmark::kGreen);
   const bool in_view = green.x != kNotSeen || green.y != kNotSeen;
-  const auto remembered_false = [&] {
-    const cv::Point2d where_mm = *greenFloorPointMm(green, odometry, board_.camera);
-    return board_.isFalseGreen(
-        where_mm, cv::norm(where_mm - cv::Point2d(odometry.x_mm, odometry.y_mm)), context.nowS());
-  };
-  const bool ignored = in_view && ((settings.false_green_strikes > 0 && remembered_false()) ||
-                                   (board_.green_implausible && board_.green_implausible(green)));
+  const bool ignored =
+      in_view &&
+      ((settings.false_green_strikes > 0 &&
+        board_.isFalseGreen(*greenFloorPointMm(green, odometry, board_.camera), context.nowS())) ||
+       (board_.green_implausible && board_.green_implausible(green)));
   if (ignored && !ignoring_false_green_) board_.note(DockingEvent::kFalseGreenIgnored);
   ignoring_false_green_ = ignored;
   const bool seen = in_view && !ignored;

@@ -270,36 +270,6 @@ TEST(ImprovedSearchTest, GreenElsewhereIsStillApproached) {
   EXPECT_EQ(approachesOfAVanishingGreen(h, elsewhere, 20), 1);
 }
 
-// Trial 297 of the randomized 1,000 (seed 1): the rectangle, seen as a sliver at the view's far
-// edge, was lost twice from about 1.9 m, and then ignored when seen whole from 1.1 m.
-TEST(ImprovedSearchTest, AJudgedPlaceSeenMuchNearerThanWhereItWasLostIsLookedAtAgain) {
-  DockingBoard board(settingsFor(Profile::kImproved));
-  const cv::Point2d place_mm(2000.0, 0.0);
-  const double lost_from_mm = 1900.0;
-  for (int strike = 0; strike < kImprovedFalseGreenStrikes; ++strike) {
-    board.last_green_mm = place_mm;
-    board.odometry = {place_mm.x - lost_from_mm, 0.0, 0.0};
-    board.strikeLostGreen(10.0 * strike);
-  }
-  const double now_s = 30.0;
-  EXPECT_TRUE(board.isFalseGreen(place_mm, lost_from_mm, now_s));
-  EXPECT_TRUE(board.isFalseGreen(place_mm, lost_from_mm + 500.0, now_s)) << "farther: as lost";
-  EXPECT_TRUE(board.isFalseGreen(place_mm, lost_from_mm - kImprovedFalseGreenNearerMm + 1.0, now_s))
-      << "within one look's spread of the range it was lost from";
-  EXPECT_FALSE(
-      board.isFalseGreen(place_mm, lost_from_mm - kImprovedFalseGreenNearerMm - 1.0, now_s));
-  EXPECT_FALSE(board.isFalseGreen(place_mm, 1100.0, now_s));
-
-  // The nearest range of the losses counts, and the unbounded default ignores however near.
-  board.last_green_mm = place_mm;
-  board.odometry = {place_mm.x - 900.0, 0.0, 0.0};
-  board.strikeLostGreen(now_s);
-  EXPECT_TRUE(board.isFalseGreen(place_mm, 1100.0, now_s));
-  EXPECT_FALSE(board.isFalseGreen(place_mm, 600.0, now_s));
-  board.settings.false_green_nearer_mm = kUnbounded;
-  EXPECT_TRUE(board.isFalseGreen(place_mm, 600.0, now_s));
-}
-
 TEST(ImprovedSearchTest, AfterAnAvoidanceTheWanderTurnsOnTheSameWay) {
   for (const Profile profile : {Profile::kSeed, Profile::kImproved}) {
     Harness h(profile);

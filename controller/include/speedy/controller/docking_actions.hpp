@@ -126,7 +126,6 @@ struct DockingBoard {
   double request_age_s = kUnbounded;
   std::uint64_t cycle = 0;  // the controller cycle being fired
   double now_s = 0.0;       // its status time
-  robot::Pose2D odometry;   // its status's odometry pose
   DockingCounters counters;
   std::vector<DockingEvent> events;  // this cycle's
   // The controller's own random stream (the improved wander's turn-aways), seeded from
@@ -157,19 +156,16 @@ struct DockingBoard {
     cv::Point2d where_mm;
     int strikes = 0;
     double last_s = 0.0;
-    // The nearest the robot was to where_mm when an approach there gave up.
-    double nearest_lost_range_mm = kUnbounded;
   };
   std::vector<LostGreenPlace> lost_green_places;
   // Where the approach last saw the green (odometry frame): set by GoToGreenLandmark.
   std::optional<cv::Point2d> last_green_mm;
-  // The approach lost the green at last_green_mm, the robot now at `odometry` (a strike for the
-  // place there).
+  // The approach lost the green at last_green_mm (a strike for the place there).
   void strikeLostGreen(double now_s);
   // The approach reached the rectangle at last_green_mm: no distractor there.
   void clearLostGreen();
-  // True when green seen at `where_mm` (odometry frame) from `range_mm` away is to be ignored.
-  bool isFalseGreen(cv::Point2d where_mm, double range_mm, double now_s) const;
+  // True when green seen at `where_mm` is to be ignored.
+  bool isFalseGreen(cv::Point2d where_mm, double now_s) const;
 };
 
 // The floor point (odometry frame, mm) of a green sighting, from the robot's odometry pose and the

@@ -76,13 +76,6 @@ inline constexpr double kTurnAwayDoneDeg = 3.0;
 inline constexpr int kImprovedFalseGreenStrikes = 2;
 inline constexpr double kImprovedFalseGreenRadiusMm = 800.0;
 inline constexpr double kImprovedFalseGreenMemoryS = 180.0;
-// Green seen at least this much nearer than every range from which approaches lost it there is a
-// look the memory has not judged. The box is lost because up close the detector rejects it, so it
-// is never seen much nearer than where it was lost; the rectangle, lost as a sliver at the far edge
-// of the view, is seen whole from nearer. The margin is what one look at the same place from the
-// same spot may differ by: the centroid of a blob cut by the image's top border lies anywhere over
-// the visible part's floor depth, up to the rectangle's 180 mm, rounded up.
-inline constexpr double kImprovedFalseGreenNearerMm = 200.0;
 // Seeking unseen floor: the course is reviewed every metre of wander and changed when another
 // course would bring at least 4 more unseen cells (of 0.5 m) into view. A new course must be clear
 // by sonar: no echo within 25 degrees of it closer than 800 mm (twice AvoidFront's distance)

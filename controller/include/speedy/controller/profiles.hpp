@@ -122,13 +122,11 @@ struct ProfileSettings {
   double turn_away_max_deg = 0.0;
   // 13. A place (odometry frame) where false_green_strikes approaches lost the green (0: never
   //     judged) holds a distractor, not the rectangle: for false_green_memory_s after the last loss
-  //     the search ignores green seen within false_green_radius_mm of it, unless seen at least
-  //     false_green_nearer_mm nearer than the nearest range (robot to the place) at which an
-  //     approach there gave up. Reaching the rectangle there clears the place.
+  //     the search ignores green seen within false_green_radius_mm of it. Reaching the rectangle
+  //     there clears the place.
   int false_green_strikes = 0;
   double false_green_radius_mm = 0.0;
   double false_green_memory_s = 0.0;
-  double false_green_nearer_mm = kUnbounded;  // unbounded: ignored however near
   // 14. The wander remembers (coverage_map.hpp, odometry frame) the floor the camera has seen and
   //     the sonar's obstacles; a turn-away heads for unseen floor, and every kCourseReviewEveryMm of
   //     wander the course changes when another brings kCourseReviewMarginCells more unseen cells.

@@ -6,18 +6,25 @@
 // simulator's nextStatus() steps the world and casts the sonar in one call) and vision source
 // (grab and detection) are wrapped by timers, the webcam's rendering and sensor effects come from
 // render::cameraTimesOnThisThread(), detection is the vision's time less the webcam's, and the
-// controller (with the loop's own bookkeeping) is the rest of the trial's time.
+// controller (with the loop's own bookkeeping) is the rest of the trial's time. Under the navigate
+// profile the controller's share is split further by the navigator's own clocks
+// (controller::nav::navigatorTimesOnThisThread(), the thread's CPU time around the localizer's and
+// the planner's calls): what map-based navigation costs a cycle.
 
 #include <time.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <iostream>
+#include <map>
 #include <memory>
 
 #include <fmt/format.h>
 
 #include "cli_util.hpp"
 #include "command_registry.hpp"
+#include "speedy/controller/nav/map_navigator.hpp"
 #include "speedy/engine/config.hpp"
 #include "speedy/engine/sim_trial.hpp"
 #include "speedy/engine/worker_pool.hpp"
@@ -37,6 +44,8 @@ struct BenchTrialOptions {
   std::string lighting = "nominal";
   RealismOptions realism;
   std::string config_path;
+  std::string profile = "improved";
+  bool start_known = false;
 };
 
 // Seconds of the trial's parts, summed over trials.
@@ -47,6 +56,13 @@ struct CycleParts {
   double detection_s = 0.0;
   double controller_s = 0.0;  // and the trial loop
   double cycles = 0.0;
+  // Within the controller's share: the navigate profile's navigator (NavigatorTimes).
+  double localizer_s = 0.0;
+  double planner_s = 0.0;
+  double navigator_s = 0.0;
+  double navigator_setup_s = 0.0;
+  // Navigator cycles by the localizer's and planner's CPU time in them, whole microseconds.
+  std::map<std::uint64_t, std::uint64_t> cycle_cost_us_counts;
 
   void add(const CycleParts& other) {
     robot_base_s += other.robot_base_s;
@@ -55,6 +71,26 @@ struct CycleParts {
     detection_s += other.detection_s;
     controller_s += other.controller_s;
     cycles += other.cycles;
+    localizer_s += other.localizer_s;
+    planner_s += other.planner_s;
+    navigator_s += other.navigator_s;
+    navigator_setup_s += other.navigator_setup_s;
+    for (const auto& [cost_us, count] : other.cycle_cost_us_counts) {
+      cycle_cost_us_counts[cost_us] += count;
+    }
+  }
+
+  // The 95th percentile of the navigator cycles' localizer and planner time (us); 0 without any.
+  double cycleCostP95Us() const {
+    std::uint64_t total = 0;
+    for (const auto& entry : cycle_cost_us_counts) total += entry.second;
+    const auto rank = static_cast<std::uint64_t>(std::ceil(0.95 * static_cast<double>(total)));
+    std::uint64_t seen = 0;
+    for (const auto& [cost_us, count] : cycle_cost_us_counts) {
+      seen += count;
+      if (seen >= rank) return static_cast<double>(cost_us);
+    }
+    return 0.0;
   }
 };
 
@@ -144,6 +180,8 @@ engine::TrialResult runTimed(engine::SimTrialRunner& runner, const engine::SimTr
   const render::CameraTimes camera_before = render::cameraTimesOnThisThread();
   double vision_s = 0.0;
   const double base_before_s = parts.robot_base_s;
+  const controller::nav::NavigatorTimes navigator_before =
+      controller::nav::navigatorTimesOnThisThread();
   engine::TrialResult result =
       runner.run(config, [&](std::unique_ptr<engine::TrialBackend> backend) {
         return std::make_unique<TimedBackend>(std::move(backend), parts, vision_s);
@@ -156,6 +194,18 @@ engine::TrialResult runTimed(engine::SimTrialRunner& runner, const engine::SimTr
   parts.effects_s += effects_s;
   parts.detection_s += vision_s - render_s - effects_s;
   parts.controller_s += trial_s - vision_s - (parts.robot_base_s - base_before_s);
+  const controller::nav::NavigatorTimes navigator_after =
+      controller::nav::navigatorTimesOnThisThread();
+  parts.localizer_s += navigator_after.localizer_s - navigator_before.localizer_s;
+  parts.planner_s += navigator_after.planner_s - navigator_before.planner_s;
+  parts.navigator_s += navigator_after.navigator_s - navigator_before.navigator_s;
+  parts.navigator_setup_s += navigator_after.setup_s - navigator_before.setup_s;
+  for (std::size_t cost_us = 0; cost_us < navigator_after.cycle_cost_us_histogram.size();
+       ++cost_us) {
+    const std::uint64_t count = navigator_after.cycle_cost_us_histogram[cost_us] -
+                                navigator_before.cycle_cost_us_histogram[cost_us];
+    if (count > 0) parts.cycle_cost_us_counts[cost_us] += count;
+  }
   return result;
 }
 
@@ -167,7 +217,13 @@ nlohmann::json toJson(const CycleParts& parts) {
           {"render_us", us(parts.render_s)},
           {"effects_us", us(parts.effects_s)},
           {"detection_us", us(parts.detection_s)},
-          {"controller_us", us(parts.controller_s)}};
+          {"controller_us", us(parts.controller_s)},
+          {"localizer_us", us(parts.localizer_s)},
+          {"planner_us", us(parts.planner_s)},
+          {"localizer_planner_p95_us", parts.cycleCostP95Us()},
+          {"navigator_us", us(parts.navigator_s)},
+          {"navigator_setup_us", us(parts.navigator_setup_s)},
+          {"cycle_cost_us_counts", parts.cycle_cost_us_counts}};
 }
 
 CycleParts cyclePartsFromJson(const nlohmann::json& json) {
@@ -179,6 +235,12 @@ CycleParts cyclePartsFromJson(const nlohmann::json& json) {
   parts.effects_s = json.at("effects_us").get<double>() * cycles_s;
   parts.detection_s = json.at("detection_us").get<double>() * cycles_s;
   parts.controller_s = json.at("controller_us").get<double>() * cycles_s;
+  parts.localizer_s = json.at("localizer_us").get<double>() * cycles_s;
+  parts.planner_s = json.at("planner_us").get<double>() * cycles_s;
+  parts.navigator_s = json.at("navigator_us").get<double>() * cycles_s;
+  parts.navigator_setup_s = json.at("navigator_setup_us").get<double>() * cycles_s;
+  parts.cycle_cost_us_counts =
+      json.at("cycle_cost_us_counts").get<std::map<std::uint64_t, std::uint64_t>>();
   return parts;
 }
 
@@ -203,6 +265,7 @@ Throughput measure(const world::LabMap& map, const engine::Config& config,
   const world::ReachableFloor floor = world::reachableFromHome(map);
   const engine::LightingMode lighting = engine::parseLightingMode(options.lighting);
   const engine::RealismPlan realism = realismPlan(options.realism);
+  const controller::Profile profile = controller::parseProfile(options.profile);
   Throughput throughput;
   const auto start = std::chrono::steady_clock::now();
   throughput.peak_rss_mb =
@@ -210,11 +273,12 @@ Throughput measure(const world::LabMap& map, const engine::Config& config,
           indices, {jobs},
           [&] {
             runner = std::make_unique<engine::SimTrialRunner>(map, engine::cameraModel(config));
+            controller::nav::timeNavigatorsOnThisThread(true);
           },
           [&](std::uint64_t index) {
-            const engine::SimTrialConfig trial =
-                engine::batchTrialConfig(map, floor, 7, index, controller::Profile::kImproved,
-                                         lighting, limits, config, realism);
+            engine::SimTrialConfig trial = engine::batchTrialConfig(
+                map, floor, 7, index, profile, lighting, limits, config, realism);
+            trial.start_known = options.start_known;
             CycleParts parts;
             nlohmann::json record = engine::toJson(runTimed(*runner, trial, parts));
             record[kPartsKey] = toJson(parts);
@@ -233,6 +297,13 @@ Throughput measure(const world::LabMap& map, const engine::Config& config,
   return throughput;
 }
 
+// The parts of a measurement as the command prints them (the cycles' cost counts left out).
+nlohmann::json printedParts(const CycleParts& parts) {
+  nlohmann::json json = toJson(parts);
+  json.erase("cycle_cost_us_counts");
+  return json;
+}
+
 int runBenchTrial(const BenchTrialOptions& options) {
   const engine::Config config = engine::loadConfigOrDefaults(options.config_path);
   const world::LabMap map = world::loadMap(options.map_path);
@@ -249,27 +320,38 @@ int runBenchTrial(const BenchTrialOptions& options) {
                                 {"sim_seconds", one.sim_s},
                                 {"wall_seconds_1_worker", one.wall_s},
                                 {"wall_seconds_2_workers", two.wall_s},
-                                {"cycle_parts_1_worker", toJson(one.parts)},
+                                {"cycle_parts_1_worker", printedParts(one.parts)},
                                 {"lighting", options.lighting},
                                 {"realism", options.realism.mode},
+                                {"profile", options.profile},
+                                {"start_known", options.start_known},
                                 {"config_hash", engine::configHash(config)}}
                      .dump()
               << std::endl;
   } else {
-    std::cout << fmt::format("bench trial: {} trials ({:.0f} s simulated) on {}\n", options.trials,
-                             one.sim_s, options.map_path);
+    std::cout << fmt::format("bench trial: {} trials ({:.0f} s simulated) on {}, profile {}{}\n",
+                             options.trials, one.sim_s, options.map_path, options.profile,
+                             options.start_known ? " (start known)" : "");
     std::cout << fmt::format("  one worker:  {:.0f}x real time (target >= 250x)\n", one.factor());
     std::cout << fmt::format("  two workers: {:.0f}x real time, scaling {:.2f}x (target >= 1.8x)\n",
                              two.factor(), scaling);
     std::cout << fmt::format("  peak memory per worker: {:.0f} MB (target < 150 MB)\n",
                              peak_rss_mb);
-    const nlohmann::json parts = toJson(one.parts);
+    const nlohmann::json parts = printedParts(one.parts);
     std::cout << fmt::format(
         "  per cycle (one worker, {:.0f} cycles), us: physics and sonar {:.0f}, render {:.0f}, "
         "effects {:.0f}, detection {:.0f}, controller {:.0f}\n",
         one.parts.cycles, parts["physics_sonar_us"].get<double>(), parts["render_us"].get<double>(),
         parts["effects_us"].get<double>(), parts["detection_us"].get<double>(),
         parts["controller_us"].get<double>());
+    if (controller::parseProfile(options.profile) == controller::Profile::kNavigate) {
+      std::cout << fmt::format(
+          "  navigator per cycle (within the controller), us: localizer {:.1f}, planner {:.1f} "
+          "(together p95 {:.0f}; target: mean <= 100), whole navigator {:.1f}, its setup {:.1f}\n",
+          parts["localizer_us"].get<double>(), parts["planner_us"].get<double>(),
+          parts["localizer_planner_p95_us"].get<double>(), parts["navigator_us"].get<double>(),
+          parts["navigator_setup_us"].get<double>());
+    }
   }
   return 0;
 }
@@ -293,6 +375,7 @@ const CommandRegistration kRegistration{
       addLightingOption(command, options->lighting, "Lighting of every trial");
       addRealismOptions(command, options->realism);
       addConfigOption(command, options->config_path);
+      addProfileOptions(command, options->profile, options->start_known, "each trial's start pose");
       command->callback([options, &exit_code] { exit_code = runBenchTrial(*options); });
     }};
 

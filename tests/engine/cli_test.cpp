@@ -584,6 +584,33 @@ TEST(Cli, BenchPrintsEachFigureAsJson) {
     ASSERT_FALSE(figures.is_discarded()) << args << ": " << run.output;
     EXPECT_TRUE(figures.contains(key)) << args << ": " << run.output;
   }
+  // The navigate profile's trials report the localizer's and planner's cost per cycle.
+  const CommandRun navigate =
+      speedy("bench trial --trials 2 --max-time 5 --profile navigate --map " + kLabMap + " --json");
+  EXPECT_EQ(navigate.status, 0) << navigate.output;
+  const std::size_t brace = navigate.output.find('{');
+  ASSERT_NE(brace, std::string::npos) << navigate.output;
+  const nlohmann::json figures =
+      nlohmann::json::parse(navigate.output.substr(brace), nullptr, false);
+  ASSERT_FALSE(figures.is_discarded()) << navigate.output;
+  EXPECT_EQ(figures.value("profile", ""), "navigate");
+  const nlohmann::json& parts = figures["cycle_parts_1_worker"];
+  for (const char* key : {"localizer_us", "planner_us", "localizer_planner_p95_us", "navigator_us",
+                          "navigator_setup_us"}) {
+    ASSERT_TRUE(parts.contains(key)) << key << ": " << navigate.output;
+  }
+  // The localizer runs every few cycles, the planner at least once; both within the controller.
+  EXPECT_GT(parts["localizer_us"].get<double>(), 0.0);
+  EXPECT_GT(parts["navigator_setup_us"].get<double>(), 0.0);
+  EXPECT_LE(parts["localizer_us"].get<double>() + parts["planner_us"].get<double>(),
+            parts["navigator_us"].get<double>());
+  EXPECT_LE(parts["navigator_us"].get<double>(), parts["controller_us"].get<double>());
+  const CommandRun bad_profile = speedy("bench trial --profile fast --map " + kLabMap);
+  EXPECT_NE(bad_profile.status, 0);
+  EXPECT_TRUE(contains(bad_profile.output,
+                       "--profile: unknown controller profile 'fast' (expected 'seed', 'improved' "
+                       "or 'navigate')"))
+      << bad_profile.output;
   const CommandRun bad = speedy("bench physics --map /nonexistent/lab.map");
   EXPECT_NE(bad.status, 0);
   EXPECT_TRUE(contains(bad.output, "/nonexistent/lab.map: cannot open the map file")) << bad.output;

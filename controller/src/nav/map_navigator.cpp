@@ -1,5 +1,7 @@
 #include "speedy/controller/nav/map_navigator.hpp"
 
+#include <time.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -11,6 +13,31 @@
 
 namespace speedy::controller::nav {
 namespace {
+
+thread_local bool timing_on = false;
+thread_local NavigatorTimes times;
+
+double threadCpuS() {
+  timespec now{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  return static_cast<double>(now.tv_sec) + static_cast<double>(now.tv_nsec) * 1e-9;
+}
+
+// Adds the thread's CPU time over its scope to `total_s` while timing is on.
+class ScopedCpuTime {
+ public:
+  explicit ScopedCpuTime(double& total_s)
+      : total_s_(timing_on ? &total_s : nullptr), start_s_(total_s_ ? threadCpuS() : 0.0) {}
+  ~ScopedCpuTime() {
+    if (total_s_) *total_s_ += threadCpuS() - start_s_;
+  }
+  ScopedCpuTime(const ScopedCpuTime&) = delete;
+  ScopedCpuTime& operator=(const ScopedCpuTime&) = delete;
+
+ private:
+  double* total_s_;
+  double start_s_;
+};
 
 // A converged estimate moving this much more than the odometry in one update has jumped.
 constexpr double kEstimateJumpMm = 300.0;
@@ -68,6 +95,15 @@ ApproachAxis approachAxis(const world::LabMap& map) {
 
 }  // namespace
 
+void timeNavigatorsOnThisThread(bool on) {
+  timing_on = on;
+  if (on && times.cycle_cost_us_histogram.empty()) {
+    times.cycle_cost_us_histogram.assign(NavigatorTimes::kCycleCostBins, 0);
+  }
+}
+
+NavigatorTimes navigatorTimesOnThisThread() { return times; }
+
 std::string toString(NavigatorPhase phase) {
   switch (phase) {
     case NavigatorPhase::kLocalize: return "localize";
@@ -111,7 +147,8 @@ robot::Pose2D stagingPose(const world::LabMap& map, const PathPlanner& planner,
 MapNavigator::MapNavigator(const world::LabMap& map, DockingBoard& board, FollowPath& follow,
                            const robot::Pioneer1Params& robot, std::uint64_t seed,
                            std::optional<robot::Pose2D> known_start, NavigatorParams params)
-    : map_(map),
+    : construction_started_s_(timing_on ? threadCpuS() : 0.0),
+      map_(map),
       board_(board),
       follow_(follow),
       robot_(robot),
@@ -123,6 +160,7 @@ MapNavigator::MapNavigator(const world::LabMap& map, DockingBoard& board, Follow
       localizer_(map, params_.localizer, robot::deriveSeed(seed, "localizer"), robot, board.camera),
       staging_(stagingPose(map, planner_, params_)) {
   follow_.setExpectedEcho([this](world::Point2 echo) { return mapExplains(echo); });
+  if (timing_on) times.setup_s += threadCpuS() - construction_started_s_;
 }
 
 std::vector<robot::Pose2D> MapNavigator::particleSample(std::size_t at_most) const {
@@ -171,10 +209,27 @@ GreenSighting MapNavigator::greenSighting(const CycleContext& context) const {
 }
 
 void MapNavigator::beforeResolve(const CycleContext& context) {
+  if (!timing_on) {
+    step(context);
+    return;
+  }
+  const double parts_before_s = times.localizer_s + times.planner_s;
+  {
+    const ScopedCpuTime timed(times.navigator_s);
+    step(context);
+  }
+  const double parts_us = (times.localizer_s + times.planner_s - parts_before_s) * 1e6;
+  ++times.cycles;
+  ++times.cycle_cost_us_histogram[std::min(static_cast<std::size_t>(std::max(0.0, parts_us)),
+                                           NavigatorTimes::kCycleCostBins - 1)];
+}
+
+void MapNavigator::step(const CycleContext& context) {
   const robot::RobotStatus& status = context.status;
   const double now_s = context.nowS();
   bool updated = false;
   if (!started_) {
+    const ScopedCpuTime timed(times.localizer_s);
     if (known_start_) {
       localizer_.startAt(*known_start_, status.odometry, params_.known_start_spread_mm,
                          params_.known_start_spread_deg);
@@ -186,6 +241,7 @@ void MapNavigator::beforeResolve(const CycleContext& context) {
     // Put down where it is known to be: nothing to wait for.
     if (known_start_) settled_since_s_ = now_s - kSettleS;
   } else {
+    const ScopedCpuTime timed(times.localizer_s);
     updated = localizer_.update(status, greenSighting(context));
   }
   // Particles just drawn from a sighting the estimate cannot explain spread the belief until the
@@ -194,7 +250,11 @@ void MapNavigator::beforeResolve(const CycleContext& context) {
   // the robot lose its place, nor approach the thing. When the drawn ones win, the estimate
   // jumps to them at a later update.
   if (updated && !localizer_.lastResetFromCamera()) {
-    const PoseEstimate next = localizer_.estimate();
+    PoseEstimate next;
+    {
+      const ScopedCpuTime timed(times.localizer_s);
+      next = localizer_.estimate();
+    }
     // A tight belief that jumps was not the place: it must settle again before it is acted on.
     const bool jumped = estimate_.converged && next.converged &&
                         std::hypot(next.pose.x_mm - map_pose_.x_mm,
@@ -287,11 +347,14 @@ void MapNavigator::beforeResolve(const CycleContext& context) {
       fail(now_s);
       return;
     }
-    planner_.addObstacle(*follow_.blockingEcho(), params_.blocking_obstacle_radius_mm);
+    {
+      const ScopedCpuTime timed(times.planner_s);
+      planner_.addObstacle(*follow_.blockingEcho(), params_.blocking_obstacle_radius_mm);
+    }
     board_.note(DockingEvent::kReplanned);
     ++stats_.replans;
     if (!planFrom(map_pose_)) {
-      planner_.clearObstacles();
+      clearObstacles();
       if (!planFrom(map_pose_)) fail(now_s);
     }
     return;
@@ -320,8 +383,11 @@ void MapNavigator::beforeResolve(const CycleContext& context) {
 }
 
 bool MapNavigator::planFrom(const robot::Pose2D& pose) {
-  std::optional<std::vector<world::Point2>> path =
-      planner_.plan({pose.x_mm, pose.y_mm}, {staging_.x_mm, staging_.y_mm});
+  std::optional<std::vector<world::Point2>> path;
+  {
+    const ScopedCpuTime timed(times.planner_s);
+    path = planner_.plan({pose.x_mm, pose.y_mm}, {staging_.x_mm, staging_.y_mm});
+  }
   if (!path) return false;
   ++stats_.plans;
   follow_deadline_s_ =
@@ -330,8 +396,13 @@ bool MapNavigator::planFrom(const robot::Pose2D& pose) {
   return true;
 }
 
-void MapNavigator::startFollowing(const CycleContext& context) {
+void MapNavigator::clearObstacles() {
+  const ScopedCpuTime timed(times.planner_s);
   planner_.clearObstacles();
+}
+
+void MapNavigator::startFollowing(const CycleContext& context) {
+  clearObstacles();
   if (!planFrom(map_pose_)) {
     fail(context.nowS());
     return;
@@ -388,7 +459,7 @@ void MapNavigator::guardAgainstUnmapped(const robot::RobotStatus& status) {
 void MapNavigator::fail(double now_s) {
   board_.note(DockingEvent::kNavigationFailed);
   stopFollowing();
-  planner_.clearObstacles();
+  clearObstacles();
   explore_until_s_ = now_s + params_.explore_after_failure_s;
   board_.wander->activate();
   phase_ = NavigatorPhase::kLocalize;
@@ -408,8 +479,11 @@ void MapNavigator::noProgress(const robot::RobotStatus& status) {
 void MapNavigator::dropLocalization(const robot::RobotStatus& status) {
   board_.note(DockingEvent::kLocalizationDropped);
   ++stats_.restarts;
-  localizer_.startGlobal(status.odometry);
-  estimate_ = localizer_.estimate();
+  {
+    const ScopedCpuTime timed(times.localizer_s);
+    localizer_.startGlobal(status.odometry);
+    estimate_ = localizer_.estimate();
+  }
   odometry_at_estimate_ = status.odometry;
   map_pose_ = estimate_.pose;
   settled_since_s_.reset();

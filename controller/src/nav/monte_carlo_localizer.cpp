@@ -296,12 +296,30 @@ double MonteCarloLocalizer::agreement(const robot::RobotStatus& status, const ro
 double MonteCarloLocalizer::sonarLogLikelihood(const robot::RobotStatus& status,
                                                const robot::Pose2D& pose) const {
   return sonarLogLikelihoodAt(
-             status, Eigen::Vector3d(pose.x_mm, pose.y_mm, pose.heading_deg * robot::kDegToRad))
+             status, shortShares(status),
+             Eigen::Vector3d(pose.x_mm, pose.y_mm, pose.heading_deg * robot::kDegToRad))
       .weighed;
 }
 
+MonteCarloLocalizer::ShortShares MonteCarloLocalizer::shortShares(
+    const robot::RobotStatus& status) const {
+  // The exponential density of the first unmapped thing along the beam, over a bin of
+  // hit_sigma_mm, as sonarLogLikelihoodAt() scores every reading by.
+  const double short_peak =
+      params_.short_weight * params_.hit_sigma_mm / params_.short_mean_free_mm;
+  ShortShares shares{};
+  for (std::size_t i = 0; i < robot::kSonarCount; ++i) {
+    const double range_mm = status.sonar_range_mm[i];
+    if (std::isfinite(range_mm)) {
+      shares[i] = short_peak * std::exp(-range_mm / params_.short_mean_free_mm);
+    }
+  }
+  return shares;
+}
+
 MonteCarloLocalizer::SonarLogLikelihood MonteCarloLocalizer::sonarLogLikelihoodAt(
-    const robot::RobotStatus& status, const Eigen::Vector3d& pose) const {
+    const robot::RobotStatus& status, const ShortShares& short_shares,
+    const Eigen::Vector3d& pose) const {
   // Every outcome as a probability: a finite reading's density over a bin of hit_sigma_mm.
   const double bin_mm = params_.hit_sigma_mm;
   const double unexplained = params_.random_weight * bin_mm / params_.max_usable_range_mm;
@@ -309,8 +327,6 @@ MonteCarloLocalizer::SonarLogLikelihood MonteCarloLocalizer::sonarLogLikelihoodA
       params_.hit_weight * bin_mm / (std::sqrt(2.0 * std::numbers::pi) * params_.hit_sigma_mm);
   const double two_sigma2 = 2.0 * params_.hit_sigma_mm * params_.hit_sigma_mm;
   const double clear = 1.0 - params_.random_weight;
-  // The exponential density of the first unmapped thing along the beam, over the same bin.
-  const double short_peak = params_.short_weight * bin_mm / params_.short_mean_free_mm;
   // Beyond this from the reading the hit's Gaussian is negligible: the ray cast stops there.
   const double window_mm = 4.0 * params_.hit_sigma_mm;
   SonarLogLikelihood result;
@@ -325,7 +341,7 @@ MonteCarloLocalizer::SonarLogLikelihood MonteCarloLocalizer::sonarLogLikelihoodA
       const double error_mm = reading.range_mm - reading.expected_mm;
       probability = hit_peak * std::exp(-error_mm * error_mm / two_sigma2) + unexplained;
       if (error_mm < 0.0) {
-        probability += short_peak * std::exp(-reading.range_mm / params_.short_mean_free_mm);
+        probability += short_shares[i];
       }
     }
     result.weighed += std::log(probability);
@@ -347,13 +363,14 @@ double MonteCarloLocalizer::weigh(const robot::RobotStatus& status, const GreenS
                                            -std::numeric_limits<double>::infinity());
   double best = -std::numeric_limits<double>::infinity();
   double best_recovery = best;
+  const ShortShares short_shares = shortShares(status);
   for (std::size_t k = 0; k < particles_.size(); ++k) {
     const Eigen::Vector3d& pose = particles_[k].pose;
     if (!onFloor(pose)) {
       log_weights[k] = -std::numeric_limits<double>::infinity();
       continue;
     }
-    const SonarLogLikelihood sonar = sonarLogLikelihoodAt(status, pose);
+    const SonarLogLikelihood sonar = sonarLogLikelihoodAt(status, short_shares, pose);
     recovery_log_weights[k] = params_.likelihood_exponent * sonar.explained;
     log_weights[k] = std::log(particles_[k].weight) + params_.likelihood_exponent * sonar.weighed +
                      params_.camera_exponent * cameraLogLikelihood(sighting, pose);

@@ -35,6 +35,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <vector>
 
 #include "speedy/controller/action.hpp"
 #include "speedy/controller/docking_actions.hpp"
@@ -101,6 +102,23 @@ std::string toString(NavigatorPhase phase);  // "localize", "follow", "handed_ov
 robot::Pose2D stagingPose(const world::LabMap& map, const PathPlanner& planner,
                           const NavigatorParams& params);
 
+// What the MapNavigators of the calling thread have spent, in the thread's CPU time, while timing
+// is on there (timeNavigatorsOnThisThread; off, nothing is clocked: each reading of the clock is a
+// system call). For benchmarks (`speedy bench trial --profile navigate`).
+struct NavigatorTimes {
+  double setup_s = 0.0;      // construction: the two distance fields, the planner's grid, the floor
+  double localizer_s = 0.0;  // starting and updating the localizer (the camera's sighting included)
+  double planner_s = 0.0;    // planning paths, adding and clearing the obstacles they go round
+  double navigator_s = 0.0;  // all of beforeResolve(), the localizer's and planner's parts included
+  std::uint64_t cycles = 0;  // beforeResolve() calls
+  // Cycles by the localizer's and planner's CPU time in them, in whole microseconds: element k
+  // counts those of k us, the last one those of at least kCycleCostBins - 1 us.
+  static constexpr std::size_t kCycleCostBins = 10000;
+  std::vector<std::uint64_t> cycle_cost_us_histogram;
+};
+void timeNavigatorsOnThisThread(bool on);
+NavigatorTimes navigatorTimesOnThisThread();
+
 // What the localizer has shown so far (for the trial's result).
 struct LocalizationStats {
   std::optional<double> first_converged_s;  // status time of the first convergence
@@ -138,6 +156,8 @@ class MapNavigator {
   bool greenImplausible(const Observation& green) const;
 
  private:
+  // beforeResolve() without the timing.
+  void step(const CycleContext& context);
   bool trusted() const;
   // An echo ending at `echo` (map frame) is a mapped surface's (expected_echo_mm).
   bool mapExplains(world::Point2 echo) const;
@@ -146,6 +166,7 @@ class MapNavigator {
   GreenSighting greenSighting(const CycleContext& context) const;
   void startFollowing(const CycleContext& context);
   bool planFrom(const robot::Pose2D& pose);
+  void clearObstacles();  // the planner's, timed
   void stopFollowing();
   // True when a sonar reading ends within `reach_mm` of the robot's centre at a point the map does
   // not explain from the estimate (mapExplains).
@@ -157,6 +178,9 @@ class MapNavigator {
   void dropLocalization(const robot::RobotStatus& status);
   void handOverToApproach();
 
+  // The thread's CPU time when construction began, while timing is on (NavigatorTimes::setup_s);
+  // first, so that it is taken before the other members are built.
+  double construction_started_s_;
   const world::LabMap& map_;
   DockingBoard& board_;
   FollowPath& follow_;

@@ -241,7 +241,14 @@ class MonteCarloLocalizer {
     double weighed = 0.0;
     double explained = 0.0;
   };
+  // The short share's term of each of `status`'s readings: the exponential density, over a bin of
+  // hit_sigma_mm, of the first unmapped thing along the beam ending at the reading's range. It
+  // depends on the reading only, so one update computes it once for all its particles (0 for a
+  // reading without an echo, which the term does not score).
+  using ShortShares = std::array<double, robot::kSonarCount>;
+  ShortShares shortShares(const robot::RobotStatus& status) const;
   SonarLogLikelihood sonarLogLikelihoodAt(const robot::RobotStatus& status,
+                                          const ShortShares& short_shares,
                                           const Eigen::Vector3d& pose) const;
   // The mean's pose, spreads and tightness of the particles (the fit left out).
   PoseEstimate spread() const;

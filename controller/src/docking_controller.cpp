@@ -64,12 +64,12 @@ DockingController::DockingController(ControllerConfig config)
   resolver_.addAction(stall_recover_, kStallRecoverPriority);
   resolver_.addAction(avoid_front_, kAvoidFrontPriority);
   if (board_.settings.map_navigation) {
-    follow_path_ = std::make_unique<nav::FollowPath>();
+    follow_path_ = std::make_unique<nav::FollowPath>(config_.navigate.follow);
     resolver_.addAction(*follow_path_, kFollowPathPriority);
     follow_path_->deactivate();
-    navigator_ =
-        std::make_unique<nav::MapNavigator>(*config_.map, board_, *follow_path_, config_.robot,
-                                            config_.random_seed, config_.known_start);
+    navigator_ = std::make_unique<nav::MapNavigator>(*config_.map, board_, *follow_path_,
+                                                     config_.robot, config_.random_seed,
+                                                     config_.known_start, config_.navigate);
     board_.green_implausible = [this](const Observation& green) {
       return navigator_->greenImplausible(green);
     };

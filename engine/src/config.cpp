@@ -417,6 +417,7 @@ controller::ControllerConfig controllerConfig(const Config& config, controller::
   } else if (profile == controller::Profile::kNavigate) {
     controller_config.settings = config.controller.improved;
     controller_config.settings->map_navigation = true;
+    controller_config.navigate = config.controller.navigate;
   }
   return controller_config;
 }

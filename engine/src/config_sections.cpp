@@ -246,6 +246,140 @@ const ConfigKey<AvoidFront> kAvoidFrontKeys[] = {
      "Delta heading asked for each cycle."},
 };
 
+using Localizer = controller::nav::LocalizerParams;
+const ConfigKey<Localizer> kLocalizerKeys[] = {
+    {"rotation_per_rotation", &Localizer::rotation_per_rotation, {0, 10}, "rad/rad",
+     "Odometry noise: sd of each rotation per radian turned (skid steering slips in turns)."},
+    {"rotation_per_metre_rad", &Localizer::rotation_per_metre_rad, {0, 10}, "rad/m",
+     "... and of each rotation per metre driven."},
+    {"translation_per_metre", &Localizer::translation_per_metre, {0, 10}, "m/m",
+     "... of the translation per metre driven (a Pioneer drifts by a few per cent of the way)."},
+    {"translation_per_rotation_mm", &Localizer::translation_per_rotation_mm, {0, 1000}, "mm/rad",
+     "... and of the translation per radian turned."},
+    {"cone_deg", &Localizer::cone_deg, {0, 179}, "deg",
+     "Width of a transducer's cone: a reading is the nearest surface anywhere in it."},
+    {"cone_rays", &Localizer::cone_rays, {1, 100}, "",
+     "Rays cast over the cone for the range a particle expects (1: along the axis only)."},
+    {"hit_sigma_mm", &Localizer::hit_sigma_mm, {1, 5000}, "mm",
+     "Sd of an echo about the mapped surface it comes from (sonar noise, the map's error)."},
+    {"hit_weight", &Localizer::hit_weight, {0, 1}, "",
+     "Share of echoes the map explains (the Gaussian hit)."},
+    {"short_weight", &Localizer::short_weight, {0, 1}, "",
+     "Share of echoes ending on unmapped things nearer than the map's surface (people, boxes, "
+     "moved furniture, a closed door)."},
+    {"random_weight", &Localizer::random_weight, {0, 1}, "",
+     "Share of ghost echoes (crosstalk, multipath), uniform over the usable range."},
+    {"short_mean_free_mm", &Localizer::short_mean_free_mm, {1, 1e6}, "mm",
+     "Mean range at which a beam crossing open floor meets something the map does not hold."},
+    {"miss_probability", &Localizer::miss_probability, {1e-6, 1}, "",
+     "Chance of no echo where the map has a surface within range (drop-outs, mirror-like "
+     "incidence)."},
+    {"max_usable_range_mm", &Localizer::max_usable_range_mm, {1, 20000}, "mm",
+     "Readings at or beyond this count as no echo (far, a smooth wall returns only near normal "
+     "incidence)."},
+    {"likelihood_exponent", &Localizer::likelihood_exponent, {1e-3, 1}, "",
+     "Each update's sonar log-likelihood is scaled by this: successive echoes are far from "
+     "independent (1: as if they were)."},
+    {"update_after_mm", &Localizer::update_after_mm, {0, 10000}, "mm",
+     "The filter updates once the odometry has moved this far ..."},
+    {"update_after_deg", &Localizer::update_after_deg, {0, 360}, "deg",
+     "... or turned this much (standing still, the same echoes are no new evidence)."},
+    {"min_particles", &Localizer::min_particles, {1, 1e6}, "",
+     "KLD sampling: fewest particles (a converged belief)."},
+    {"max_particles", &Localizer::max_particles, {1, 1e6}, "",
+     "... most particles (a global localization draws this many over the floor)."},
+    {"kld_epsilon", &Localizer::kld_epsilon, {1e-6, 1}, "",
+     "KLD sampling: the belief's sampling error kept below this ..."},
+    {"kld_z", &Localizer::kld_z, {0, 10}, "",
+     "... with the probability of this normal quantile (2.33: 99 %)."},
+    {"kld_bin_mm", &Localizer::kld_bin_mm, {1, 10000}, "mm", "KLD bins' side in position ..."},
+    {"kld_bin_deg", &Localizer::kld_bin_deg, {0.1, 360}, "deg", "... and in heading."},
+    {"recovery_slow_rate", &Localizer::recovery_slow_rate, {0, 1}, "",
+     "Augmented MCL: per-update rate of the long-term average of how well the particles explain "
+     "the echoes ..."},
+    {"recovery_fast_rate", &Localizer::recovery_fast_rate, {0, 1}, "",
+     "... and of the short-term one; particles are drawn afresh when it falls below the long one "
+     "(carried off, or converged on the wrong place)."},
+    {"converged_position_std_mm", &Localizer::converged_position_std_mm, {0, 100000}, "mm",
+     "The estimate is tight when its position spread is below this ..."},
+    {"converged_heading_std_deg", &Localizer::converged_heading_std_deg, {0, 180}, "deg",
+     "... and its heading spread below this."},
+    {"agree_mm", &Localizer::agree_mm, {0, 10000}, "mm",
+     "A reading agrees with the map seen from the estimate within this of the expected range."},
+    {"fit_rate", &Localizer::fit_rate, {0, 1}, "",
+     "Per-update rate of the fit's average (the share of readings that agree)."},
+    {"converged_min_fit", &Localizer::converged_min_fit, {0, 1}, "",
+     "A tight estimate counts as converged only with a fit of at least this ..."},
+    {"min_updates", &Localizer::min_updates, {0, 1e6}, "",
+     "... and after this many updates from a global start (a few readings fit many places)."},
+    {"camera_sigma_mm", &Localizer::camera_sigma_mm, {1, 100000}, "mm",
+     "A green sighting's floor point scores by a Gaussian of this sd in its distance from the "
+     "map's green rectangle ..."},
+    {"camera_sigma_per_range", &Localizer::camera_sigma_per_range, {0, 10}, "",
+     "... plus this share of the point's range (far pixels project poorly)."},
+    {"camera_false_weight", &Localizer::camera_false_weight, {0.001, 0.999}, "",
+     "Share of green sightings that are not the rectangle (a binder, a sticker)."},
+    {"camera_miss_probability", &Localizer::camera_miss_probability, {0.001, 1}, "",
+     "Chance of not seeing the rectangle from where it is in clear view."},
+    {"camera_margin_px", &Localizer::camera_margin_px, {0, 1000}, "px",
+     "In view: the rectangle's centre at least this far in from the image border ..."},
+    {"camera_range_mm", &Localizer::camera_range_mm, {0, 100000}, "mm",
+     "... and within this of the robot's centre (the detector's reach)."},
+    {"camera_exponent", &Localizer::camera_exponent, {0, 1}, "",
+     "Each update's camera log-likelihood is scaled by this (successive frames are far from "
+     "independent)."},
+    {"camera_agree_mm", &Localizer::camera_agree_mm, {0, 100000}, "mm",
+     "In the fit, a sighting agrees when it lands within this (plus its range share) of the "
+     "rectangle."},
+    {"camera_fit_weight", &Localizer::camera_fit_weight, {0, 100}, "readings",
+     "The camera counts as this many sonar readings in the fit when it is informative."},
+    {"camera_reset_particles", &Localizer::camera_reset_particles, {0, 1e6}, "",
+     "Sensor resetting: particles added where the rectangle would be seen as a sighting the "
+     "estimate cannot explain has it ..."},
+    {"camera_reset_spread_mm", &Localizer::camera_reset_spread_mm, {0, 10000}, "mm",
+     "... spread this much about those poses."},
+};
+
+using Planner = controller::nav::PlannerParams;
+const ConfigKey<Planner> kPlannerKeys[] = {
+    {"cell_mm", &Planner::cell_mm, {5, 1000}, "mm", "Side of the planning grid's cells."},
+    {"clearance_mm", &Planner::clearance_mm, {0, 5000}, "mm",
+     "The robot's centre keeps this from every surface: the Pioneer 1's half-diagonal (the circle "
+     "its 500 x 400 mm body sweeps turning on the spot, 320 mm) plus a margin for the "
+     "localization's error."},
+    {"comfort_mm", &Planner::comfort_mm, {0, 5000}, "mm",
+     "Within this beyond the clearance a cell costs more, rising linearly ..."},
+    {"near_cost", &Planner::near_cost, {0, 1000}, "",
+     "... to this much extra per mm travelled at the clearance (paths keep to open floor)."},
+};
+
+using Follow = controller::nav::FollowPathParams;
+const ConfigKey<Follow> kFollowPathKeys[] = {
+    {"max_vel_mm_s", &Follow::max_vel_mm_s, {1, 3000}, "mm/s",
+     "Top speed along the path (the improved wander's)."},
+    {"min_vel_mm_s", &Follow::min_vel_mm_s, {0, 3000}, "mm/s", "Speed near the goal."},
+    {"drive_within_deg", &Follow::drive_within_deg, {1, 180}, "deg",
+     "Driving stops when the waypoint is more than this off the heading (below it the speed "
+     "scales with the error's cosine)."},
+    {"max_turn_deg", &Follow::max_turn_deg, {0, 180}, "deg",
+     "The largest delta heading asked for in one cycle."},
+    {"stop_gain_per_s", &Follow::stop_gain_per_s, {0, 100}, "1/s",
+     "The speed is at most this times the distance left to the goal (a gentle stop)."},
+    {"waypoint_reached_mm", &Follow::waypoint_reached_mm, {1, 10000}, "mm",
+     "Within this of a waypoint the next one is taken."},
+    {"goal_reached_mm", &Follow::goal_reached_mm, {1, 10000}, "mm",
+     "Within this of the last one the robot turns on the spot to the goal's heading ..."},
+    {"goal_heading_tolerance_deg", &Follow::goal_heading_tolerance_deg, {0, 180}, "deg",
+     "... to within this."},
+    {"blocked_half_angle_deg", &Follow::blocked_half_angle_deg, {0, 180}, "deg",
+     "Blocked: an echo the map does not explain within this either side of the way to the "
+     "waypoint ..."},
+    {"blocked_range_mm", &Follow::blocked_range_mm, {0, 20000}, "mm",
+     "... nearer than the waypoint and than this from the robot's centre ..."},
+    {"blocked_cycles", &Follow::blocked_cycles, {1, 1000}, "cycles",
+     "... for this many cycles running."},
+};
+
 using Sim = world::SimConfig;
 const ConfigKey<Sim> kSimKeys[] = {
     {"physics_dt_s", &Sim::physics_dt_s, {1e-4, 0.01}, "s",
@@ -600,6 +734,24 @@ std::vector<ConfigSection> buildSections() {
   sections.push_back(makeSection(
       "controller.avoid_front", "ARIA's ArActionAvoidFront, both profiles.", kAvoidFrontKeys,
       [](auto& config) -> auto& { return config.controller.avoid_front; }));
+  sections.push_back(makeSection(
+      "controller.navigate.localizer",
+      "The navigate profile's Monte Carlo localization (controller/nav/monte_carlo_localizer.hpp): "
+      "odometry's motion model, the sonar's beam model, KLD sampling, recovery, convergence and "
+      "the camera as a landmark sensor.",
+      kLocalizerKeys, [](auto& config) -> auto& { return config.controller.navigate.localizer; },
+      {{"min_particles", "max_particles"}, {"recovery_slow_rate", "recovery_fast_rate"}}));
+  sections.push_back(makeSection(
+      "controller.navigate.planner",
+      "The navigate profile's path planner (controller/nav/path_planner.hpp): A* on a grid of the "
+      "map's floor.",
+      kPlannerKeys, [](auto& config) -> auto& { return config.controller.navigate.planner; }));
+  sections.push_back(makeSection(
+      "controller.navigate.follow_path",
+      "The navigate profile's path following (controller/nav/follow_path.hpp), as ARIA's "
+      "ArActionGoto.",
+      kFollowPathKeys, [](auto& config) -> auto& { return config.controller.navigate.follow; },
+      {{"min_vel_mm_s", "max_vel_mm_s"}}));
   sections.push_back(makeSection(
       "sim", "The simulated robot: physics, traction, stall bits, sonar and odometry noise.",
       kSimKeys, [](auto& config) -> auto& { return config.sim; },

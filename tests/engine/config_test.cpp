@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include "speedy/engine/config_schema.hpp"
+#include "speedy/world/map_loader.hpp"
 #include "support/test_files.hpp"
 
 namespace speedy::engine {
@@ -264,6 +265,31 @@ TEST(Config, AChangedValueReachesTheSubsystemStructs) {
   EXPECT_EQ(canonicalText(parseConfig(toToml(config), "written.toml")), canonicalText(config));
 }
 
+// [controller.navigate.*] reach the navigate profile's localizer, planner and path following.
+TEST(Config, TheNavigateSectionsReachTheNavigator) {
+  const Config config = parseConfig(
+      "[controller.navigate.localizer]\n"
+      "max_particles = 1234\n"
+      "short_mean_free_mm = 2500.0\n"
+      "[controller.navigate.planner]\n"
+      "clearance_mm = 400.0\n"
+      "[controller.navigate.follow_path]\n"
+      "max_vel_mm_s = 250.0\n",
+      "navigate.toml");
+  const world::LabMap map = world::loadMap(std::string(SPEEDY_SOURCE_DIR) + "/maps/lab.map");
+  controller::ControllerConfig navigate = controllerConfig(config, controller::Profile::kNavigate);
+  EXPECT_EQ(navigate.navigate.planner.clearance_mm, 400.0);
+  EXPECT_EQ(navigate.navigate.follow.max_vel_mm_s, 250.0);
+  navigate.map = &map;
+  const controller::DockingController controller(navigate);
+  ASSERT_NE(controller.navigator(), nullptr);
+  const controller::nav::LocalizerParams& localizer = controller.navigator()->localizer().params();
+  EXPECT_EQ(localizer.max_particles, 1234u);
+  EXPECT_EQ(localizer.short_mean_free_mm, 2500.0);
+  // Untouched keys keep the defaults.
+  EXPECT_EQ(localizer.hit_weight, controller::nav::LocalizerParams{}.hit_weight);
+}
+
 // The one [camera] reaches everything that looks through the webcam.
 TEST(Config, TheCameraReachesTheDetectorAndTheController) {
   const Config config = parseConfig(
@@ -393,6 +419,15 @@ TEST(Config, ABadFileIsAnErrorNamingFileLineAndKey) {
        "expected a colour \"0xRRGGBB\", got \"map\""},
       {"[detector]\nfloor_colour = \"0x7e007e\"\n", 2, "detector.floor_colour",
        "0x7e007e's green level 0 is outside the range 1..255"},
+      {"[controller.navigate.localizer]\nhit_weight = 1.5\n", 2,
+       "controller.navigate.localizer.hit_weight", "1.5 is outside the range 0..1"},
+      {"[controller.navigate.localizer]\nmin_particles = 6000\n", 2,
+       "controller.navigate.localizer.min_particles",
+       "min_particles (6000) must not exceed max_particles (5000)"},
+      {"[controller.navigate.planner]\ncell_mm = 0.0\n", 2, "controller.navigate.planner.cell_mm",
+       "0.0 is outside the range 5..1000"},
+      {"[controller.navigate.follow_path]\nblocked_cycles = 0\n", 2,
+       "controller.navigate.follow_path.blocked_cycles", "0 is outside the range 1..1000"},
       {"[robot]\nradius_mm = = 3\n", 2, "", ""},  // TOML syntax: toml++'s message, no key
   };
   for (const BadFile& bad : cases) {

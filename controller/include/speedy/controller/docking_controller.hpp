@@ -70,6 +70,8 @@ struct ControllerConfig {
   // Navigate: where the robot was put down (map frame), when it is known: the localizer tracks
   // from there; empty: global localization.
   std::optional<robot::Pose2D> known_start;
+  // Navigate: the localizer's, planner's and path following's parameters.
+  nav::NavigatorParams navigate;
 
   ProfileSettings effectiveSettings() const { return settings.value_or(settingsFor(profile)); }
 };

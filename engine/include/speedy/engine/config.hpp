@@ -15,6 +15,10 @@
 //   [controller]                the improved profile's controller::ProfileSettings
 //   [controller.stall_recover]  controller::StallRecoverParams
 //   [controller.avoid_front]    controller::AvoidFrontParams
+//   [controller.navigate.localizer], [controller.navigate.planner],
+//   [controller.navigate.follow_path]
+//                               the navigate profile's controller::nav::NavigatorParams: its
+//                               LocalizerParams, PlannerParams and FollowPathParams
 //   [sim]                       world::SimConfig (physics, traction, sensor noise)
 //   [link.robot]                hw::PioneerClientConfig's timings (serial / TCP)
 //   [link.vision]               hw::VisionClientConfig's timings
@@ -56,6 +60,8 @@ struct ControllerSection {
   controller::ProfileSettings improved = controller::settingsFor(controller::Profile::kImproved);
   controller::StallRecoverParams stall_recover;
   controller::AvoidFrontParams avoid_front;
+  // The navigate profile's localizer, planner and path following (the other profiles ignore it).
+  controller::nav::NavigatorParams navigate;
 };
 
 struct LinkSection {

@@ -99,8 +99,9 @@ using OptionalIntMember = std::optional<int> Params::*;
 template <class Params>
 struct ConfigKey {
   std::string_view key;
-  std::variant<double Params::*, int Params::*, bool Params::*, OptionalIntMember<Params>,
-               world::RgbColor Params::*, std::optional<world::RgbColor> Params::*>
+  std::variant<double Params::*, int Params::*, std::size_t Params::*, bool Params::*,
+               OptionalIntMember<Params>, world::RgbColor Params::*,
+               std::optional<world::RgbColor> Params::*>
       member;
   ConfigRange range;
   std::string_view unit;
@@ -138,6 +139,15 @@ ConfigSection makeSection(std::string name, std::string doc, const ConfigKey<Par
             };
             field.set = [part, member](Config& config, const ConfigValue& value) {
               part(config).*member = static_cast<int>(std::get<std::int64_t>(value));
+            };
+          } else if constexpr (std::is_same_v<Member, std::size_t Params::*>) {
+            // A count: the range's minimum must not be negative.
+            field.kind = ConfigValueKind::kInteger;
+            field.get = [part, member](const Config& config) -> ConfigValue {
+              return static_cast<std::int64_t>(part(config).*member);
+            };
+            field.set = [part, member](Config& config, const ConfigValue& value) {
+              part(config).*member = static_cast<std::size_t>(std::get<std::int64_t>(value));
             };
           } else if constexpr (std::is_same_v<Member, bool Params::*>) {
             field.kind = ConfigValueKind::kBoolean;

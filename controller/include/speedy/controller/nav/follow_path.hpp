@@ -41,6 +41,7 @@ struct FollowPathParams {
 class FollowPath : public Action {
  public:
   explicit FollowPath(FollowPathParams params = {});
+  const FollowPathParams& params() const { return params_; }
 
   // A new path (map frame, first point the start); the goal's heading (deg), if it has one.
   void setPath(std::vector<world::Point2> waypoints, std::optional<double> goal_heading_deg);

@@ -51,6 +51,7 @@ namespace speedy::controller::nav {
 struct NavigatorParams {
   LocalizerParams localizer;
   PlannerParams planner;
+  FollowPathParams follow;  // for the FollowPath its owner builds
   // The staging pose: on the line from the station through the green rectangle's centre, this far
   // before the centre, facing it; when that is not free, the nearest free one from the range of
   // distances (steps of staging_step_mm) and lateral shifts up to staging_max_shift_mm.

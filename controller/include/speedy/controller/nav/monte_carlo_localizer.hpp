@@ -197,6 +197,7 @@ class MonteCarloLocalizer {
   bool update(const robot::RobotStatus& status, const GreenSighting& sighting = {});
 
   PoseEstimate estimate() const;
+  const LocalizerParams& params() const { return params_; }
   const std::vector<Particle>& particles() const { return particles_; }
   std::size_t updates() const { return updates_; }
   // The share of `status`'s readings that agree with the map seen from `pose` (the fit's term),

@@ -94,8 +94,11 @@ double LikelihoodField::distanceMm(world::Point2 point) const {
   // Beyond the bounds: the way back to them counts too.
   const double outside_x_mm = std::max({0.0, origin_.x_mm - point.x_mm, point.x_mm - end_.x_mm});
   const double outside_y_mm = std::max({0.0, origin_.y_mm - point.y_mm, point.y_mm - end_.y_mm});
-  return distance_mm_[static_cast<std::size_t>(row) * columns_ + column] +
-         std::hypot(outside_x_mm, outside_y_mm);
+  const double grid_mm = distance_mm_[static_cast<std::size_t>(row) * columns_ + column];
+  // Within the bounds (the rays' usual case) there is no way back: std::hypot, dear in the ray
+  // casts of every particle's every reading, would add 0.
+  if (outside_x_mm == 0.0 && outside_y_mm == 0.0) return grid_mm;
+  return grid_mm + std::hypot(outside_x_mm, outside_y_mm);
 }
 
 double LikelihoodField::rayMm(world::Point2 origin, double dx, double dy, double reach_mm) const {

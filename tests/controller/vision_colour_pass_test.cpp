@@ -155,6 +155,37 @@ TEST(ColourPass, SmoothedGreenMaskIsBlurThenMaskWithoutStrip) {
   }
 }
 
+TEST(ColourPass, MaskedPlaneSumsAreMeanAndMinMaxLocWithTheMask) {
+  cv::RNG rng(15);
+  for (int trial = 0; trial < 60; ++trial) {
+    const cv::Mat image = randomImage(rng, 40, 57);
+    Planes planes;
+    splitToPlanes(image, planes);
+    const int x = rng.uniform(0, 50), y = rng.uniform(0, 35);
+    const cv::Rect box(x, y, rng.uniform(1, 58 - x), rng.uniform(1, 41 - y));
+    // A mask of 0 and assorted non-zero values, empty in some trials.
+    cv::Mat mask(box.size(), CV_8UC1);
+    rng.fill(mask, cv::RNG::UNIFORM, 0, 256);
+    mask.setTo(0, mask < (trial % 5 == 0 ? 256 : rng.uniform(0, 256)));
+    const MaskedPlaneSums sums = maskedPlaneSums(planes, box, mask);
+    EXPECT_EQ(sums.count, cv::countNonZero(mask)) << "trial " << trial;
+    cv::Mat box_bgr;
+    image(box).copyTo(box_bgr);
+    const cv::Scalar expected_mean = cv::mean(box_bgr, mask);
+    const std::array<double, 3> mean = sums.mean();
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_EQ(mean[c], expected_mean[c]) << "trial " << trial << " channel " << c;
+      double expected_max = 0.0;
+      cv::minMaxLoc(planes[c](box), nullptr, &expected_max, nullptr, nullptr, mask);
+      EXPECT_EQ(sums.max[c], expected_max) << "trial " << trial << " channel " << c;
+    }
+  }
+  EXPECT_THROW(maskedPlaneSums(
+                   Planes{cv::Mat(4, 4, CV_8UC1), cv::Mat(4, 4, CV_8UC1), cv::Mat(4, 4, CV_8UC1)},
+                   cv::Rect(2, 2, 3, 2), cv::Mat(2, 3, CV_8UC1)),
+               std::invalid_argument);
+}
+
 TEST(ColourPass, SaturationIsCvtColorsOnEveryColour) {
   // All 2^24 colours in one 4096 x 4096 image, and each one's saturation from cv::cvtColor.
   cv::Mat every(4096, 4096, CV_8UC3);

@@ -490,19 +490,6 @@ bool passesColourTests(const FixedPointTests& tests, int b, int g, int r) {
   return (grey_sum >> kGreyShift) >= kPassingGrey;
 }
 
-std::uint8_t hsvSaturation(std::uint8_t b, std::uint8_t g, std::uint8_t r) {
-  // cv::cvtColor's 8-bit path: 255 / max in 1/4096, rounded, times max - min, rounded.
-  constexpr int kShift = 12;
-  static const std::array<int, 256> kReciprocal = [] {
-    std::array<int, 256> table{};
-    for (int v = 1; v < 256; ++v) table[v] = cvRound((255 << kShift) / static_cast<double>(v));
-    return table;
-  }();
-  const int high = std::max({b, g, r}), low = std::min({b, g, r});
-  return static_cast<std::uint8_t>(((high - low) * kReciprocal[high] + (1 << (kShift - 1))) >>
-                                   kShift);
-}
-
 namespace {
 
 // out[x] = pick(a[x], b[x], c[x]) for x in [0, count): the 3x3 opening's reductions, down three
@@ -629,6 +616,48 @@ cv::Rect colourTestMask(const Planes& planes, int row_begin, int row_end,
   return box.box();
 }
 
+std::array<double, 3> MaskedPlaneSums::mean() const {
+  // cv::mean: the sums times the reciprocal of the count.
+  const double scale = count > 0 ? 1.0 / count : 0.0;
+  return {static_cast<double>(sum[0]) * scale, static_cast<double>(sum[1]) * scale,
+          static_cast<double>(sum[2]) * scale};
+}
+
+MaskedPlaneSums maskedPlaneSums(const Planes& planes, const cv::Rect& box, const cv::Mat& mask) {
+  requirePlanes(planes, "maskedPlaneSums");
+  if ((box & cv::Rect(0, 0, planes[0].cols, planes[0].rows)) != box || mask.type() != CV_8UC1 ||
+      mask.size() != box.size()) {
+    throw std::invalid_argument(
+        "maskedPlaneSums needs a box inside the planes and an 8-bit mask "
+        "of the box's size");
+  }
+  MaskedPlaneSums result;
+  for (int y = 0; y < box.height; ++y) {
+    const std::uint8_t* in_mask = mask.ptr<std::uint8_t>(y);
+    const std::uint8_t* rows[3] = {planes[0].ptr<std::uint8_t>(box.y + y) + box.x,
+                                   planes[1].ptr<std::uint8_t>(box.y + y) + box.x,
+                                   planes[2].ptr<std::uint8_t>(box.y + y) + box.x};
+    int row_count = 0;
+    int row_sum[3] = {0, 0, 0}, row_max[3] = {0, 0, 0};
+    for (int x = 0; x < box.width; ++x) {
+      // Branch-free: 0 or 1, and the pixel's values masked by it.
+      const int inside = in_mask[x] != 0 ? 1 : 0;
+      row_count += inside;
+      for (int c = 0; c < 3; ++c) {
+        const int value = rows[c][x] * inside;
+        row_sum[c] += value;
+        row_max[c] = std::max(row_max[c], value);
+      }
+    }
+    result.count += row_count;
+    for (int c = 0; c < 3; ++c) {
+      result.sum[c] += row_sum[c];
+      result.max[c] = std::max(result.max[c], row_max[c]);
+    }
+  }
+  return result;
+}
+
 cv::Rect smoothedGreenMask(const Planes& planes, const FixedPointTests& green,
                            const FixedPointTests& strip, cv::Mat& mask, VectorWidth vectors) {
   requirePlanes(planes, "smoothedGreenMask");
@@ -641,9 +670,10 @@ cv::Rect smoothedGreenMask(const Planes& planes, const FixedPointTests& green,
   // Per channel: the row across-sums (p[-1] + 2 p + p[+1]) of three rows in turn, and the smoothed
   // row.
   thread_local std::vector<std::uint16_t> across;
-  thread_local std::vector<std::uint8_t> smooth;
+  thread_local std::vector<std::uint8_t> smooth, strip_row;
   across.resize(static_cast<std::size_t>(3 * 3 * width));
   smooth.resize(static_cast<std::size_t>(3 * width));
+  strip_row.resize(static_cast<std::size_t>(width));
   const auto reflect = [](int i, int n) { return i < 0 ? -i : (i >= n ? 2 * n - 2 - i : i); };
   const auto acrossRow = [&](int y, int c) {
     return across.data() + static_cast<std::size_t>((reflect(y, height) % 3) * 3 + c) * width;
@@ -708,18 +738,20 @@ cv::Rect smoothedGreenMask(const Planes& planes, const FixedPointTests& green,
     const std::uint8_t* sg = sb + width;
     const std::uint8_t* sr = sg + width;
     std::uint8_t* row = mask.ptr<std::uint8_t>(y);
-    auto [first, last] = testRow(green_tests, sb, sg, sr, width, row, vectors);
+    const auto [first, last] = testRow(green_tests, sb, sg, sr, width, row, vectors);
     if (first > last) continue;
-    // The strip's pixels (few) are not green.
-    int kept_first = width, kept_last = -1;
-    for (int x = first; x <= last; ++x) {
-      if (row[x] == 0) continue;
-      if (strip_tests.passes(sb[x], sg[x], sr[x])) {
-        row[x] = 0;
-      } else {
-        kept_first = std::min(kept_first, x);
-        kept_last = x;
+    // The strip's pixels are not green: the strip tests over the green pixels' span, in the same
+    // vector pass, and what passes them cleared.
+    const int span = last - first + 1;
+    const auto [strip_first, strip_last] =
+        testRow(strip_tests, sb + first, sg + first, sr + first, span, strip_row.data(), vectors);
+    int kept_first = first, kept_last = last;
+    if (strip_first <= strip_last) {
+      for (int x = strip_first; x <= strip_last; ++x) {
+        row[first + x] = static_cast<std::uint8_t>(row[first + x] & ~strip_row[x]);
       }
+      while (kept_first <= last && row[kept_first] == 0) ++kept_first;
+      while (kept_last >= kept_first && row[kept_last] == 0) --kept_last;
     }
     box.addRow(y, kept_first, kept_last);
   }

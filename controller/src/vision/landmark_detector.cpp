@@ -382,25 +382,32 @@ void LandmarkDetector::estimateWhiteBalance() {
   static_assert(kThumbStepPx * kThumbWidthPx == kHalfWidthPx &&
                 kThumbStepPx * kThumbHeightPx == kHalfHeightPx);
   constexpr int kThumbPixels = kThumbWidthPx * kThumbHeightPx;
-  thumb_bgr_.create(kThumbHeightPx, kThumbWidthPx, CV_8UC3);
+  // Planar, so that the loops below run without a branch per pixel (which pixels are neutral is
+  // data: a branch on it would be mispredicted often).
+  std::array<std::array<std::uint8_t, kThumbPixels>, 3> thumb{};
   for (int y = 0; y < kThumbHeightPx; ++y) {
-    for (int x = 0; x < kThumbWidthPx; ++x) {
-      cv::Vec3b& pixel = thumb_bgr_.at<cv::Vec3b>(y, x);
-      for (int channel = 0; channel < 3; ++channel) {
-        pixel[channel] = half_planes_[channel].at<uchar>(kThumbStepPx * y, kThumbStepPx * x);
+    for (int channel = 0; channel < 3; ++channel) {
+      const std::uint8_t* row = half_planes_[channel].ptr<std::uint8_t>(kThumbStepPx * y);
+      for (int x = 0; x < kThumbWidthPx; ++x) {
+        thumb[channel][y * kThumbWidthPx + x] = row[kThumbStepPx * x];
       }
     }
   }
-  // The mean colour of the thumbnail's pixels whose `neutral` entry is set (all when null), as
+  // The mean colour of the thumbnail's pixels whose `neutral` entry is 1 (all when null), as
   // cv::mean gives it: integer sums times the reciprocal of the count.
-  const auto thumbMean = [this](const std::array<bool, kThumbPixels>* neutral) {
-    const cv::Vec3b* pixels = thumb_bgr_.ptr<cv::Vec3b>();
+  const auto thumbMean = [&thumb](const std::array<std::uint8_t, kThumbPixels>* neutral) {
     int sums[3] = {0, 0, 0};
-    int count = 0;
-    for (int i = 0; i < kThumbPixels; ++i) {
-      if (neutral != nullptr && !(*neutral)[i]) continue;
-      for (int channel = 0; channel < 3; ++channel) sums[channel] += pixels[i][channel];
-      ++count;
+    int count = kThumbPixels;
+    if (neutral == nullptr) {
+      for (int channel = 0; channel < 3; ++channel) {
+        for (int i = 0; i < kThumbPixels; ++i) sums[channel] += thumb[channel][i];
+      }
+    } else {
+      count = 0;
+      for (int i = 0; i < kThumbPixels; ++i) count += (*neutral)[i];
+      for (int channel = 0; channel < 3; ++channel) {
+        for (int i = 0; i < kThumbPixels; ++i) sums[channel] += thumb[channel][i] * (*neutral)[i];
+      }
     }
     const double scale = count > 0 ? 1.0 / count : 0.0;
     return cv::Scalar(sums[0] * scale, sums[1] * scale, sums[2] * scale);
@@ -412,24 +419,25 @@ void LandmarkDetector::estimateWhiteBalance() {
   cv::Scalar mean_bgr = thumbMean(nullptr);
   gains_bgr_ = {1.0, 1.0, 1.0};
   bool found_neutral = false;
-  std::array<bool, kThumbPixels> neutral{};
+  std::array<std::uint8_t, kThumbPixels> neutral{};
   for (const int max_saturation : kNeutralSaturation) {
     // Balanced as cv::transform applies a diagonal matrix to 8-bit pixels: gain (as a float)
     // times level, rounded to the nearest and saturated.
     const float gains[3] = {static_cast<float>(gains_bgr_[0]), static_cast<float>(gains_bgr_[1]),
                             static_cast<float>(gains_bgr_[2])};
     // Then its HSV saturation and value, as cv::cvtColor(COLOR_BGR2HSV) gives them.
-    const cv::Vec3b* pixels = thumb_bgr_.ptr<cv::Vec3b>();
     int neutral_count = 0;
     for (int i = 0; i < kThumbPixels; ++i) {
       std::array<std::uint8_t, 3> balanced{};
       for (int channel = 0; channel < 3; ++channel) {
-        balanced[channel] = cv::saturate_cast<uchar>(gains[channel] * pixels[i][channel]);
+        balanced[channel] = cv::saturate_cast<uchar>(gains[channel] * thumb[channel][i]);
       }
       const int value = std::max({balanced[0], balanced[1], balanced[2]});
-      neutral[i] = hsvSaturation(balanced[0], balanced[1], balanced[2]) <= max_saturation &&
-                   value >= kNeutralMinValue;
-      neutral_count += neutral[i] ? 1 : 0;
+      const bool is_neutral =
+          (hsvSaturation(balanced[0], balanced[1], balanced[2]) <= max_saturation) &
+          (value >= kNeutralMinValue);
+      neutral[i] = static_cast<std::uint8_t>(is_neutral);
+      neutral_count += is_neutral;
     }
     if (neutral_count < kNeutralMinShare * kThumbPixels) break;
     mean_bgr = thumbMean(&neutral);
@@ -710,15 +718,11 @@ Observation LandmarkDetector::findGreen(double taken_at_s) {
 }
 
 std::optional<double> LandmarkDetector::greenHue(const cv::Rect& half_box) {
-  // blob_scratch_ holds the blob's pixels within `half_box` (blobMoments).
-  double brightest_green = 0.0;
-  cv::minMaxLoc(half_planes_[1](half_box), nullptr, &brightest_green, nullptr, nullptr,
-                blob_scratch_);
-  if (brightest_green >= params_.green_hue_saturation_level) return std::nullopt;
-  const cv::Mat box_planes[3] = {half_planes_[0](half_box), half_planes_[1](half_box),
-                                 half_planes_[2](half_box)};
-  cv::merge(box_planes, 3, hue_bgr_);
-  const cv::Scalar mean = cv::mean(hue_bgr_, blob_scratch_);
+  // blob_scratch_ holds the blob's pixels within `half_box` (blobMoments): their brightest green
+  // and mean colour, as cv::minMaxLoc and cv::mean with that mask give them.
+  const MaskedPlaneSums blob = maskedPlaneSums(half_planes_, half_box, blob_scratch_);
+  if (blob.max[1] >= params_.green_hue_saturation_level) return std::nullopt;
+  const std::array<double, 3> mean = blob.mean();
   const double blue = mean[0] * gains_bgr_[0];
   const double green = mean[1] * gains_bgr_[1];
   const double red = mean[2] * gains_bgr_[2];

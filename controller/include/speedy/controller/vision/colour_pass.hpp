@@ -9,6 +9,7 @@
 //   smoothedGreenMask  = cv::GaussianBlur 3x3 (sigma 0, BORDER_REFLECT_101), then the green mask
 //                        with the pixels that also pass the strip tests cleared.
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 
@@ -31,9 +32,24 @@ FixedPointTests fixedPointTests(const cv::Matx34d& tests, double margin_levels);
 // saturated to 8 bits, the three combined by the grey conversion's weights, kept above 254.
 bool passesColourTests(const FixedPointTests& tests, int b, int g, int r);
 
+// cv::cvtColor's 8-bit HSV path: 255 / max in 1/4096 (kHsvShift), rounded to the nearest, for every
+// max (0 for black). 255 * 4096 / v is never an exact half (255 * 8192 / v is odd only for v a
+// multiple of 8192), so rounding half up gives cvRound's result.
+inline constexpr int kHsvShift = 12;
+inline constexpr std::array<int, 256> kHsvReciprocal = [] {
+  std::array<int, 256> table{};
+  for (int v = 1; v < 256; ++v) table[v] = (2 * (255 << kHsvShift) + v) / (2 * v);
+  return table;
+}();
+
 // The HSV saturation of an 8-bit BGR pixel as cv::cvtColor(COLOR_BGR2HSV) gives it (its value is
 // the largest channel): 255 (max - min) / max in OpenCV's 12-bit fixed point, 0 for black.
-std::uint8_t hsvSaturation(std::uint8_t b, std::uint8_t g, std::uint8_t r);
+// Inline: the white balance calls it for each pixel of its thumbnail.
+inline std::uint8_t hsvSaturation(std::uint8_t b, std::uint8_t g, std::uint8_t r) {
+  const int high = std::max(b, std::max(g, r)), low = std::min(b, std::min(g, r));
+  return static_cast<std::uint8_t>(((high - low) * kHsvReciprocal[high] + (1 << (kHsvShift - 1))) >>
+                                   kHsvShift);
+}
 
 // Rows and columns `roi` of `mask` (CV_8UC1, 0 or 255) opened by the 3x3 square (an erosion, then a
 // dilation), into the same place of `opened` (made the mask's size; the rest left as it is), as
@@ -63,6 +79,18 @@ void splitToPlanes(const cv::Mat& bgr, Planes& planes);
 cv::Rect colourTestMask(const Planes& planes, int row_begin, int row_end,
                         const FixedPointTests& tests, cv::Mat& mask,
                         VectorWidth vectors = VectorWidth::widest);
+
+// Over the pixels of rows and columns `box` of `planes` where `mask` (CV_8UC1, the box's size) is
+// non-zero: how many, and each plane's sum and largest value (0 where there are none), in one pass.
+// cv::mean of the box's merged planes with that mask is sum * (1.0 / count) (mean()), and
+// cv::minMaxLoc's maximum with it the largest.
+struct MaskedPlaneSums {
+  int count = 0;
+  std::array<std::int64_t, 3> sum{};
+  std::array<int, 3> max{};
+  std::array<double, 3> mean() const;
+};
+MaskedPlaneSums maskedPlaneSums(const Planes& planes, const cv::Rect& box, const cv::Mat& mask);
 
 // The 3x3 Gaussian of `planes`, ((p[-1] + 2 p + p[+1]) across and down, + 8) / 16 with the border
 // reflected about its edge pixel, tested by `green`; a pixel passing `strip` too is not green.

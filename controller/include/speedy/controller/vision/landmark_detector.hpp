@@ -344,11 +344,9 @@ class LandmarkDetector : public Detector {
   // Buffers reused across frames.
   // The frame at half resolution and the bottom band at full resolution, as planes (B, G, R).
   std::array<cv::Mat, 3> half_planes_, band_planes_;
-  cv::Mat thumb_bgr_;
   cv::Mat green_raw_mask_, green_mask_, blob_scratch_;
   cv::Mat yellow_raw_mask_, yellow_mask_;
   cv::Mat context_raw_mask_, context_mask_;
-  cv::Mat hue_bgr_;
   std::vector<BlobReport> blobs_;
   std::vector<cv::Point2f> floor_points_, floor_hull_;
 };

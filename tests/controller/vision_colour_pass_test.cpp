@@ -49,10 +49,17 @@ cv::Mat randomImage(cv::RNG& rng, int rows, int cols) {
 
 cv::Rect nonZeroBox(const cv::Mat& mask) { return cv::boundingRect(mask); }
 
-// Every pass is run with the widest vectors the CPU has and with 128-bit ones at most.
-constexpr VectorWidth kVectorWidths[] = {VectorWidth::widest, VectorWidth::at_most_128_bits};
+// Every pass is run with the widest vectors the CPU has, with 256-bit ones and with 128-bit ones
+// at most.
+constexpr VectorWidth kVectorWidths[] = {VectorWidth::widest, VectorWidth::at_most_256_bits,
+                                         VectorWidth::at_most_128_bits};
 const char* widthName(VectorWidth vectors) {
-  return vectors == VectorWidth::widest ? "widest vectors" : "128-bit vectors";
+  switch (vectors) {
+    case VectorWidth::widest: return "widest vectors";
+    case VectorWidth::at_most_256_bits: return "256-bit vectors";
+    case VectorWidth::at_most_128_bits: return "128-bit vectors";
+  }
+  return "?";
 }
 
 // A test's pass rate near 50 % makes its threshold matter: pick tests that pass some pixels.
@@ -108,9 +115,9 @@ TEST(ColourPass, MaskOfRowsIsTheReferenceMask) {
 
 TEST(ColourPass, HalvedPlanesAreResizeAreaSplit) {
   cv::RNG rng(13);
-  // Widths of whole 16- and 8-pixel groups and with a tail of 8 and of fewer.
-  for (const cv::Size size :
-       {cv::Size(320, 240), cv::Size(304, 4), cv::Size(86, 6), cv::Size(38, 6), cv::Size(2, 2)}) {
+  // Widths of whole 32-, 16- and 8-pixel groups and with a tail of 16, of 8 and of fewer.
+  for (const cv::Size size : {cv::Size(320, 240), cv::Size(384, 4), cv::Size(352, 6),
+                              cv::Size(304, 4), cv::Size(86, 6), cv::Size(38, 6), cv::Size(2, 2)}) {
     const cv::Mat image = randomImage(rng, size.height, size.width);
     cv::Mat half;
     cv::resize(image, half, cv::Size(size.width / 2, size.height / 2), 0, 0, cv::INTER_AREA);

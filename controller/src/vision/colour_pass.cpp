@@ -159,7 +159,7 @@ std::pair<int, int> testRow(const RowTests& tests, const std::uint8_t* b, const 
   int first = width, last = -1;
   int x = 0;
 #if defined(__SSE2__)
-  if (vectors == VectorWidth::widest && hasAvx2()) {
+  if (vectors != VectorWidth::at_most_128_bits && hasAvx2()) {
     x = testRowAvx2(tests, b, g, r, x, width, mask, first, last);
   }
   // Eight pixels at a time: each form as two 32-bit dot products (blue and green in pairs, red
@@ -373,10 +373,10 @@ __attribute__((target("avx2"))) inline void halveSixteenAvx2(const std::uint8_t*
 // Where the loads' three extra bytes would pass the row's end (the last image row's is the
 // buffer's), the step's bytes are copied into a buffer with room for them.
 __attribute__((target("avx2"))) void halveRowsAvx2(const std::uint8_t* top,
-                                                   const std::uint8_t* bottom, int width,
-                                                   std::uint8_t* const out[3]) {
+                                                   const std::uint8_t* bottom, int x_begin,
+                                                   int width, std::uint8_t* const out[3]) {
   constexpr int kStepBytes = 96, kReachBytes = 3;
-  int x = 0;
+  int x = x_begin;
   for (; 6 * x + kStepBytes + kReachBytes <= 6 * width; x += 16) {
     halveSixteenAvx2(top + 6 * x, bottom + 6 * x, out, x);
   }
@@ -388,6 +388,90 @@ __attribute__((target("avx2"))) void halveRowsAvx2(const std::uint8_t* top,
     x += 16;
   }
   halveRowsSsse3(top, bottom, x, width, out);
+}
+
+#define SPEEDY_AVX512_HALVING __attribute__((target("avx512f,avx512bw,avx512vbmi")))
+
+// The byte permutations that pick channel `c` of 32 half-resolution pixels out of three blocks of
+// 64 bytes holding, at byte 6 k + c of the 192, the k-th pixel's value: from the first two blocks
+// (indices below 128) and from the third (index - 128); `from_third` marks the places the third
+// gives.
+template <int c>
+struct WideMeanPermutes {
+  alignas(64) static constexpr std::array<std::uint8_t, 64> first_two = [] {
+    std::array<std::uint8_t, 64> m{};
+    for (int k = 0; k < 32; ++k) m[k] = static_cast<std::uint8_t>((6 * k + c) & 127);
+    return m;
+  }();
+  alignas(64) static constexpr std::array<std::uint8_t, 64> third = [] {
+    std::array<std::uint8_t, 64> m{};
+    for (int k = 0; k < 32; ++k) m[k] = static_cast<std::uint8_t>((6 * k + c) & 63);
+    return m;
+  }();
+  static constexpr std::uint64_t from_third = [] {
+    std::uint64_t bits = 0;
+    for (int k = 0; k < 32; ++k) {
+      if (6 * k + c >= 128) bits |= std::uint64_t{1} << k;
+    }
+    return bits;
+  }();
+};
+
+// fourByteMeans on 64 bytes: the same rounded means from pair means and their parities.
+SPEEDY_AVX512_HALVING inline __m512i fourByteMeans512(const std::uint8_t* top,
+                                                      const std::uint8_t* bottom) {
+  const __m512i a = _mm512_loadu_si512(top), b = _mm512_loadu_si512(top + 3);
+  const __m512i c = _mm512_loadu_si512(bottom), d = _mm512_loadu_si512(bottom + 3);
+  const __m512i m1 = _mm512_avg_epu8(a, c), m2 = _mm512_avg_epu8(b, d);
+  const __m512i odd_pair = _mm512_or_si512(_mm512_xor_si512(a, c), _mm512_xor_si512(b, d));
+  const __m512i high =
+      _mm512_and_si512(_mm512_and_si512(_mm512_xor_si512(m1, m2), odd_pair), _mm512_set1_epi8(1));
+  return _mm512_sub_epi8(_mm512_avg_epu8(m1, m2), high);
+}
+
+template <int c>
+SPEEDY_AVX512_HALVING inline void storeWideMeanChannel(const __m512i means[3], std::uint8_t* out) {
+  using Permutes = WideMeanPermutes<c>;
+  const __m512i from_first_two =
+      _mm512_permutex2var_epi8(means[0], _mm512_load_si512(Permutes::first_two.data()), means[1]);
+  const __m512i from_third =
+      _mm512_permutexvar_epi8(_mm512_load_si512(Permutes::third.data()), means[2]);
+  const __m512i picked = _mm512_mask_blend_epi8(static_cast<__mmask64>(Permutes::from_third),
+                                                from_first_two, from_third);
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(out), _mm512_castsi512_si256(picked));
+}
+
+// One row pair, 32 half-resolution pixels at a time with AVX-512 (VBMI's byte permutations) while
+// the loads' three extra bytes stay within the row, the rest as halveRowsAvx2 does it.
+SPEEDY_AVX512_HALVING void halveRowsAvx512(const std::uint8_t* top, const std::uint8_t* bottom,
+                                           int width, std::uint8_t* const out[3]) {
+  constexpr int kStepBytes = 192, kReachBytes = 3;
+  int x = 0;
+  // The frame comes from memory the caches may not hold (a rendered frame read back, a camera's
+  // buffer): the next row pair's bytes of this step are fetched ahead, two rows on. (A prefetch
+  // never faults, so past the last row it is harmless.)
+  const std::ptrdiff_t row_step = bottom - top;
+  for (; 6 * x + kStepBytes + kReachBytes <= 6 * width; x += 32) {
+    const std::uint8_t* t = top + 6 * x;
+    const std::uint8_t* b = bottom + 6 * x;
+    for (int line = 0; line < kStepBytes; line += 64) {
+      _mm_prefetch(reinterpret_cast<const char*>(b + row_step + line), _MM_HINT_T0);
+      _mm_prefetch(reinterpret_cast<const char*>(b + 2 * row_step + line), _MM_HINT_T0);
+    }
+    const __m512i means[3] = {fourByteMeans512(t, b), fourByteMeans512(t + 64, b + 64),
+                              fourByteMeans512(t + 128, b + 128)};
+    storeWideMeanChannel<0>(means, out[0] + x);
+    storeWideMeanChannel<1>(means, out[1] + x);
+    storeWideMeanChannel<2>(means, out[2] + x);
+  }
+  halveRowsAvx2(top, bottom, x, width, out);
+}
+#undef SPEEDY_AVX512_HALVING
+
+bool hasAvx512Vbmi() {
+  static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+                          __builtin_cpu_supports("avx512vbmi");
+  return has;
 }
 
 bool hasSsse3() {
@@ -573,8 +657,12 @@ void halveToPlanes(const cv::Mat& full_bgr, Planes& half, VectorWidth vectors) {
     std::uint8_t* const out[3] = {half[0].ptr<std::uint8_t>(y), half[1].ptr<std::uint8_t>(y),
                                   half[2].ptr<std::uint8_t>(y)};
 #if defined(__SSE2__)
-    if (vectors == VectorWidth::widest && hasAvx2()) {
-      halveRowsAvx2(top, bottom, width, out);
+    if (vectors == VectorWidth::widest && hasAvx512Vbmi()) {
+      halveRowsAvx512(top, bottom, width, out);
+      continue;
+    }
+    if (vectors != VectorWidth::at_most_128_bits && hasAvx2()) {
+      halveRowsAvx2(top, bottom, 0, width, out);
       continue;
     }
     if (hasSsse3()) {
@@ -685,7 +773,8 @@ cv::Rect smoothedGreenMask(const Planes& planes, const FixedPointTests& green,
       out[0] = static_cast<std::uint16_t>(2 * p[0] + 2 * p[1]);
       int x = 1;
 #if defined(__SSE2__)
-      if (vectors == VectorWidth::widest && hasAvx2()) x = sumAcrossAvx2(p, x, width, out);
+      if (vectors != VectorWidth::at_most_128_bits && hasAvx2())
+        x = sumAcrossAvx2(p, x, width, out);
       const __m128i zero = _mm_setzero_si128();
       const auto load = [&](int at) {
         return _mm_unpacklo_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p + at)), zero);
@@ -715,7 +804,7 @@ cv::Rect smoothedGreenMask(const Planes& planes, const FixedPointTests& green,
       std::uint8_t* out = smooth.data() + static_cast<std::size_t>(c) * width;
       int x = 0;
 #if defined(__SSE2__)
-      if (vectors == VectorWidth::widest && hasAvx2()) {
+      if (vectors != VectorWidth::at_most_128_bits && hasAvx2()) {
         x = smoothDownAvx2(above, here, below, x, width, out);
       }
       const __m128i eight = _mm_set1_epi16(8);

@@ -61,9 +61,10 @@ void openMask3x3(const cv::Mat& mask, const cv::Rect& roi, cv::Mat& opened);
 // Three 8-bit planes (CV_8UC1, one size) of a BGR image.
 using Planes = std::array<cv::Mat, 3>;
 
-// Which vector instructions a pass may use: the widest the CPU has, or none wider than 128 bits
-// (SSE). Every path gives the same bytes; tests run both.
-enum class VectorWidth { widest, at_most_128_bits };
+// Which vector instructions a pass may use: the widest the CPU has (AVX-512 for the halving), none
+// wider than 256 bits (AVX2), or none wider than 128 bits (SSE). Every path gives the same bytes;
+// tests run each.
+enum class VectorWidth { widest, at_most_256_bits, at_most_128_bits };
 
 // `full_bgr` (CV_8UC3, even width and height) averaged over 2x2 blocks, rounded to the nearest
 // ((sum + 2) / 4), into the planes of `half` (made width/2 x height/2, reused when already so).

@@ -727,7 +727,36 @@ MaskedPlaneSums maskedPlaneSums(const Planes& planes, const cv::Rect& box, const
                                    planes[2].ptr<std::uint8_t>(box.y + y) + box.x};
     int row_count = 0;
     int row_sum[3] = {0, 0, 0}, row_max[3] = {0, 0, 0};
-    for (int x = 0; x < box.width; ++x) {
+    int x = 0;
+#if defined(__SSE2__)
+    // Sixteen at a time: the values kept where the mask is set, summed by _mm_sad_epu8 (against
+    // zero: the sum of each eight bytes), their maximum byte by byte.
+    const __m128i zero = _mm_setzero_si128(), one = _mm_set1_epi8(1);
+    __m128i count16 = zero, sum16[3] = {zero, zero, zero}, max16[3] = {zero, zero, zero};
+    for (; x + 16 <= box.width; x += 16) {
+      const __m128i keep = _mm_xor_si128(
+          _mm_cmpeq_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(in_mask + x)), zero),
+          _mm_set1_epi8(-1));
+      count16 = _mm_add_epi64(count16, _mm_sad_epu8(_mm_and_si128(keep, one), zero));
+      for (int c = 0; c < 3; ++c) {
+        const __m128i value =
+            _mm_and_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(rows[c] + x)), keep);
+        sum16[c] = _mm_add_epi64(sum16[c], _mm_sad_epu8(value, zero));
+        max16[c] = _mm_max_epu8(max16[c], value);
+      }
+    }
+    const auto lanes = [](__m128i sums) {
+      return _mm_cvtsi128_si32(sums) + _mm_cvtsi128_si32(_mm_unpackhi_epi64(sums, sums));
+    };
+    row_count = lanes(count16);
+    for (int c = 0; c < 3; ++c) {
+      row_sum[c] = lanes(sum16[c]);
+      alignas(16) std::uint8_t bytes[16];
+      _mm_store_si128(reinterpret_cast<__m128i*>(bytes), max16[c]);
+      row_max[c] = *std::max_element(bytes, bytes + 16);
+    }
+#endif
+    for (; x < box.width; ++x) {
       // Branch-free: 0 or 1, and the pixel's values masked by it.
       const int inside = in_mask[x] != 0 ? 1 : 0;
       row_count += inside;

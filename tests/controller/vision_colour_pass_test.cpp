@@ -49,10 +49,17 @@ cv::Mat randomImage(cv::RNG& rng, int rows, int cols) {
 
 cv::Rect nonZeroBox(const cv::Mat& mask) { return cv::boundingRect(mask); }
 
-// Every pass is run with the widest vectors the CPU has and with 128-bit ones at most.
-constexpr VectorWidth kVectorWidths[] = {VectorWidth::widest, VectorWidth::at_most_128_bits};
+// Every pass is run with the widest vectors the CPU has, with 256-bit ones and with 128-bit ones
+// at most.
+constexpr VectorWidth kVectorWidths[] = {VectorWidth::widest, VectorWidth::at_most_256_bits,
+                                         VectorWidth::at_most_128_bits};
 const char* widthName(VectorWidth vectors) {
-  return vectors == VectorWidth::widest ? "widest vectors" : "128-bit vectors";
+  switch (vectors) {
+    case VectorWidth::widest: return "widest vectors";
+    case VectorWidth::at_most_256_bits: return "256-bit vectors";
+    case VectorWidth::at_most_128_bits: return "128-bit vectors";
+  }
+  return "?";
 }
 
 // A test's pass rate near 50 % makes its threshold matter: pick tests that pass some pixels.
@@ -108,9 +115,9 @@ TEST(ColourPass, MaskOfRowsIsTheReferenceMask) {
 
 TEST(ColourPass, HalvedPlanesAreResizeAreaSplit) {
   cv::RNG rng(13);
-  // Widths of whole 16- and 8-pixel groups and with a tail of 8 and of fewer.
-  for (const cv::Size size :
-       {cv::Size(320, 240), cv::Size(304, 4), cv::Size(86, 6), cv::Size(38, 6), cv::Size(2, 2)}) {
+  // Widths of whole 32-, 16- and 8-pixel groups and with a tail of 16, of 8 and of fewer.
+  for (const cv::Size size : {cv::Size(320, 240), cv::Size(384, 4), cv::Size(352, 6),
+                              cv::Size(304, 4), cv::Size(86, 6), cv::Size(38, 6), cv::Size(2, 2)}) {
     const cv::Mat image = randomImage(rng, size.height, size.width);
     cv::Mat half;
     cv::resize(image, half, cv::Size(size.width / 2, size.height / 2), 0, 0, cv::INTER_AREA);
@@ -153,6 +160,37 @@ TEST(ColourPass, SmoothedGreenMaskIsBlurThenMaskWithoutStrip) {
       EXPECT_EQ(box, nonZeroBox(expected)) << "trial " << trial << ", " << widthName(vectors);
     }
   }
+}
+
+TEST(ColourPass, MaskedPlaneSumsAreMeanAndMinMaxLocWithTheMask) {
+  cv::RNG rng(15);
+  for (int trial = 0; trial < 60; ++trial) {
+    const cv::Mat image = randomImage(rng, 40, 57);
+    Planes planes;
+    splitToPlanes(image, planes);
+    const int x = rng.uniform(0, 50), y = rng.uniform(0, 35);
+    const cv::Rect box(x, y, rng.uniform(1, 58 - x), rng.uniform(1, 41 - y));
+    // A mask of 0 and assorted non-zero values, empty in some trials.
+    cv::Mat mask(box.size(), CV_8UC1);
+    rng.fill(mask, cv::RNG::UNIFORM, 0, 256);
+    mask.setTo(0, mask < (trial % 5 == 0 ? 256 : rng.uniform(0, 256)));
+    const MaskedPlaneSums sums = maskedPlaneSums(planes, box, mask);
+    EXPECT_EQ(sums.count, cv::countNonZero(mask)) << "trial " << trial;
+    cv::Mat box_bgr;
+    image(box).copyTo(box_bgr);
+    const cv::Scalar expected_mean = cv::mean(box_bgr, mask);
+    const std::array<double, 3> mean = sums.mean();
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_EQ(mean[c], expected_mean[c]) << "trial " << trial << " channel " << c;
+      double expected_max = 0.0;
+      cv::minMaxLoc(planes[c](box), nullptr, &expected_max, nullptr, nullptr, mask);
+      EXPECT_EQ(sums.max[c], expected_max) << "trial " << trial << " channel " << c;
+    }
+  }
+  EXPECT_THROW(maskedPlaneSums(
+                   Planes{cv::Mat(4, 4, CV_8UC1), cv::Mat(4, 4, CV_8UC1), cv::Mat(4, 4, CV_8UC1)},
+                   cv::Rect(2, 2, 3, 2), cv::Mat(2, 3, CV_8UC1)),
+               std::invalid_argument);
 }
 
 TEST(ColourPass, SaturationIsCvtColorsOnEveryColour) {

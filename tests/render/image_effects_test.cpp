@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <initializer_list>
 #include <stdexcept>
 #include <vector>
 
@@ -39,19 +40,26 @@ std::vector<cv::Mat> frames() {
   return images;
 }
 
+// frames(), and an image of uniform random pixels of each of `sizes`, drawn in turn from `seed`.
+std::vector<cv::Mat> framesAndNoise(std::initializer_list<cv::Size> sizes, std::uint64_t seed) {
+  std::vector<cv::Mat> images = frames();
+  cv::RNG random(seed);
+  for (const cv::Size size : sizes) {
+    cv::Mat noise(size, CV_8UC3);
+    random.fill(noise, cv::RNG::UNIFORM, 0, 256);
+    images.push_back(noise);
+  }
+  return images;
+}
+
 TEST(ImageEffects, ChannelGainsAreOpenCvsMultiplyBitForBit) {
   // Gains that round to ties (1.5 of an odd level), clip (2.0), darken and barely change.
   const std::vector<std::array<double, 3>> gains = {
       {1.5, 1.0, 0.5}, {2.0, 1.0, 1.7321}, {0.61803, 1.0, 1.004}, {1.25, 0.75, 1.0 / 3.0}};
   // The frames, and random pixels in images shorter and longer than a 192-byte block (whole and
   // not), plain and with AVX-512.
-  std::vector<cv::Mat> images = frames();
-  cv::RNG random(15);
-  for (const int width : {1, 63, 64, 65, 130, 320}) {
-    cv::Mat noise(3, width, CV_8UC3);
-    random.fill(noise, cv::RNG::UNIFORM, 0, 256);
-    images.push_back(noise);
-  }
+  const std::vector<cv::Mat> images =
+      framesAndNoise({{1, 3}, {63, 3}, {64, 3}, {65, 3}, {130, 3}, {320, 3}}, 15);
   for (const cv::Mat& frame : images) {
     for (const std::array<double, 3>& gain : gains) {
       cv::Mat expected;
@@ -235,13 +243,8 @@ cv::Mat yuyvChromaByOpenCv(const cv::Mat& image) {
 TEST(ImageEffects, YuyvChromaIsOpenCvsConversionsAndMeansBitForBit) {
   // The frames, random pixels in rows of odd and even lengths (an odd last column keeps its own
   // chroma) and shorter than a vector, and every one of the 2^24 colours, 2^20 at a time.
-  std::vector<cv::Mat> images = frames();
-  cv::RNG random(15);
-  for (const int width : {1, 2, 7, 33, 257, 320}) {
-    cv::Mat noise(5, width, CV_8UC3);
-    random.fill(noise, cv::RNG::UNIFORM, 0, 256);
-    images.push_back(noise);
-  }
+  const std::vector<cv::Mat> images =
+      framesAndNoise({{1, 5}, {2, 5}, {7, 5}, {33, 5}, {257, 5}, {320, 5}}, 15);
   for (const cv::Mat& image : images) {
     cv::Mat fused = image.clone();
     applyYuyvChroma(fused);
@@ -269,14 +272,8 @@ TEST(ImageEffects, LensBlurIsOpenCvsGaussianBlurBitForBit) {
   // (the largest sums), with one blur reused across sigmas and sizes, plain and with AVX2.
   const std::vector<double> sigmas = {0.01, 0.3, 0.34, 0.5, 0.6667, 0.8, 1.0,
                                       1.2,  1.5, 1.9,  2.2, 2.5,    2.9, 3.0};
-  std::vector<cv::Mat> images = frames();
-  cv::RNG random(5);
-  for (const cv::Size size : {cv::Size(1, 1), cv::Size(7, 1), cv::Size(1, 9), cv::Size(5, 4),
-                              cv::Size(33, 21), cv::Size(70, 3)}) {
-    cv::Mat noise(size, CV_8UC3);
-    random.fill(noise, cv::RNG::UNIFORM, 0, 256);
-    images.push_back(noise);
-  }
+  std::vector<cv::Mat> images =
+      framesAndNoise({{1, 1}, {7, 1}, {1, 9}, {5, 4}, {33, 21}, {70, 3}}, 5);
   images.push_back(cv::Mat(24, 40, CV_8UC3, cv::Scalar(255, 255, 255)));
   for (const bool wide : {false, true}) {
     GaussianLensBlur blur;

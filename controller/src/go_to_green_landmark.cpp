@@ -33,7 +33,7 @@ void GoToGreenLandmark::approach(const Observation& green, DesiredMotion& desire
     desired.setVel(kNearVelocity);
     desired.setDeltaHeading(0.0);
   } else if (green.y < kYThreshold || !board_.settings.literal_arithmetic) {
-    desired.setVel(kGoVelocity);
+    desired.setVel(board_.settings.approach_vel_mm_s);
     desired.setDeltaHeading(steering(green.x));
   }
 }
@@ -58,7 +58,7 @@ std::optional<DesiredMotion> GoToGreenLandmark::fire(const DesiredMotion&,
       if (lost) {
         flag_ = Flag::kLostTemp;
         board_.note(DockingEvent::kGreenLost);
-        desired.setVel(lostSpeed(--lost_counter_, kGreenLost, kGoVelocity));
+        desired.setVel(lostSpeed(--lost_counter_, kGreenLost, board_.settings.approach_vel_mm_s));
       } else {
         approach(green, desired);
       }
@@ -72,7 +72,7 @@ std::optional<DesiredMotion> GoToGreenLandmark::fire(const DesiredMotion&,
           board_.failApproach(*this, board_.settings.pan_after_green_lost);
           return std::nullopt;
         }
-        desired.setVel(lostSpeed(lost_counter_, kGreenLost, kGoVelocity));
+        desired.setVel(lostSpeed(lost_counter_, kGreenLost, board_.settings.approach_vel_mm_s));
         break;
       }
       lost_counter_ = kGreenLost;
@@ -90,7 +90,7 @@ std::optional<DesiredMotion> GoToGreenLandmark::fire(const DesiredMotion&,
         approach(green, desired);
         break;
       }
-      desired.setVel(kGoVelocity);
+      desired.setVel(board_.settings.approach_vel_mm_s);
       desired.setDeltaHeading(steering(green.x));
       // The listing's missing break: the re-acquisition also runs the NEAR case.
       board_.note(DockingEvent::kNearFallThrough);

@@ -72,21 +72,21 @@ std::optional<DesiredMotion> KeepYellowLandmark::fire(const DesiredMotion&,
   switch (flag_) {
     case Flag::kGo:
       if (seen) {
-        desired.setVel(kKeepVelocity);
+        desired.setVel(board_.settings.follow_vel_mm_s);
         desired.setDeltaHeading(steering(yellow_x));
       } else {
         flag_ = Flag::kLostTemp;
         board_.note(DockingEvent::kYellowLost);
         lost_at_ = context.status.odometry;
-        desired.setVel(bridgingGap(context)
-                           ? kKeepVelocity
-                           : lostSpeed(--lost_counter_, kYellowLost, kKeepVelocity));
+        desired.setVel(bridgingGap(context) ? board_.settings.follow_vel_mm_s
+                                            : lostSpeed(--lost_counter_, kYellowLost,
+                                                        board_.settings.follow_vel_mm_s));
       }
       break;
     case Flag::kLostTemp:
       if (!seen) {
         if (bridgingGap(context)) {
-          desired.setVel(kKeepVelocity);
+          desired.setVel(board_.settings.follow_vel_mm_s);
           break;
         }
         if (--lost_counter_ == 0) {
@@ -97,14 +97,14 @@ std::optional<DesiredMotion> KeepYellowLandmark::fire(const DesiredMotion&,
           board_.failAttempt(*this, true);
           return std::nullopt;
         }
-        desired.setVel(lostSpeed(lost_counter_, kYellowLost, kKeepVelocity));
+        desired.setVel(lostSpeed(lost_counter_, kYellowLost, board_.settings.follow_vel_mm_s));
         break;
       }
       lost_counter_ = kYellowLost;
       flag_ = Flag::kGo;
       ++board_.counters.yellow_reacquisitions;
       board_.note(DockingEvent::kYellowReacquired);
-      desired.setVel(kKeepVelocity);
+      desired.setVel(board_.settings.follow_vel_mm_s);
       desired.setDeltaHeading(steering(yellow_x));
       break;
   }

@@ -57,6 +57,12 @@ std::optional<DesiredMotion> SearchYellowLandmark::fire(const DesiredMotion&,
     noteOffCentre(yellow_x, context);
   }
   if (yellow_x == kNotSeen) {
+    // Not in view at the first turn: the way the map shows the strip, the shorter way round.
+    if (flag_ == Flag::kRotation && counter_ == 0 && board_.strip_heading_hint_deg) {
+      const double remaining_deg =
+          robot::wrapDeg(*board_.strip_heading_hint_deg - context.status.odometry.heading_deg);
+      search_angle_deg_ = remaining_deg > 0.0 ? -kSearchAngle : kSearchAngle;
+    }
     yellow_x = kYellowMax;
   } else if (board_.settings.search_turns_towards_strip && yellow_x != 0) {
     // Turning left moves the image to the right: a strip on the left (x < 0) needs a left turn.

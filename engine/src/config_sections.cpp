@@ -353,6 +353,64 @@ const ConfigKey<Planner> kPlannerKeys[] = {
      "... to this much extra per mm travelled at the clearance (paths keep to open floor)."},
 };
 
+using Navigator = controller::nav::NavigatorParams;
+const ConfigKey<Navigator> kNavigatorKeys[] = {
+    {"staging_distance_mm", &Navigator::staging_distance_mm, {0, 20000}, "mm",
+     "The staging pose: on the line from the station through the green rectangle's centre, this "
+     "far before the centre, facing it: within the camera's view of the floor, so that the "
+     "rectangle is seen whole from there ..."},
+    {"staging_min_distance_mm", &Navigator::staging_min_distance_mm, {0, 20000}, "mm",
+     "... and when that pose is not free, the nearest free one between this distance ..."},
+    {"staging_max_distance_mm", &Navigator::staging_max_distance_mm, {0, 20000}, "mm",
+     "... and this ..."},
+    {"staging_max_shift_mm", &Navigator::staging_max_shift_mm, {0, 5000}, "mm",
+     "... shifted sideways by up to this ..."},
+    {"staging_step_mm", &Navigator::staging_step_mm, {1, 5000}, "mm",
+     "... in steps of this."},
+    {"known_start_spread_mm", &Navigator::known_start_spread_mm, {0, 5000}, "mm",
+     "Tracking from a known start (--start-known): the particles' spread around it ..."},
+    {"known_start_spread_deg", &Navigator::known_start_spread_deg, {0, 180}, "deg",
+     "... and in heading."},
+    {"bound_speed_mm_s", &Navigator::bound_speed_mm_s, {1, 3000}, "mm/s",
+     "Following a path is bounded by its length at this speed ..."},
+    {"follow_slack_s", &Navigator::follow_slack_s, {0, 3600}, "s", "... plus this."},
+    {"max_replans", &Navigator::max_replans, {0, 1000}, "",
+     "Replans (the way blocked) before the estimate that put the way there is dropped."},
+    {"blocking_obstacle_radius_mm", &Navigator::blocking_obstacle_radius_mm, {0, 5000}, "mm",
+     "An echo that blocks the way enters the planner's grid as a disc of this radius."},
+    {"explore_after_failure_s", &Navigator::explore_after_failure_s, {0, 3600}, "s",
+     "After a failed follow the robot explores (the search, AvoidFront driving it out) this long."},
+    {"contradicted_fit", &Navigator::contradicted_fit, {0, 1}, "",
+     "A tight estimate whose fit (the share of readings the map explains from it) stays below "
+     "this ..."},
+    {"contradicted_updates", &Navigator::contradicted_updates, {1, 100000}, "updates",
+     "... for this many updates is dropped and localization restarts."},
+    {"lost_convergence_s", &Navigator::lost_convergence_s, {0, 3600}, "s",
+     "An estimate no longer converged this long while following is dropped."},
+    {"no_progress_s", &Navigator::no_progress_s, {0.1, 3600}, "s",
+     "No progress: following, the odometry has stayed within no_progress_mm this long ..."},
+    {"no_progress_mm", &Navigator::no_progress_mm, {0, 5000}, "mm", "... (this far)."},
+    {"max_no_progress", &Navigator::max_no_progress, {1, 1000}, "",
+     "Escapes from no progress, without reaching the staging pose between, before the estimate "
+     "is dropped."},
+    {"max_staging_looks", &Navigator::max_staging_looks, {0, 1000}, "",
+     "Pans at the staging pose with no green in view before the estimate is dropped."},
+    {"green_plausible_mm", &Navigator::green_plausible_mm, {0, 20000}, "mm",
+     "Green is plausible when its floor point (through the estimate) lies within this of the "
+     "map's green rectangle ..."},
+    {"green_plausible_per_range", &Navigator::green_plausible_per_range, {0, 10}, "",
+     "... plus this share of its range (far pixels project poorly)."},
+    {"expected_echo_mm", &Navigator::expected_echo_mm, {0, 5000}, "mm",
+     "An echo ending within this of a mapped surface is the map's own: it does not block the "
+     "path."},
+    {"approach_vel_mm_s", &Navigator::approach_vel_mm_s, {1, 400}, "mm/s",
+     "From the staging pose: the approach to the green at this speed (the improved profile: the "
+     "listing's 100) ..."},
+    {"follow_vel_mm_s", &Navigator::follow_vel_mm_s, {1, 400}, "mm/s",
+     "... and the strip followed into the station at this (the improved profile: the listing's "
+     "80). At most the Pioneer 1's 400 mm/s."},
+};
+
 using Follow = controller::nav::FollowPathParams;
 const ConfigKey<Follow> kFollowPathKeys[] = {
     {"max_vel_mm_s", &Follow::max_vel_mm_s, {1, 3000}, "mm/s",
@@ -734,6 +792,13 @@ std::vector<ConfigSection> buildSections() {
   sections.push_back(makeSection(
       "controller.avoid_front", "ARIA's ArActionAvoidFront, both profiles.", kAvoidFrontKeys,
       [](auto& config) -> auto& { return config.controller.avoid_front; }));
+  sections.push_back(makeSection(
+      "controller.navigate",
+      "The navigate profile's navigator (controller/nav/map_navigator.hpp): the staging pose, the "
+      "bounds of following and its fall-backs, and the speeds from the staging pose on.",
+      kNavigatorKeys, [](auto& config) -> auto& { return config.controller.navigate; },
+      {{"staging_min_distance_mm", "staging_distance_mm"},
+       {"staging_distance_mm", "staging_max_distance_mm"}}));
   sections.push_back(makeSection(
       "controller.navigate.localizer",
       "The navigate profile's Monte Carlo localization (controller/nav/monte_carlo_localizer.hpp): "

@@ -226,6 +226,46 @@ TEST(MapNavigator, GreenWhereTheMapHasNoRectangleIsIgnoredGreenWhereItHasOneIsAp
   EXPECT_EQ(h.navigator().phase(), NavigatorPhase::kHandedOver);
 }
 
+TEST(MapNavigator, ALostApproachDrivesToTheStagingPoseInsteadOfPanning) {
+  NavHarness h({-2000, 0, 180}, robot::Pose2D{-2000, 0, 180});
+  // Short of the staging pose, facing the rectangle: green on it, approached.
+  ASSERT_TRUE(h.runUntil([&](const CycleRecord&) { return h.robot.pose().x_mm > 800.0; }, 600));
+  h.vision.see(Landmark::kGreen, 160, 200);
+  ASSERT_EQ(h.cycle().state, DockingState::kGoToGreen);
+  h.vision.hide(Landmark::kGreen);
+  ASSERT_TRUE(h.runUntil(
+      [](const CycleRecord& r) { return hasEvent(r, DockingEvent::kGreenLostForGood); }, 40));
+  // Seen again on the way back (the green just lost): not approached before the staging pose.
+  h.vision.see(Landmark::kGreen, 160, 200);
+  EXPECT_EQ(h.cycle().state, DockingState::kNavigate);
+  ASSERT_TRUE(
+      h.runUntil([](const CycleRecord& r) { return hasEvent(r, DockingEvent::kGreenFound); }, 900));
+  for (const CycleRecord& record : h.records) {
+    EXPECT_FALSE(hasEvent(record, DockingEvent::kPanStarted)) << "at " << record.time_s << " s";
+  }
+  EXPECT_LT(h.distanceTo(h.navigator().staging()), 250.0);
+  EXPECT_EQ(h.records.back().state, DockingState::kGoToGreen);
+}
+
+TEST(MapNavigator, TheAlignmentTurnsFirstTheWayTheMapShowsTheStrip) {
+  // In front of the rectangle, turned 40 deg off the strip (east) to one side or the other; the
+  // green is seen near, the strip never: the first turn of the alignment goes towards the strip.
+  for (const double heading_deg : {-40.0, 40.0}) {
+    NavHarness h({1700, 0, heading_deg}, robot::Pose2D{1700, 0, heading_deg});
+    h.vision.see(Landmark::kGreen, 160, 230);
+    ASSERT_TRUE(
+        h.runUntil([](const CycleRecord& r) { return r.state == DockingState::kNearGreen; }, 20));
+    h.vision.hide(Landmark::kGreen);
+    ASSERT_TRUE(h.runUntil(
+        [](const CycleRecord& r) { return r.state == DockingState::kSearchYellow; }, 40));
+    const std::optional<double> turn_deg =
+        testing::commandValue(h.records.back().commands, robot::CommandKind::kHeading);
+    ASSERT_TRUE(turn_deg.has_value()) << heading_deg;
+    EXPECT_GT(robot::wrapDeg(*turn_deg - h.robot.pose().heading_deg) * -heading_deg, 0.0)
+        << "from " << heading_deg << " deg";
+  }
+}
+
 TEST(MapNavigator, GreenSeenFromTheStationsSideIsNotApproachedTheWayGoesRoundToTheStaging) {
   // Between the rectangle and the station, facing the rectangle: approached from here, the robot
   // would cross it away from the station and find the strip behind it.

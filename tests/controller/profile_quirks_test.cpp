@@ -292,6 +292,34 @@ TEST(ProfileTest, ParsesEveryNameAndRejectsOthersClearly) {
   EXPECT_EQ(ControllerConfig{}.profile, Profile::kImproved) << "improved is the default";
 }
 
+// Setting 17: the approach and the strip following drive at the settings' speeds, and the
+// lost-landmark slowing down starts from them.
+TEST(ProfileTest, TheApproachAndTheFollowingDriveAtTheSettingsSpeeds) {
+  ProfileSettings faster = settingsFor(Profile::kImproved);
+  faster.approach_vel_mm_s = 200;
+  faster.follow_vel_mm_s = 160;
+  faster.strip_gap_bridge_mm = 0.0;
+  Harness h(Profile::kImproved, faster);
+  reachGoToGreen(h);
+  EXPECT_EQ(vel(h.cycle()), 200.0);
+  h.vision.hide(Landmark::kGreen);
+  EXPECT_EQ(vel(h.cycle()), 190.0);  // 19 * 200 / 20
+  h.vision.see(Landmark::kGreen, 160, 100);
+  h.cycle();
+  h.vision.see(Landmark::kGreen, 160, 230);
+  ASSERT_TRUE(
+      h.runUntil([](const CycleRecord& r) { return r.state == DockingState::kSearchYellow; }, 40));
+  h.vision.seeYellow(0);
+  ASSERT_TRUE(
+      h.runUntil([](const CycleRecord& r) { return r.state == DockingState::kKeepYellow; }, 10));
+  EXPECT_EQ(vel(h.cycle()), 160.0);
+  h.vision.hide(Landmark::kYellow);
+  EXPECT_EQ(vel(h.cycle()), 152.0);  // 19 * 160 / 20
+  const ProfileSettings improved = settingsFor(Profile::kImproved);
+  EXPECT_EQ(improved.approach_vel_mm_s, kGoVelocity);
+  EXPECT_EQ(improved.follow_vel_mm_s, kKeepVelocity);
+}
+
 TEST(ProfileTest, SeedSettingsAreTheListingsAndImprovedFixesEachQuirk) {
   const ProfileSettings seed = settingsFor(Profile::kSeed);
   const ProfileSettings improved = settingsFor(Profile::kImproved);

@@ -274,12 +274,23 @@ TEST(Config, TheNavigateSectionsReachTheNavigator) {
       "[controller.navigate.planner]\n"
       "clearance_mm = 400.0\n"
       "[controller.navigate.follow_path]\n"
-      "max_vel_mm_s = 250.0\n",
+      "max_vel_mm_s = 250.0\n"
+      "[controller.navigate]\n"
+      "staging_distance_mm = 900.0\n"
+      "approach_vel_mm_s = 150\n"
+      "follow_vel_mm_s = 120\n",
       "navigate.toml");
   const world::LabMap map = world::loadMap(std::string(SPEEDY_SOURCE_DIR) + "/maps/lab.map");
   controller::ControllerConfig navigate = controllerConfig(config, controller::Profile::kNavigate);
   EXPECT_EQ(navigate.navigate.planner.clearance_mm, 400.0);
   EXPECT_EQ(navigate.navigate.follow.max_vel_mm_s, 250.0);
+  EXPECT_EQ(navigate.navigate.staging_distance_mm, 900.0);
+  // The speeds from the staging pose on are the navigate profile's, not the improved one's.
+  EXPECT_EQ(navigate.effectiveSettings().approach_vel_mm_s, 150);
+  EXPECT_EQ(navigate.effectiveSettings().follow_vel_mm_s, 120);
+  const auto improved = controllerConfig(config, controller::Profile::kImproved);
+  EXPECT_EQ(improved.effectiveSettings().approach_vel_mm_s, controller::kGoVelocity);
+  EXPECT_EQ(improved.effectiveSettings().follow_vel_mm_s, controller::kKeepVelocity);
   navigate.map = &map;
   const controller::DockingController controller(navigate);
   ASSERT_NE(controller.navigator(), nullptr);
@@ -288,6 +299,22 @@ TEST(Config, TheNavigateSectionsReachTheNavigator) {
   EXPECT_EQ(localizer.short_mean_free_mm, 2500.0);
   // Untouched keys keep the defaults.
   EXPECT_EQ(localizer.hit_weight, controller::nav::LocalizerParams{}.hit_weight);
+  EXPECT_EQ(controllerConfig(Config{}, controller::Profile::kNavigate)
+                .effectiveSettings()
+                .approach_vel_mm_s,
+            controller::nav::NavigatorParams{}.approach_vel_mm_s);
+}
+
+TEST(Config, AStagingDistanceOutsideItsRangeIsRefused) {
+  try {
+    parseConfig(
+        "[controller.navigate]\nstaging_min_distance_mm = 1000.0\nstaging_distance_mm = 900.0\n",
+        "staging.toml");
+    FAIL() << "expected a refusal";
+  } catch (const std::exception& error) {
+    EXPECT_NE(std::string(error.what()).find("staging_min_distance_mm"), std::string::npos)
+        << error.what();
+  }
 }
 
 // The one [camera] reaches everything that looks through the webcam.

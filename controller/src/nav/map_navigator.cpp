@@ -286,6 +286,14 @@ void MapNavigator::step(const CycleContext& context) {
     if (contradicted_run_ >= params_.contradicted_updates) dropLocalization(status);
   }
   follow_.setPose(map_pose_);
+  if (trusted()) {
+    const auto [green_centre, ux, uy] = approachAxis(map_);
+    board_.strip_heading_hint_deg = robot::wrapDeg(
+        status.odometry.heading_deg +
+        robot::wrapDeg(std::atan2(uy, ux) * robot::kRadToDeg - map_pose_.heading_deg));
+  } else {
+    board_.strip_heading_hint_deg.reset();
+  }
 
   if (board_.docked || board_.gave_up) return;
   const bool approaching = board_.go_to_green->isActive() || board_.search_yellow->isActive() ||
@@ -295,7 +303,15 @@ void MapNavigator::step(const CycleContext& context) {
     phase_ = NavigatorPhase::kHandedOver;
     return;
   }
-  if (phase_ == NavigatorPhase::kHandedOver) phase_ = NavigatorPhase::kLocalize;
+  if (phase_ == NavigatorPhase::kHandedOver) {
+    // The approach, the alignment or the following failed. With the place known, the way to the
+    // staging pose replaces the search's pan, a look round for green that the map places.
+    phase_ = NavigatorPhase::kLocalize;
+    if (trusted()) {
+      board_.pan_requested = false;
+      staging_first_ = true;
+    }
+  }
 
   if (phase_ == NavigatorPhase::kLocalize) {
     if (trusted() && now_s >= explore_until_s_ && board_.wander->isActive() &&
@@ -337,7 +353,8 @@ void MapNavigator::step(const CycleContext& context) {
   const bool station_side =
       trusted() &&
       (map_pose_.x_mm - green_centre.x_mm) * ux + (map_pose_.y_mm - green_centre.y_mm) * uy > 0.0;
-  if ((green.x != kNotSeen || green.y != kNotSeen) && !greenImplausible(green) && !station_side) {
+  if ((green.x != kNotSeen || green.y != kNotSeen) && !greenImplausible(green) && !station_side &&
+      (!staging_first_ || follow_.arrived())) {
     handOverToApproach();
     return;
   }
@@ -362,6 +379,7 @@ void MapNavigator::step(const CycleContext& context) {
   if (follow_.arrived()) {
     no_progress_run_ = 0;
     ++stats_.staging_reached;
+    staging_first_ = false;
     board_.note(DockingEvent::kStagingReached);
     stopFollowing();
     if (++staging_looks_ > params_.max_staging_looks) {
@@ -502,6 +520,7 @@ void MapNavigator::handOverToApproach() {
   board_.request = Landmark::kGreen;
   board_.note(DockingEvent::kGreenFound);
   board_.go_to_green->activate();
+  staging_first_ = false;
   staging_looks_ = 0;
   no_progress_run_ = 0;
   phase_ = NavigatorPhase::kHandedOver;

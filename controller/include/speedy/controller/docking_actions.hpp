@@ -134,6 +134,10 @@ struct DockingBoard {
   // Navigate: true when a green sighting cannot be the rectangle where the localizer puts the robot
   // (empty: no such knowledge). The search ignores such green.
   std::function<bool(const Observation&)> green_implausible;
+  // Navigate: the strip's heading (deg, odometry frame) from the map through the localizer's
+  // estimate, while the estimate is trusted (empty: no such knowledge). The alignment's turn starts
+  // towards it when the strip is not in view.
+  std::optional<double> strip_heading_hint_deg;
   // Improved (seek_unseen_floor): what the search has seen, fed by the controller every cycle.
   CoverageMap coverage;
 

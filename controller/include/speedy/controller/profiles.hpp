@@ -49,7 +49,11 @@
 // `navigate` is `improved` with map_navigation on (15): the robot localizes on the lab map, drives a
 // planned path to a staging pose in front of the green rectangle and the improved approach,
 // alignment and strip-following take over there (nav/map_navigator.hpp); while it is not localized
-// it searches as the improved profile does.
+// it searches as the improved profile does. An approach or attempt that fails with the place known
+// returns to the staging pose instead of the pan, and the alignment first turns the way the map
+// shows the strip. It also drives the approach and the strip following faster (17): it starts them
+// from green the map places on the rectangle, mostly at the staging pose, square to the strip
+// (the navigator's [controller.navigate] keys).
 //
 // Unchanged in both: priorities, the report's constants, which helpers each state switches on and
 // off, the 20 deg/s rotational limit, the ARIA resolver and the StallRecover / AvoidFront
@@ -138,6 +142,12 @@ struct ProfileSettings {
   //     for this far (odometry) before the listing's slowing down (0: at once, as the listing), so
   //     that a gap in the tape (a worn or torn-off piece) is crossed.
   double strip_gap_bridge_mm = 0.0;
+  // 17. Speeds of the approach to the green (GoToGreen's GO, the listing's GO_VELOCITY) and of the
+  //     strip following (KeepYellow, KEEP_VELOCITY); the lost-landmark slowing down starts from
+  //     them. The final approach onto the rectangle keeps NEAR_VELOCITY: its 30 cycles place the
+  //     robot over the rectangle for the alignment.
+  int approach_vel_mm_s = kGoVelocity;
+  int follow_vel_mm_s = kKeepVelocity;
   // The absolute maximum rotational velocity (the report's setAbsoluteMaxRotVel(20)).
   double max_rot_vel_deg_s = 20.0;
 };

@@ -90,6 +90,16 @@ struct NavigatorParams {
   // An echo whose end point lies within this distance of a mapped surface is the map's own: it
   // does not block the path (the path keeps clear of it already; AvoidFront guards the rest).
   double expected_echo_mm = 250.0;
+  // From the staging pose on, the improved profile's approach and strip following at these speeds
+  // (ProfileSettings 17). The improved profile keeps the listing's 100 and 80 mm/s: its approach
+  // starts from a chance sighting anywhere in the room, often at the view's edge. Here it starts
+  // from green the map places on the rectangle, mostly at the staging pose in front of it, square
+  // to the strip (a failed approach returns there first), and the camera's 10 frames/s with up
+  // to 150 ms of latency see the tape every 20 mm at 200 mm/s, less than a tape's width, at half
+  // the Pioneer 1's 400 mm/s. The strip ends at the station's end stops: at 160 mm/s the robot is
+  // stopped there, as at 80, by the stall of both wheels.
+  int approach_vel_mm_s = 200;
+  int follow_vel_mm_s = 160;
 };
 
 // The estimate held still and tight this long before the robot acts on it.
@@ -206,6 +216,9 @@ class MapNavigator {
   double follow_deadline_s_ = 0.0;
   int replans_ = 0;
   int staging_looks_ = 0;
+  // An approach or attempt failed with the place known: the next approach starts at the staging
+  // pose, not from a sighting on the way back (which may be the green just lost, seen again).
+  bool staging_first_ = false;
   robot::Pose2D progress_anchor_;  // odometry where following last made progress
   double progress_since_s_ = 0.0;
   int no_progress_run_ = 0;

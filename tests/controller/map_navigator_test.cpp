@@ -130,6 +130,7 @@ struct NavHarness {
                            (pose.heading_deg + mount.heading_deg + offset_deg) * robot::kDegToRad));
       }
       robot.sonar_range_mm[i] = range < 5000.0 ? range : robot::kNoEcho;
+      if (crowded_mm) robot.sonar_range_mm[i] = *crowded_mm;
     }
     const robot::StatusUpdate update = robot.nextStatus();
     vision.setTime(update.status.time_s);
@@ -152,6 +153,8 @@ struct NavHarness {
   std::vector<world::Segment> surfaces;
   testing::ScriptedRobot robot;
   testing::ScriptedVision vision;
+  // Set: every transducer hears an echo at this range (people close round the robot).
+  std::optional<double> crowded_mm;
   DockingController controller;
   std::vector<CycleRecord> records;
 };
@@ -263,6 +266,24 @@ TEST(MapNavigator, TheAlignmentTurnsFirstTheWayTheMapShowsTheStrip) {
     ASSERT_TRUE(turn_deg.has_value()) << heading_deg;
     EXPECT_GT(robot::wrapDeg(*turn_deg - h.robot.pose().heading_deg) * -heading_deg, 0.0)
         << "from " << heading_deg << " deg";
+  }
+}
+
+TEST(MapNavigator, GreenTheMapCannotPlaceIsIgnoredWhileFollowingThoughTheEstimateWavers) {
+  NavHarness h({-2000, 0, 180}, robot::Pose2D{-2000, 0, 180});
+  ASSERT_TRUE(h.runUntil([&](const CycleRecord&) { return h.robot.pose().x_mm > -1500.0; }, 600));
+  // Echoes the map explains from nowhere near: the estimate loses its convergence a moment.
+  h.crowded_mm = 400.0;
+  ASSERT_TRUE(
+      h.runUntil([&](const CycleRecord&) { return !h.navigator().estimate().converged; }, 50));
+  h.crowded_mm.reset();
+  ASSERT_EQ(h.navigator().phase(), NavigatorPhase::kFollow);
+  // Green on the floor a metre ahead, far from the rectangle: not approached.
+  h.vision.see(Landmark::kGreen, 160, 200);
+  for (int k = 0; k < 5; ++k) {
+    const CycleRecord& record = h.cycle();
+    EXPECT_EQ(record.state, DockingState::kNavigate) << "cycle " << k;
+    EXPECT_FALSE(hasEvent(record, DockingEvent::kGreenFound)) << "cycle " << k;
   }
 }
 

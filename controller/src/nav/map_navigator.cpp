@@ -183,8 +183,12 @@ bool MapNavigator::trusted() const {
   return estimate_.converged && settled_since_s_ && board_.now_s - *settled_since_s_ >= kSettleS;
 }
 
+bool MapNavigator::actingOnEstimate() const {
+  return trusted() || phase_ == NavigatorPhase::kFollow;
+}
+
 bool MapNavigator::greenImplausible(const Observation& green) const {
-  if (!trusted() || !map_.green) return false;
+  if (!actingOnEstimate() || !map_.green) return false;
   const std::optional<cv::Point2d> floor = greenFloorPointMm(green, map_pose_, board_.camera);
   if (!floor) return false;
   const double range_mm = std::hypot(floor->x - map_pose_.x_mm, floor->y - map_pose_.y_mm);
@@ -351,7 +355,7 @@ void MapNavigator::step(const CycleContext& context) {
   // little of the strip to reach the centre line; the path goes round to the staging pose.
   const auto [green_centre, ux, uy] = approachAxis(map_);
   const bool station_side =
-      trusted() &&
+      actingOnEstimate() &&
       (map_pose_.x_mm - green_centre.x_mm) * ux + (map_pose_.y_mm - green_centre.y_mm) * uy > 0.0;
   if ((green.x != kNotSeen || green.y != kNotSeen) && !greenImplausible(green) && !station_side &&
       (!staging_first_ || follow_.arrived())) {

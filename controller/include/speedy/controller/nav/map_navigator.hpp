@@ -163,13 +163,17 @@ class MapNavigator {
   std::vector<robot::Pose2D> particleSample(std::size_t at_most) const;
   // The waypoints of the path being followed (map frame); empty when none is.
   const std::vector<world::Point2>& path() const { return follow_.waypoints(); }
-  // True when the estimate is trusted and `green` seen from it is not the map's rectangle.
+  // True when the estimate is acted on (actingOnEstimate) and `green` seen from it is not the
+  // map's rectangle.
   bool greenImplausible(const Observation& green) const;
 
  private:
   // beforeResolve() without the timing.
   void step(const CycleContext& context);
   bool trusted() const;
+  // Trusted, or being followed: a moment's loss of convergence while following stops neither the
+  // path (lost_convergence_s bounds that) nor the judging of green by the estimate that drives it.
+  bool actingOnEstimate() const;
   // An echo ending at `echo` (map frame) is a mapped surface's (expected_echo_mm).
   bool mapExplains(world::Point2 echo) const;
   // What the camera shows this cycle, for the localizer: the green observation when this cycle

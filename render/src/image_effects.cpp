@@ -43,7 +43,45 @@ void addBlock(std::uint8_t* __restrict data, const std::int8_t* __restrict noise
   }
 }
 
+bool hasAvx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+
+// The first bytes of `data` with their noise, 32 at a time: a level less 128 is a signed byte, to
+// which the noise is added with signed saturation (-128..127) and 128 given back, which is the
+// sum clamped to 0..255. Returns how many bytes it did (a multiple of 32; the caller does the
+// rest).
+__attribute__((target("avx2"))) std::size_t addSaturatingNoiseAvx2(std::uint8_t* data,
+                                                                   const std::int8_t* noise,
+                                                                   std::size_t count) {
+  const __m256i offset = _mm256_set1_epi8(static_cast<char>(0x80));
+  std::size_t i = 0;
+  for (; i + 32 <= count; i += 32) {
+    auto* const block = reinterpret_cast<__m256i*>(data + i);
+    const __m256i level = _mm256_xor_si256(_mm256_loadu_si256(block), offset);
+    const __m256i added =
+        _mm256_adds_epi8(level, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(noise + i)));
+    _mm256_storeu_si256(block, _mm256_xor_si256(added, offset));
+  }
+  return i;
+}
+
 }  // namespace
+
+void addSaturatingNoise(std::uint8_t* data, const std::int8_t* noise, std::size_t count,
+                        bool wide_vectors) {
+  std::size_t i = 0;
+  if (wide_vectors && hasAvx2()) {
+    i = addSaturatingNoiseAvx2(data, noise, count);
+  }
+  for (; i + kBlock <= count; i += kBlock) {
+    addBlock(data + i, noise + i);
+  }
+  for (; i < count; ++i) {
+    data[i] = saturate(data[i] + noise[i]);
+  }
+}
 
 void SensorNoise::fillPool(double sigma, std::uint64_t seed) {
   // Noise level for each possible byte sum, rounded to whole levels, within an int8.
@@ -80,15 +118,7 @@ void SensorNoise::apply(cv::Mat& image, double sigma, std::uint64_t seed,
   }
   const std::uint64_t offset =
       robot::deriveSeed(seed, "sensor-noise", frame_index) % (kPoolSamples - count + 1);
-  std::uint8_t* data = image.data;
-  const std::int8_t* noise = pool_.data() + offset;
-  std::size_t i = 0;
-  for (; i + kBlock <= count; i += kBlock) {
-    addBlock(data + i, noise + i);
-  }
-  for (; i < count; ++i) {
-    data[i] = saturate(data[i] + noise[i]);
-  }
+  addSaturatingNoise(image.data, pool_.data() + offset, count);
 }
 
 namespace {
@@ -642,11 +672,6 @@ void packRowAvx2(const std::int32_t* sum, std::uint8_t* out, int width, float sc
 }
 #pragma GCC diagnostic pop
 #pragma GCC pop_options
-
-bool hasAvx2() {
-  static const bool has = __builtin_cpu_supports("avx2");
-  return has;
-}
 
 // `pixels` BGRA pixels to BGR: eight at a time while a 32-byte store stays within the output, the
 // rest one at a time.

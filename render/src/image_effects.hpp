@@ -67,6 +67,11 @@ class SensorNoise {
   std::uint64_t pool_seed_ = 0;
 };
 
+// data[i] = clamp(data[i] + noise[i], 0, 255) for the `count` bytes (SensorNoise's sum), 32 bytes at
+// a time with AVX2 where the CPU has it (`wide_vectors` false: plain code, for tests).
+void addSaturatingNoise(std::uint8_t* data, const std::int8_t* noise, std::size_t count,
+                        bool wide_vectors = true);
+
 // Multiplies the blue, green and red channels of an 8-bit BGR image by `gains`, saturating: what
 // cv::multiply(image, cv::Scalar(gains)) gives, bit for bit, through a lookup table per channel
 // (the table is cv::multiply's own result on the 256 levels; 60 % of its cost per frame), 64

@@ -3,11 +3,13 @@
 
 #include "../../render/src/image_effects.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <initializer_list>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -69,6 +71,50 @@ TEST(ImageEffects, ChannelGainsAreOpenCvsMultiplyBitForBit) {
         applyChannelGains(image, gain, wide);
         EXPECT_FALSE(differ(image, expected))
             << gain[0] << " " << gain[1] << " " << gain[2] << " " << frame.size() << " " << wide;
+      }
+    }
+  }
+}
+
+TEST(ImageEffects, SaturatingNoiseIsTheSumClampedToBytes) {
+  // Every level with every noise value (both saturations and everything between), then random
+  // bytes in lengths below, at and above the 32 bytes of a vector and the 64 of a plain block,
+  // from an offset that leaves the vectors unaligned; plain and with AVX2.
+  std::vector<std::uint8_t> levels;
+  std::vector<std::int8_t> noise;
+  for (int level = 0; level < 256; ++level) {
+    for (int value = -128; value < 128; ++value) {
+      levels.push_back(static_cast<std::uint8_t>(level));
+      noise.push_back(static_cast<std::int8_t>(value));
+    }
+  }
+  cv::RNG random(16);
+  std::vector<std::pair<std::vector<std::uint8_t>, std::vector<std::int8_t>>> cases = {
+      {levels, noise}};
+  for (const std::size_t count : {1, 31, 32, 33, 63, 64, 65, 97, 320 * 240 * 3 + 5}) {
+    std::vector<std::uint8_t> data(count);
+    std::vector<std::int8_t> added(count);
+    for (std::size_t i = 0; i < count; ++i) {
+      data[i] = static_cast<std::uint8_t>(random.uniform(0, 256));
+      added[i] = static_cast<std::int8_t>(random.uniform(-128, 128));
+    }
+    cases.emplace_back(data, added);
+  }
+  for (const auto& [data, added] : cases) {
+    std::vector<std::uint8_t> expected(data.size());
+    for (std::size_t i = 0; i < data.size(); ++i) {
+      expected[i] = static_cast<std::uint8_t>(std::clamp(data[i] + added[i], 0, 255));
+    }
+    for (const std::size_t offset : {std::size_t{0}, std::size_t{1}}) {
+      if (offset >= data.size()) continue;
+      for (const bool wide : {true, false}) {
+        std::vector<std::uint8_t> image = data;
+        addSaturatingNoise(image.data() + offset, added.data() + offset, data.size() - offset,
+                           wide);
+        std::vector<std::uint8_t> want = data;
+        std::copy(expected.begin() + static_cast<std::ptrdiff_t>(offset), expected.end(),
+                  want.begin() + static_cast<std::ptrdiff_t>(offset));
+        EXPECT_EQ(image, want) << data.size() << " bytes from " << offset << ", wide " << wide;
       }
     }
   }

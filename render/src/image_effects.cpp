@@ -43,11 +43,6 @@ void addBlock(std::uint8_t* __restrict data, const std::int8_t* __restrict noise
   }
 }
 
-bool hasAvx2() {
-  static const bool has = __builtin_cpu_supports("avx2");
-  return has;
-}
-
 // The first bytes of `data` with their noise, 32 at a time: a level less 128 is a signed byte, to
 // which the noise is added with signed saturation (-128..127) and 128 given back, which is the
 // sum clamped to 0..255. Returns how many bytes it did (a multiple of 32; the caller does the
@@ -68,6 +63,11 @@ __attribute__((target("avx2"))) std::size_t addSaturatingNoiseAvx2(std::uint8_t*
 }
 
 }  // namespace
+
+bool hasAvx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
 
 void addSaturatingNoise(std::uint8_t* data, const std::int8_t* noise, std::size_t count,
                         bool wide_vectors) {

@@ -67,6 +67,9 @@ class SensorNoise {
   std::uint64_t pool_seed_ = 0;
 };
 
+// Whether the CPU has AVX2, which the wide paths here and in the renderer need.
+bool hasAvx2();
+
 // data[i] = clamp(data[i] + noise[i], 0, 255) for the `count` bytes (SensorNoise's sum), 32 bytes at
 // a time with AVX2 where the CPU has it (`wide_vectors` false: plain code, for tests).
 void addSaturatingNoise(std::uint8_t* data, const std::int8_t* noise, std::size_t count,

@@ -21,6 +21,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "floor_light_field.hpp"
+#include "id_image_truth.hpp"
 #include "image_effects.hpp"
 #include "light_sources.hpp"
 #include "scene_mesh.hpp"
@@ -996,63 +997,16 @@ struct LabRenderer::Impl {
   }
 
   GroundTruth truthFromIds() {
-    // The ids are in the red channel: byte 2 of each BGRA pixel.
+    // The ids are in the red channel: byte 2 of each BGRA pixel, counted where they are read back
+    // without a lens; through the lens, the pixel each image pixel shows.
     glReadPixels(0, 0, width_px, height_px, GL_BGRA, GL_UNSIGNED_BYTE, read_back_bgra.data);
-    if (lens_map_x.empty()) {
-      cv::extractChannel(read_back_bgra, ids, 2);
-    } else {
+    IdImage image{read_back_bgra.data + 2, 4, read_back_bgra.step, width_px, height_px};
+    if (!lens_map_x.empty()) {
       cv::extractChannel(read_back_bgra, pinhole_ids, 2);
       cv::remap(pinhole_ids, ids, lens_map_x, lens_map_y, cv::INTER_NEAREST, cv::BORDER_REPLICATE);
+      image = {ids.data, 1, ids.step, width_px, height_px};
     }
-    const auto green_id = static_cast<std::uint8_t>(ObjectId::kGreenTape);
-    const auto yellow_id = static_cast<std::uint8_t>(ObjectId::kYellowTape);
-    const auto distractor_id = static_cast<std::uint8_t>(ObjectId::kDistractor);
-    const int band_begin = std::max(0, height_px - robot::kBottomBandRows);
-    std::int64_t green_count = 0;
-    std::int64_t green_sum_x = 0;
-    std::int64_t green_sum_y = 0;
-    double green_area_mm2_seen = 0.0;
-    std::int64_t yellow_count = 0;
-    std::int64_t yellow_sum_x = 0;
-    std::int64_t distractor_count = 0;
-    for (int row = 0; row < height_px; ++row) {
-      const std::uint8_t* row_ids = ids.ptr<std::uint8_t>(row);
-      const double* row_area_mm2 = pixel_area_mm2.ptr<double>(row);
-      std::int64_t row_green = 0;
-      for (int col = 0; col < width_px; ++col) {
-        const std::uint8_t id = row_ids[col];
-        if (id == green_id) {
-          ++row_green;
-          green_sum_x += col;
-          green_area_mm2_seen += row_area_mm2[col];
-        } else if (id == yellow_id) {
-          if (row >= band_begin) {
-            ++yellow_count;
-            yellow_sum_x += col;
-          }
-        } else if (id == distractor_id) {
-          ++distractor_count;
-        }
-      }
-      green_count += row_green;
-      green_sum_y += row_green * row;
-    }
-    GroundTruth truth;
-    if (green_count > 0) {
-      truth.green.x = static_cast<int>(std::lround(static_cast<double>(green_sum_x) / green_count));
-      truth.green.y = static_cast<int>(std::lround(static_cast<double>(green_sum_y) / green_count));
-      truth.green.pixels = static_cast<int>(green_count);
-      truth.green.visible_fraction =
-          green_area_mm2 > 0.0 ? std::min(1.0, green_area_mm2_seen / green_area_mm2) : 0.0;
-    }
-    if (yellow_count > 0) {
-      const double mean_x = static_cast<double>(yellow_sum_x) / yellow_count;
-      truth.yellow.x = robot::yellowUnitsFromPixelX(mean_x, width_px);
-      truth.yellow.y = robot::kYellowReportedY;
-      truth.yellow.pixels = static_cast<int>(yellow_count);
-    }
-    truth.distractor_pixels = static_cast<int>(distractor_count);
-    return truth;
+    return truthFromIdImage(image, pixel_area_mm2, green_area_mm2);
   }
 };
 

@@ -74,7 +74,8 @@ __attribute__((target("avx2"))) std::int64_t countRowAvx2(const std::uint8_t* ro
     __m256i counted;
     if (pixel_bytes == 4) {
       ids = _mm256_and_si256(_mm256_srli_epi32(ids, 16), id_byte);
-      counted = _mm256_or_si256(_mm256_cmpeq_epi32(ids, green), _mm256_cmpeq_epi32(ids, distractor));
+      counted =
+          _mm256_or_si256(_mm256_cmpeq_epi32(ids, green), _mm256_cmpeq_epi32(ids, distractor));
       if (in_band) counted = _mm256_or_si256(counted, _mm256_cmpeq_epi32(ids, yellow));
     } else {
       counted = _mm256_or_si256(_mm256_cmpeq_epi8(ids, green), _mm256_cmpeq_epi8(ids, distractor));
@@ -96,7 +97,8 @@ GroundTruth truthFromIdImage(const IdImage& image, const cv::Mat& pixel_area_mm2
   }
   if (pixel_area_mm2.type() != CV_64FC1 || pixel_area_mm2.rows != image.height_px ||
       pixel_area_mm2.cols != image.width_px) {
-    throw std::invalid_argument("truthFromIdImage: the area image is not CV_64FC1 of the ids' size");
+    throw std::invalid_argument(
+        "truthFromIdImage: the area image is not CV_64FC1 of the ids' size");
   }
   const int band_begin = std::max(0, image.height_px - robot::kBottomBandRows);
   const bool avx2 = wide_vectors && hasAvx2();
@@ -105,11 +107,10 @@ GroundTruth truthFromIdImage(const IdImage& image, const cv::Mat& pixel_area_mm2
     const std::uint8_t* row_ids = image.ids + static_cast<std::size_t>(row) * image.row_step_bytes;
     const double* row_area_mm2 = pixel_area_mm2.ptr<double>(row);
     const bool in_band = row >= band_begin;
-    const std::int64_t row_green =
-        avx2 ? countRowAvx2(row_ids, image.pixel_bytes, row_area_mm2, in_band, image.width_px,
-                            counts)
-             : countColumns(row_ids, image.pixel_bytes, row_area_mm2, in_band, 0, image.width_px,
-                            counts);
+    const std::int64_t row_green = avx2 ? countRowAvx2(row_ids, image.pixel_bytes, row_area_mm2,
+                                                       in_band, image.width_px, counts)
+                                        : countColumns(row_ids, image.pixel_bytes, row_area_mm2,
+                                                       in_band, 0, image.width_px, counts);
     counts.green += row_green;
     counts.green_sum_y += row_green * row;
   }

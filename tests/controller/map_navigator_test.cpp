@@ -250,6 +250,25 @@ TEST(MapNavigator, ALostApproachDrivesToTheStagingPoseInsteadOfPanning) {
   EXPECT_EQ(h.records.back().state, DockingState::kGoToGreen);
 }
 
+TEST(MapNavigator, ThePanAfterALostApproachEndsOnceThePlaceIsKnown) {
+  // Not told where it is: green seen at once is approached by the search, lost, and the pan
+  // looks round; the turning lets the localizer converge, and the path replaces the pan.
+  NavHarness h({-2000, 0, 0}, std::nullopt);
+  h.vision.see(Landmark::kGreen, 160, 100);
+  ASSERT_TRUE(
+      h.runUntil([](const CycleRecord& r) { return r.state == DockingState::kGoToGreen; }, 5));
+  h.vision.hide(Landmark::kGreen);
+  ASSERT_TRUE(
+      h.runUntil([](const CycleRecord& r) { return hasEvent(r, DockingEvent::kPanStarted); }, 40));
+  const int pan_cycles = settingsFor(Profile::kNavigate).pan_cycles;
+  ASSERT_TRUE(h.runUntil([](const CycleRecord& r) { return r.state == DockingState::kNavigate; },
+                         pan_cycles - 1));
+  for (const CycleRecord& record : h.records) {
+    EXPECT_FALSE(hasEvent(record, DockingEvent::kPanFinished)) << "at " << record.time_s << " s";
+  }
+  EXPECT_EQ(h.navigator().phase(), NavigatorPhase::kFollow);
+}
+
 TEST(MapNavigator, TheAlignmentTurnsFirstTheWayTheMapShowsTheStrip) {
   // In front of the rectangle, turned 40 deg off the strip (east) to one side or the other; the
   // green is seen near, the strip never: the first turn of the alignment goes towards the strip.

@@ -63,8 +63,7 @@ GroundTruth directTruth(const cv::Mat& ids, const cv::Mat& area_mm2, double gree
     truth.green.visible_fraction = std::min(1.0, seen_mm2 / green_area_mm2);
   }
   if (yellow > 0) {
-    truth.yellow.x =
-        robot::yellowUnitsFromPixelX(static_cast<double>(yellow_x) / yellow, ids.cols);
+    truth.yellow.x = robot::yellowUnitsFromPixelX(static_cast<double>(yellow_x) / yellow, ids.cols);
     truth.yellow.y = robot::kYellowReportedY;
     truth.yellow.pixels = static_cast<int>(yellow);
   }
@@ -88,9 +87,9 @@ TEST(IdImageTruth, VectorPathIsThePlainCountOnIdImagesAndReadBacks) {
   // above the bottom band; a frame's size.
   cv::RNG random(21);
   int cases = 0;
-  for (const cv::Size size : {cv::Size(1, 1), cv::Size(7, 3), cv::Size(8, 25), cv::Size(9, 21),
-                              cv::Size(31, 22), cv::Size(32, 40), cv::Size(33, 20),
-                              cv::Size(65, 24), cv::Size(320, 240)}) {
+  for (const cv::Size size :
+       {cv::Size(1, 1), cv::Size(7, 3), cv::Size(8, 25), cv::Size(9, 21), cv::Size(31, 22),
+        cv::Size(32, 40), cv::Size(33, 20), cv::Size(65, 24), cv::Size(320, 240)}) {
     for (int draw = 0; draw < 6; ++draw) {
       const cv::Mat ids = randomIds(size, random);
       cv::Mat area_mm2(size, CV_64FC1);

@@ -308,18 +308,26 @@ void MapNavigator::step(const CycleContext& context) {
     return;
   }
   if (phase_ == NavigatorPhase::kHandedOver) {
-    // The approach, the alignment or the following failed. With the place known, the way to the
-    // staging pose replaces the search's pan, a look round for green that the map places.
+    // The approach, the alignment or the following failed: the next approach starts at the
+    // staging pose.
     phase_ = NavigatorPhase::kLocalize;
-    if (trusted()) {
-      board_.pan_requested = false;
-      staging_first_ = true;
-    }
+    staging_first_ = true;
   }
 
   if (phase_ == NavigatorPhase::kLocalize) {
-    if (trusted() && now_s >= explore_until_s_ && board_.wander->isActive() &&
-        board_.wander->state() == DockingState::kWander && !board_.pan_requested) {
+    const bool panning =
+        board_.pan_requested || board_.wander->state() == DockingState::kPanRotation;
+    if (staging_look_ && !panning) staging_look_ = false;
+    const bool may_follow = trusted() && now_s >= explore_until_s_ && board_.wander->isActive();
+    // The search's pan looks round for green (after an approach lost it): with the place known,
+    // the way to the staging pose replaces it. The look round at the staging pose is the
+    // navigator's own and runs its course.
+    if (may_follow && panning && !staging_look_) {
+      board_.pan_requested = false;
+      board_.wander->activate();  // from the pan back to WANDER
+      staging_first_ = true;
+    }
+    if (may_follow && board_.wander->state() == DockingState::kWander && !board_.pan_requested) {
       startFollowing(context);
     }
     return;
@@ -394,6 +402,7 @@ void MapNavigator::step(const CycleContext& context) {
     }
     // No green in view where the map has it: look round.
     board_.pan_requested = true;
+    staging_look_ = true;
     board_.wander->activate();
     phase_ = NavigatorPhase::kLocalize;
     return;

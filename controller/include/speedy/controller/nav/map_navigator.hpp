@@ -223,6 +223,8 @@ class MapNavigator {
   // An approach or attempt failed with the place known: the next approach starts at the staging
   // pose, not from a sighting on the way back (which may be the green just lost, seen again).
   bool staging_first_ = false;
+  // The pan under way is the look round at the staging pose (no green in view there).
+  bool staging_look_ = false;
   robot::Pose2D progress_anchor_;  // odometry where following last made progress
   double progress_since_s_ = 0.0;
   int no_progress_run_ = 0;

@@ -19,6 +19,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -305,6 +306,13 @@ nlohmann::json printedParts(const CycleParts& parts) {
 }
 
 int runBenchTrial(const BenchTrialOptions& options) {
+  if (options.start_known &&
+      controller::parseProfile(options.profile) != controller::Profile::kNavigate) {
+    throw std::invalid_argument(
+        "--start-known: only the navigate profile is told its start pose "
+        "(--profile " +
+        options.profile + " never is)");
+  }
   const engine::Config config = engine::loadConfigOrDefaults(options.config_path);
   const world::LabMap map = world::loadMap(options.map_path);
   const Throughput one = measure(map, config, options, 1);

@@ -611,6 +611,16 @@ TEST(Cli, BenchPrintsEachFigureAsJson) {
                        "--profile: unknown controller profile 'fast' (expected 'seed', 'improved' "
                        "or 'navigate')"))
       << bad_profile.output;
+  for (const char* profile : {"seed", "improved"}) {
+    const CommandRun known = speedy("bench trial --trials 1 --max-time 1 --start-known --profile " +
+                                    std::string(profile) + " --map " + kLabMap);
+    EXPECT_NE(known.status, 0) << profile;
+    EXPECT_TRUE(contains(known.output,
+                         "--start-known: only the navigate profile is told its start "
+                         "pose (--profile " +
+                             std::string(profile) + " never is)"))
+        << known.output;
+  }
   const CommandRun bad = speedy("bench physics --map /nonexistent/lab.map");
   EXPECT_NE(bad.status, 0);
   EXPECT_TRUE(contains(bad.output, "/nonexistent/lab.map: cannot open the map file")) << bad.output;

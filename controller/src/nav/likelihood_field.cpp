@@ -86,6 +86,13 @@ LikelihoodField::LikelihoodField(const world::LabMap& map, double cell_mm, std::
   }
 }
 
+bool LikelihoodField::operator==(const LikelihoodField& other) const {
+  return origin_.x_mm == other.origin_.x_mm && origin_.y_mm == other.origin_.y_mm &&
+         end_.x_mm == other.end_.x_mm && end_.y_mm == other.end_.y_mm &&
+         cell_mm_ == other.cell_mm_ && columns_ == other.columns_ && rows_ == other.rows_ &&
+         distance_mm_ == other.distance_mm_;
+}
+
 double LikelihoodField::distanceMm(world::Point2 point) const {
   const int column = std::clamp(
       static_cast<int>(std::floor((point.x_mm - origin_.x_mm) / cell_mm_)), 0, columns_ - 1);

@@ -19,51 +19,56 @@ double wrapRad(double angle_rad) {
   return robot::wrapDeg(angle_rad * robot::kRadToDeg) * robot::kDegToRad;
 }
 
-}  // namespace
-
-MonteCarloLocalizer::MonteCarloLocalizer(const world::LabMap& map, LocalizerParams params,
-                                         std::uint64_t seed, const robot::Pioneer1Params& robot,
-                                         const robot::CameraModel& camera)
-    : params_(params),
-      robot_(robot),
-      min_pos_(map.min_pos),
-      max_pos_(map.max_pos),
-      field_(map),
-      camera_(camera),
-      green_(map.green ? std::optional<world::OrientedBox>(map.green->area) : std::nullopt),
-      floor_(world::reachableFromHome(map)),
-      random_(seed) {
-  if (params_.min_particles == 0 || params_.max_particles < params_.min_particles) {
+// `params`, or std::invalid_argument naming what is out of range (before the expected-range table
+// is built from them).
+const LocalizerParams& checked(const LocalizerParams& params) {
+  if (params.min_particles == 0 || params.max_particles < params.min_particles) {
     throw std::invalid_argument("localizer: need 0 < min_particles <= max_particles");
   }
-  if (params_.cone_rays < 1 || !(params_.cone_deg >= 0.0) || !(params_.hit_sigma_mm > 0.0) ||
-      !(params_.max_usable_range_mm > 0.0) || !(params_.likelihood_exponent > 0.0) ||
-      !(params_.short_weight >= 0.0) || !(params_.short_mean_free_mm > 0.0)) {
+  if (params.cone_rays < 1 || !(params.cone_deg >= 0.0) || !(params.hit_sigma_mm > 0.0) ||
+      !(params.max_usable_range_mm > 0.0) || !(params.likelihood_exponent > 0.0) ||
+      !(params.short_weight >= 0.0) || !(params.short_mean_free_mm > 0.0)) {
     throw std::invalid_argument(
         "localizer: need cone_rays >= 1, cone_deg >= 0, short_weight >= 0 and positive "
         "hit_sigma_mm, short_mean_free_mm, max_usable_range_mm and likelihood_exponent");
   }
-  if (!(params_.camera_sigma_mm > 0.0) || !(params_.camera_sigma_per_range >= 0.0) ||
-      !(params_.camera_false_weight > 0.0) || !(params_.camera_false_weight < 1.0) ||
-      !(params_.camera_miss_probability > 0.0) || !(params_.camera_miss_probability <= 1.0) ||
-      !(params_.camera_exponent >= 0.0) || !(params_.camera_fit_weight >= 0.0)) {
+  if (!(params.camera_sigma_mm > 0.0) || !(params.camera_sigma_per_range >= 0.0) ||
+      !(params.camera_false_weight > 0.0) || !(params.camera_false_weight < 1.0) ||
+      !(params.camera_miss_probability > 0.0) || !(params.camera_miss_probability <= 1.0) ||
+      !(params.camera_exponent >= 0.0) || !(params.camera_fit_weight >= 0.0)) {
     throw std::invalid_argument(
         "localizer: need positive camera_sigma_mm, camera_sigma_per_range >= 0, "
         "0 < camera_false_weight < 1, 0 < camera_miss_probability <= 1, camera_exponent >= 0 and "
         "camera_fit_weight >= 0");
   }
-  // Each transducer's rays, evenly from one edge of its cone to the other (robot frame).
-  for (std::size_t i = 0; i < robot::kSonarCount; ++i) {
-    for (int ray = 0; ray < params_.cone_rays; ++ray) {
-      const double offset_deg =
-          params_.cone_rays == 1
-              ? 0.0
-              : params_.cone_deg * (static_cast<double>(ray) / (params_.cone_rays - 1) - 0.5);
-      const double angle_rad = (robot_.sonars[i].heading_deg + offset_deg) * robot::kDegToRad;
-      cone_rays_[i].emplace_back(std::cos(angle_rad), std::sin(angle_rad));
-    }
-  }
+  return params;
 }
+
+// Beyond this from a reading the hit's Gaussian is negligible: the expected range is looked for
+// no farther than the reading plus this.
+double hitWindowMm(const LocalizerParams& params) { return 4.0 * params.hit_sigma_mm; }
+
+// The farthest judge() looks for the expected range: a reading just short of the usable range
+// plus the wider of the hit's window and the agreement's.
+double farthestJudgedMm(const LocalizerParams& params) {
+  return params.max_usable_range_mm + std::max(hitWindowMm(params), params.agree_mm);
+}
+
+}  // namespace
+
+MonteCarloLocalizer::MonteCarloLocalizer(const world::LabMap& map, LocalizerParams params,
+                                         std::uint64_t seed, const robot::Pioneer1Params& robot,
+                                         const robot::CameraModel& camera)
+    : params_(checked(params)),
+      robot_(robot),
+      min_pos_(map.min_pos),
+      max_pos_(map.max_pos),
+      ranges_(ExpectedRangeTable::forMap(map, params.cone_deg, params.cone_rays,
+                                         farthestJudgedMm(params), params.hit_sigma_mm)),
+      camera_(camera),
+      green_(map.green ? std::optional<world::OrientedBox>(map.green->area) : std::nullopt),
+      floor_(world::reachableFromHome(map)),
+      random_(seed) {}
 
 bool MonteCarloLocalizer::onFloor(const Eigen::Vector3d& pose) const {
   return floor_.contains({pose.x(), pose.y()});
@@ -185,39 +190,37 @@ void MonteCarloLocalizer::predict(const robot::Pose2D& from, const robot::Pose2D
   }
 }
 
-double MonteCarloLocalizer::expectedRangeMm(std::size_t i, const Eigen::Vector3d& pose,
-                                            double reach_mm, bool any) const {
-  const double c = std::cos(pose.z()), s = std::sin(pose.z());
+MonteCarloLocalizer::Placed::Placed(const Eigen::Vector3d& at)
+    : pose(at), cos(std::cos(at.z())), sin(std::sin(at.z())) {}
+
+double MonteCarloLocalizer::expectedRangeMm(std::size_t i, const Placed& placed,
+                                            double reach_mm) const {
+  const double c = placed.cos, s = placed.sin;
+  const Eigen::Vector3d& pose = placed.pose;
   const robot::SonarMount& mount = robot_.sonars[i];
   const world::Point2 origin{pose.x() + c * mount.x_mm - s * mount.y_mm,
                              pose.y() + s * mount.x_mm + c * mount.y_mm};
-  double nearest_mm = reach_mm;
-  for (const Eigen::Vector2d& ray : cone_rays_[i]) {
-    const double dx = c * ray.x() - s * ray.y(), dy = s * ray.x() + c * ray.y();
-    nearest_mm = std::min(nearest_mm, field_.rayMm(origin, dx, dy, nearest_mm));
-    if (any && nearest_mm < reach_mm) break;
-  }
-  return nearest_mm;
+  return std::min(reach_mm,
+                  ranges_->rangeMm(origin, pose.z() + mount.heading_deg * robot::kDegToRad));
 }
 
 MonteCarloLocalizer::JudgedReading MonteCarloLocalizer::judge(const robot::RobotStatus& status,
-                                                              std::size_t i,
-                                                              const Eigen::Vector3d& pose,
+                                                              std::size_t i, const Placed& pose,
                                                               double window_mm) const {
   const double range_mm_max = params_.max_usable_range_mm;
   const double range_mm = status.sonar_range_mm[i];
   JudgedReading reading;
   if (!(std::isfinite(range_mm) && range_mm < range_mm_max)) {
-    // With no echo, any surface in range makes it a miss: the first ray to meet one will do.
+    // With no echo, any surface in range makes it a miss.
     reading.range_mm = std::numeric_limits<double>::infinity();
-    reading.expected_mm = expectedRangeMm(i, pose, range_mm_max, true);
+    reading.expected_mm = expectedRangeMm(i, pose, range_mm_max);
     reading.kind = reading.expected_mm < range_mm_max ? Reading::kMissed : Reading::kClear;
     return reading;
   }
   reading.range_mm = range_mm;
   // The nearest surface in the cone, looked for only as far as it matters.
   const double reach_mm = range_mm + std::max(window_mm, params_.agree_mm);
-  reading.expected_mm = expectedRangeMm(i, pose, reach_mm, false);
+  reading.expected_mm = expectedRangeMm(i, pose, reach_mm);
   const double error_mm = range_mm - reading.expected_mm;
   reading.kind = reading.expected_mm >= reach_mm || error_mm < -params_.agree_mm ? Reading::kShort
                  : error_mm > params_.agree_mm                                   ? Reading::kBeyond
@@ -246,8 +249,8 @@ bool MonteCarloLocalizer::greenInViewFrom(const Eigen::Vector3d& pose) const {
     return false;
   }
   // Nothing that echoes between: a desk or a box hides the tape.
-  return range_mm < 1.0 ||
-         field_.rayMm({pose.x(), pose.y()}, dx / range_mm, dy / range_mm, range_mm) >= range_mm;
+  return range_mm < 1.0 || ranges_->field().rayMm({pose.x(), pose.y()}, dx / range_mm,
+                                                  dy / range_mm, range_mm) >= range_mm;
 }
 
 double MonteCarloLocalizer::sightingOffRectangleMm(const Eigen::Vector2d& floor_mm,
@@ -275,8 +278,9 @@ double MonteCarloLocalizer::agreement(const robot::RobotStatus& status, const ro
                                       const GreenSighting& sighting) const {
   const Eigen::Vector3d at(pose.x_mm, pose.y_mm, pose.heading_deg * robot::kDegToRad);
   double agreed = 0.0, counted = robot::kSonarCount;
+  const Placed placed(at);
   for (std::size_t i = 0; i < robot::kSonarCount; ++i) {
-    const Reading kind = judge(status, i, at, params_.agree_mm).kind;
+    const Reading kind = judge(status, i, placed, params_.agree_mm).kind;
     if (kind == Reading::kHit || kind == Reading::kClear) agreed += 1.0;
   }
   if (sighting.usable && green_) {
@@ -327,11 +331,11 @@ MonteCarloLocalizer::SonarLogLikelihood MonteCarloLocalizer::sonarLogLikelihoodA
       params_.hit_weight * bin_mm / (std::sqrt(2.0 * std::numbers::pi) * params_.hit_sigma_mm);
   const double two_sigma2 = 2.0 * params_.hit_sigma_mm * params_.hit_sigma_mm;
   const double clear = 1.0 - params_.random_weight;
-  // Beyond this from the reading the hit's Gaussian is negligible: the ray cast stops there.
-  const double window_mm = 4.0 * params_.hit_sigma_mm;
+  const double window_mm = hitWindowMm(params_);
   SonarLogLikelihood result;
+  const Placed placed(pose);
   for (std::size_t i = 0; i < robot::kSonarCount; ++i) {
-    const JudgedReading reading = judge(status, i, pose, window_mm);
+    const JudgedReading reading = judge(status, i, placed, window_mm);
     double probability = 0.0;
     if (reading.kind == Reading::kClear) {
       probability = clear;

@@ -37,6 +37,8 @@ class LikelihoodField {
   world::Point2 maxPos() const { return end_; }
   int columns() const { return columns_; }
   int rows() const { return rows_; }
+  // The same grid over the same bounds, every cell's distance the same.
+  bool operator==(const LikelihoodField& other) const;
 
  private:
   world::Point2 origin_;  // the map's bounds

@@ -4,7 +4,10 @@
 //   - motion model samples the odometry's increment as a rotation, a translation and a rotation,
 //     each with noise growing with the motion (Thrun, Burgard, Fox, Probabilistic Robotics, 5.4);
 //   - sensor model is the beam model (6.3) over each transducer's cone, cast on the map's distance
-//     grid (LikelihoodField::rayMm), tempered (LocalizerParams::likelihood_exponent);
+//     grid (LikelihoodField::rayMm) and kept per cell and beam direction (ExpectedRangeTable: one
+//     lookup per reading, cast from the cell's centre along the direction's bin centre, the bins
+//     fine enough that half a bin moves the beam's end sideways by at most the hit model's sigma
+//     at the farthest range judged), tempered (LocalizerParams::likelihood_exponent);
 //   - update runs only once the odometry has moved (a robot standing still hears the same echoes
 //     again: counting them twice would make the filter sure of anything);
 //   - resampling is low-variance, and the particle count adapts (KLD sampling, 8.3.7): as many
@@ -24,12 +27,14 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <random>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "speedy/controller/nav/expected_range_table.hpp"
 #include "speedy/controller/nav/likelihood_field.hpp"
 #include "speedy/robot/camera_model.hpp"
 #include "speedy/robot/pioneer1.hpp"
@@ -229,13 +234,17 @@ class MonteCarloLocalizer {
     double range_mm = 0.0;  // the reading; infinite without an echo
     double expected_mm = 0.0;
   };
-  JudgedReading judge(const robot::RobotStatus& status, std::size_t i, const Eigen::Vector3d& pose,
+  // A robot pose with its heading's cosine and sine, computed once for all its transducers.
+  struct Placed {
+    explicit Placed(const Eigen::Vector3d& pose);
+    Eigen::Vector3d pose;
+    double cos = 1.0, sin = 0.0;
+  };
+  JudgedReading judge(const robot::RobotStatus& status, std::size_t i, const Placed& pose,
                       double window_mm) const;
-  // The nearest surface in transducer i's cone from a robot at (x, y, heading), searched only
-  // up to `reach_mm` (returned when there is none nearer); with `any`, the first ray to meet a
-  // surface within reach ends the search.
-  double expectedRangeMm(std::size_t i, const Eigen::Vector3d& pose, double reach_mm,
-                         bool any) const;
+  // The nearest surface in transducer i's cone from a robot at (x, y, heading) (ranges_), capped
+  // at `reach_mm`.
+  double expectedRangeMm(std::size_t i, const Placed& pose, double reach_mm) const;
   // The sonar readings' log-likelihood from `pose` (untempered), and the recovery's (a short
   // reading scored no lower than a hit).
   struct SonarLogLikelihood {
@@ -274,10 +283,9 @@ class MonteCarloLocalizer {
   LocalizerParams params_;
   robot::Pioneer1Params robot_;
   world::Point2 min_pos_, max_pos_;
-  LikelihoodField field_;
+  std::shared_ptr<const ExpectedRangeTable> ranges_;  // over the map's distance grid
   robot::CameraModel camera_;
   std::optional<world::OrientedBox> green_;  // the map's green rectangle
-  std::array<std::vector<Eigen::Vector2d>, robot::kSonarCount> cone_rays_;  // unit, robot frame
   world::ReachableFloor floor_;
   std::mt19937_64 random_;
   std::vector<Particle> particles_;

@@ -417,8 +417,6 @@ controller::ControllerConfig controllerConfig(const Config& config, controller::
   } else if (profile == controller::Profile::kNavigate) {
     controller_config.settings = config.controller.improved;
     controller_config.settings->map_navigation = true;
-    controller_config.settings->approach_vel_mm_s = config.controller.navigate.approach_vel_mm_s;
-    controller_config.settings->follow_vel_mm_s = config.controller.navigate.follow_vel_mm_s;
     controller_config.navigate = config.controller.navigate;
   }
   return controller_config;

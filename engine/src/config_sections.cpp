@@ -375,7 +375,7 @@ const ConfigKey<Navigator> kNavigatorKeys[] = {
      "Following a path is bounded by its length at this speed ..."},
     {"follow_slack_s", &Navigator::follow_slack_s, {0, 3600}, "s", "... plus this."},
     {"max_replans", &Navigator::max_replans, {0, 1000}, "",
-     "Replans (the way blocked) before the estimate that put the way there is dropped."},
+     "Replans (the way blocked) before following fails and the robot explores."},
     {"blocking_obstacle_radius_mm", &Navigator::blocking_obstacle_radius_mm, {0, 5000}, "mm",
      "An echo that blocks the way enters the planner's grid as a disc of this radius."},
     {"explore_after_failure_s", &Navigator::explore_after_failure_s, {0, 3600}, "s",
@@ -386,7 +386,8 @@ const ConfigKey<Navigator> kNavigatorKeys[] = {
     {"contradicted_updates", &Navigator::contradicted_updates, {1, 100000}, "updates",
      "... for this many updates is dropped and localization restarts."},
     {"lost_convergence_s", &Navigator::lost_convergence_s, {0, 3600}, "s",
-     "An estimate no longer converged this long while following is dropped."},
+     "An estimate no longer converged this long while following: following stops and the "
+     "search explores until the estimate is trusted again."},
     {"no_progress_s", &Navigator::no_progress_s, {0.1, 3600}, "s",
      "No progress: following, the odometry has stayed within no_progress_mm this long ..."},
     {"no_progress_mm", &Navigator::no_progress_mm, {0, 5000}, "mm", "... (this far)."},
@@ -404,8 +405,8 @@ const ConfigKey<Navigator> kNavigatorKeys[] = {
      "An echo ending within this of a mapped surface is the map's own: it does not block the "
      "path."},
     {"approach_vel_mm_s", &Navigator::approach_vel_mm_s, {1, 400}, "mm/s",
-     "From the staging pose: the approach to the green at this speed (the improved profile: the "
-     "listing's 100) ..."},
+     "Every approach to the green at this speed (mostly from the staging pose; the improved "
+     "profile: the listing's 100) ..."},
     {"follow_vel_mm_s", &Navigator::follow_vel_mm_s, {1, 400}, "mm/s",
      "... and the strip followed into the station at this (the improved profile: the listing's "
      "80). At most the Pioneer 1's 400 mm/s."},

@@ -147,7 +147,8 @@ TEST(ExpectedRangeTable, BadParametersAreRefusedByName) {
   const auto refusal = [&](double cone_deg, int cone_rays, double reach_mm, double lateral_mm,
                            std::size_t max_entries) {
     try {
-      ExpectedRangeTable(LikelihoodField(map), cone_deg, cone_rays, reach_mm, lateral_mm, max_entries);
+      ExpectedRangeTable(LikelihoodField(map), cone_deg, cone_rays, reach_mm, lateral_mm,
+                         max_entries);
     } catch (const std::invalid_argument& error) {
       return std::string(error.what());
     }

@@ -231,10 +231,12 @@ TEST(MapNavigator, GreenWhereTheMapHasNoRectangleIsIgnoredGreenWhereItHasOneIsAp
 
 TEST(MapNavigator, ALostApproachDrivesToTheStagingPoseInsteadOfPanning) {
   NavHarness h({-2000, 0, 180}, robot::Pose2D{-2000, 0, 180});
-  // Short of the staging pose, facing the rectangle: green on it, approached.
+  // Short of the staging pose, facing the rectangle: green on it, approached past the staging pose.
   ASSERT_TRUE(h.runUntil([&](const CycleRecord&) { return h.robot.pose().x_mm > 800.0; }, 600));
   h.vision.see(Landmark::kGreen, 160, 200);
   ASSERT_EQ(h.cycle().state, DockingState::kGoToGreen);
+  ASSERT_TRUE(h.runUntil(
+      [&](const CycleRecord&) { return h.robot.pose().x_mm > h.navigator().staging().x_mm; }, 40));
   h.vision.hide(Landmark::kGreen);
   ASSERT_TRUE(h.runUntil(
       [](const CycleRecord& r) { return hasEvent(r, DockingEvent::kGreenLostForGood); }, 40));
@@ -246,8 +248,28 @@ TEST(MapNavigator, ALostApproachDrivesToTheStagingPoseInsteadOfPanning) {
   for (const CycleRecord& record : h.records) {
     EXPECT_FALSE(hasEvent(record, DockingEvent::kPanStarted)) << "at " << record.time_s << " s";
   }
-  EXPECT_LT(h.distanceTo(h.navigator().staging()), 250.0);
+  // Approached again only once back there (FollowPath's goal_reached_mm), not where it was lost.
+  EXPECT_LT(h.distanceTo(h.navigator().staging()), FollowPathParams{}.goal_reached_mm + 10.0);
   EXPECT_EQ(h.records.back().state, DockingState::kGoToGreen);
+}
+
+TEST(MapNavigator, AnApproachFoundByTheLookRoundAtTheStagingPoseThatFailsDoesNotPanAgain) {
+  NavHarness h({-2000, 0, 180}, robot::Pose2D{-2000, 0, 180});
+  ASSERT_TRUE(h.runUntil(staged, 600));
+  const auto in = [](DockingState state) {
+    return [state](const CycleRecord& r) { return r.state == state; };
+  };
+  ASSERT_TRUE(h.runUntil(in(DockingState::kPanRotation), 3));
+  h.vision.see(Landmark::kGreen, 160, 200);
+  ASSERT_TRUE(h.runUntil(in(DockingState::kGoToGreen), 3));
+  h.vision.hide(Landmark::kGreen);
+  ASSERT_TRUE(h.runUntil(
+      [](const CycleRecord& r) { return hasEvent(r, DockingEvent::kGreenLostForGood); }, 40));
+  const std::size_t lost_at = h.records.size();
+  ASSERT_TRUE(h.runUntil(in(DockingState::kNavigate), 5));
+  for (std::size_t i = lost_at; i < h.records.size(); ++i) {
+    EXPECT_FALSE(hasEvent(h.records[i], DockingEvent::kPanStarted)) << h.records[i].time_s;
+  }
 }
 
 TEST(MapNavigator, ThePanAfterALostApproachEndsOnceThePlaceIsKnown) {

@@ -32,7 +32,7 @@ ExpectedRangeTable::ExpectedRangeTable(LikelihoodField field, double cone_deg, i
     throw std::invalid_argument("expected-range table: cone_deg " + std::to_string(cone_deg) +
                                 " (need >= 0)");
   }
-  if (!(reach_mm > 0.0) || !(reach_mm < kNotCast)) {
+  if (!(reach_mm > 0.0) || !(reach_mm <= kNotCast - 1)) {
     throw std::invalid_argument("expected-range table: reach " + std::to_string(reach_mm) +
                                 " mm (need 0 < reach <= " + std::to_string(kNotCast - 1) +
                                 " mm: entries are whole mm in 16 bits)");
@@ -47,16 +47,23 @@ ExpectedRangeTable::ExpectedRangeTable(LikelihoodField field, double cone_deg, i
     cone_offsets_rad_.push_back(offset_deg * std::numbers::pi / 180.0);
   }
   // Half a bin, pi / bins, at the reach moves the beam's end sideways by reach * pi / bins.
-  bins_ = static_cast<int>(std::ceil(std::numbers::pi * reach_mm / lateral_error_mm));
+  const double bins = std::ceil(std::numbers::pi * reach_mm / lateral_error_mm);
+  if (bins > static_cast<double>(max_entries)) {
+    throw std::invalid_argument("expected-range table: " + std::to_string(bins) +
+                                " direction bins for a lateral error of " +
+                                std::to_string(lateral_error_mm) + " mm (at most " +
+                                std::to_string(max_entries) + " entries)");
+  }
+  bins_ = static_cast<int>(bins);
   bin_rad_ = 2.0 * std::numbers::pi / bins_;
   const double entries = static_cast<double>(field_.columns()) * field_.rows() * bins_;
   if (entries > static_cast<double>(max_entries)) {
-    throw std::invalid_argument(
-        "expected-range table: " + std::to_string(field_.columns()) + " x " +
-        std::to_string(field_.rows()) + " cells x " + std::to_string(bins_) +
-        " directions (reach " + std::to_string(reach_mm) + " mm, lateral error " +
-        std::to_string(lateral_error_mm) + " mm) exceed " + std::to_string(max_entries) +
-        " entries");
+    throw std::invalid_argument("expected-range table: " + std::to_string(field_.columns()) +
+                                " x " + std::to_string(field_.rows()) + " cells x " +
+                                std::to_string(bins_) + " directions (reach " +
+                                std::to_string(reach_mm) + " mm, lateral error " +
+                                std::to_string(lateral_error_mm) + " mm) exceed " +
+                                std::to_string(max_entries) + " entries");
   }
   range_mm_.assign(static_cast<std::size_t>(entries), kNotCast);
 }
@@ -78,8 +85,8 @@ std::shared_ptr<ExpectedRangeTable> ExpectedRangeTable::forMap(const world::LabM
       return table;
     }
   }
-  auto table = std::make_shared<ExpectedRangeTable>(std::move(field), cone_deg, cone_rays,
-                                                    reach_mm, lateral_error_mm, max_entries);
+  auto table = std::make_shared<ExpectedRangeTable>(std::move(field), cone_deg, cone_rays, reach_mm,
+                                                    lateral_error_mm, max_entries);
   std::size_t idle = 0;
   for (const std::shared_ptr<ExpectedRangeTable>& kept : tables) idle += kept.use_count() == 1;
   for (auto kept = tables.begin(); idle >= kIdleTablesKept && kept != tables.end();) {
@@ -98,8 +105,8 @@ double ExpectedRangeTable::coneMm(world::Point2 origin, double direction_rad) co
   double nearest_mm = reach_mm_;
   for (const double offset_rad : cone_offsets_rad_) {
     const double angle_rad = direction_rad + offset_rad;
-    nearest_mm = std::min(nearest_mm, field_.rayMm(origin, std::cos(angle_rad),
-                                                   std::sin(angle_rad), nearest_mm));
+    nearest_mm = std::min(
+        nearest_mm, field_.rayMm(origin, std::cos(angle_rad), std::sin(angle_rad), nearest_mm));
   }
   return nearest_mm;
 }

@@ -305,6 +305,7 @@ void MapNavigator::step(const CycleContext& context) {
   if (approaching) {
     if (phase_ == NavigatorPhase::kFollow) stopFollowing();
     phase_ = NavigatorPhase::kHandedOver;
+    staging_look_ = false;  // a look round that found green is over
     return;
   }
   if (phase_ == NavigatorPhase::kHandedOver) {
@@ -518,6 +519,9 @@ void MapNavigator::dropLocalization(const robot::RobotStatus& status) {
   odometry_at_estimate_ = status.odometry;
   map_pose_ = estimate_.pose;
   settled_since_s_.reset();
+  // What the dropped estimate put where starts afresh with the next one.
+  staging_first_ = false;
+  staging_look_ = false;
   unconverged_since_s_ = status.time_s;
   contradicted_run_ = 0;
   no_progress_run_ = 0;

@@ -73,7 +73,16 @@ struct ControllerConfig {
   // Navigate: the localizer's, planner's and path following's parameters.
   nav::NavigatorParams navigate;
 
-  ProfileSettings effectiveSettings() const { return settings.value_or(settingsFor(profile)); }
+  // settings, else settingsFor(profile); with map_navigation, the approach and following speeds
+  // are the navigator's (NavigatorParams::approach_vel_mm_s, follow_vel_mm_s).
+  ProfileSettings effectiveSettings() const {
+    ProfileSettings effective = settings.value_or(settingsFor(profile));
+    if (effective.map_navigation) {
+      effective.approach_vel_mm_s = navigate.approach_vel_mm_s;
+      effective.follow_vel_mm_s = navigate.follow_vel_mm_s;
+    }
+    return effective;
+  }
 };
 
 // One reading an action was given.

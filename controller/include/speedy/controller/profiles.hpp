@@ -51,9 +51,9 @@
 // alignment and strip-following take over there (nav/map_navigator.hpp); while it is not localized
 // it searches as the improved profile does. An approach or attempt that fails with the place known
 // returns to the staging pose instead of the pan, and the alignment first turns the way the map
-// shows the strip. It also drives the approach and the strip following faster (17): it starts them
-// from green the map places on the rectangle, mostly at the staging pose, square to the strip
-// (the navigator's [controller.navigate] keys).
+// shows the strip. It also drives the approach and the strip following faster (17), which it
+// mostly starts at the staging pose, square to the strip (the navigator's [controller.navigate]
+// keys).
 //
 // Unchanged in both: priorities, the report's constants, which helpers each state switches on and
 // off, the 20 deg/s rotational limit, the ARIA resolver and the StallRecover / AvoidFront

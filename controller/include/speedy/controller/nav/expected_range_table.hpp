@@ -55,9 +55,6 @@ class ExpectedRangeTable {
   const LikelihoodField& field() const { return field_; }
   int bins() const { return bins_; }
   double binRad() const { return bin_rad_; }
-  double reachMm() const { return reach_mm_; }
-  // The cone's rays' offsets from the beam's direction (rad).
-  const std::vector<double>& coneOffsetsRad() const { return cone_offsets_rad_; }
   // Entries cast so far.
   std::size_t castEntries() const { return cast_entries_; }
 

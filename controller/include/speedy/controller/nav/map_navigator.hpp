@@ -90,13 +90,14 @@ struct NavigatorParams {
   // An echo whose end point lies within this distance of a mapped surface is the map's own: it
   // does not block the path (the path keeps clear of it already; AvoidFront guards the rest).
   double expected_echo_mm = 250.0;
-  // From the staging pose on, the improved profile's approach and strip following at these speeds
-  // (ProfileSettings 17). The improved profile keeps the listing's 100 and 80 mm/s: its approach
-  // starts from a chance sighting anywhere in the room, often at the view's edge. Here it starts
-  // from green the map places on the rectangle, mostly at the staging pose in front of it, square
-  // to the strip (a failed approach returns there first), and the camera's 10 frames/s with up
-  // to 150 ms of latency see the tape every 20 mm at 200 mm/s, less than a tape's width, at half
-  // the Pioneer 1's 400 mm/s. The strip ends at the station's end stops: at 160 mm/s the robot is
+  // The navigate profile's approach and strip following (every one, from the staging pose or from
+  // a sighting while not localized) at these speeds (ProfileSettings 17; ControllerConfig::
+  // effectiveSettings applies them). The improved profile keeps the listing's 100 and 80 mm/s. Its
+  // approaches start from chance sightings anywhere in the room; here they mostly start at the
+  // staging pose, square to the strip (a failed approach returns there first). The camera's 10
+  // frames/s with up to 150 ms of latency see the tape every 20 mm at 200 mm/s, less than a tape's
+  // width, at half the Pioneer 1's 400 mm/s; the following keeps the listing's ratio to the
+  // approach (80 to 100). The strip ends at the station's end stops: at 160 mm/s the robot is
   // stopped there, as at 80, by the stall of both wheels.
   int approach_vel_mm_s = 200;
   int follow_vel_mm_s = 160;
@@ -220,8 +221,9 @@ class MapNavigator {
   double follow_deadline_s_ = 0.0;
   int replans_ = 0;
   int staging_looks_ = 0;
-  // An approach or attempt failed with the place known: the next approach starts at the staging
-  // pose, not from a sighting on the way back (which may be the green just lost, seen again).
+  // An approach or attempt failed: the next approach starts at the staging pose, not from a
+  // sighting on the way there (which may be the green just lost, seen again). Cleared there, at a
+  // hand-over and when the estimate is dropped.
   bool staging_first_ = false;
   // The pan under way is the look round at the staging pose (no green in view there).
   bool staging_look_ = false;

@@ -226,7 +226,8 @@ class MonteCarloLocalizer {
  private:
   void predict(const robot::Pose2D& from, const robot::Pose2D& to);
   // Reading i of `status` from a robot at `pose` (Reading), with the expected range it was judged
-  // against: exact within `window_mm` (at least agree_mm) of the reading, else the reading plus
+  // against: the table's (ExpectedRangeTable, to its quantisation) within `window_mm` (at least
+  // agree_mm) of the reading, else the reading plus
   // window_mm (no surface that near); with no echo, the usable range unless the map has a surface
   // within it.
   struct JudgedReading {

@@ -304,14 +304,7 @@ TEST(ProfileTest, TheApproachAndTheFollowingDriveAtTheSettingsSpeeds) {
   EXPECT_EQ(vel(h.cycle()), 200.0);
   h.vision.hide(Landmark::kGreen);
   EXPECT_EQ(vel(h.cycle()), 190.0);  // 19 * 200 / 20
-  h.vision.see(Landmark::kGreen, 160, 100);
-  h.cycle();
-  h.vision.see(Landmark::kGreen, 160, 230);
-  ASSERT_TRUE(
-      h.runUntil([](const CycleRecord& r) { return r.state == DockingState::kSearchYellow; }, 40));
-  h.vision.seeYellow(0);
-  ASSERT_TRUE(
-      h.runUntil([](const CycleRecord& r) { return r.state == DockingState::kKeepYellow; }, 10));
+  reachKeepYellow(h);                // the green seen again, approached, the strip aligned to
   EXPECT_EQ(vel(h.cycle()), 160.0);
   h.vision.hide(Landmark::kYellow);
   EXPECT_EQ(vel(h.cycle()), 152.0);  // 19 * 160 / 20
